@@ -13,3 +13,4 @@
 //!   [`khepera::Outcome`] (its fitness) and, on request, a [`khepera::Trace`].
 
 pub mod seed;
+pub mod khepera;

@@ -1,0 +1,290 @@
+//! The world's unpublished parameters, in one documented struct that loads from TOML.
+//!
+//! Every number here is tagged [default] in SPEC: the paper does not publish it, so it is a
+//! reasoned guess, open to calibration against the paper's column A (and only against it).
+//! The committed defaults are `worlds/default.toml`, equal to [`WorldParams::default`].
+
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// One wall of the corridor: its roughness and its friction against the box.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WallParams {
+    /// How far a rough brick is turned out of line, in degrees. [default] KSim's world editor
+    /// turns bricks in 15 degree steps, so 15 is the smallest tilt it could draw; a 20 x 50 mm
+    /// brick turned by 15 degrees juts about 6 mm into the corridor.
+    pub tilt_deg: f64,
+    /// The wall's bricks from the top end of the corridor down, one character each: `.` a
+    /// straight brick, `+` turned counter-clockwise (on screen) by `tilt_deg`, `-` clockwise.
+    /// A pattern shorter than the wall repeats. [default] a fixed layout, never re-drawn per
+    /// trial, with about one rough brick in four on the left wall and one in two on the right
+    /// ("the walls, especially the right one, are rough" [paper]).
+    pub pattern: String,
+    /// The share of a tangential push that this wall's friction takes away when the box is
+    /// pushed along it: 0 slides freely, 1 does not slide at all. [default] the paper says
+    /// only that sliding the box along the rough walls "is difficult due to friction".
+    pub friction: f64,
+}
+
+/// The world's parameters, every one unpublished ([default] in SPEC sections 2, 5 and 6).
+///
+/// A world file may give any subset of them; the rest keep these defaults.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct WorldParams {
+    /// x of the left wall's inner face, mm. [default] 380, so the corridor is 240 mm wide.
+    pub corridor_left: f64,
+    /// x of the right wall's inner face, mm. [default] 620.
+    pub corridor_right: f64,
+    /// y of the closed far (upper) end's inner face, mm. [default] 60.
+    pub corridor_top: f64,
+    /// y of the closed near (lower) end's inner face, mm. [default] 940.
+    pub corridor_bottom: f64,
+    /// The left wall. [default] friction 0.25.
+    pub left_wall: WallParams,
+    /// The right wall, the rougher one [paper]. [default] friction 0.5.
+    pub right_wall: WallParams,
+    /// Radius of the movable circular box, mm. [default] 20.
+    pub box_radius: f64,
+    /// Lateral distance of the left and right slots from the corridor's centre line, mm.
+    /// [default] 70.
+    pub slot_offset: f64,
+    /// y of the robot's centre at the start, mm (it faces up the corridor). [default] 850.
+    pub robot_start_y: f64,
+    /// How far the box's centre starts ahead of the robot's, mm. [default] 130, so the box
+    /// starts at y = 720.
+    pub start_gap: f64,
+    /// The simulator's sensor and motor noise [ksim]. On by default; off only for tests and
+    /// for drawings that must be exactly repeatable.
+    pub noise: bool,
+}
+
+/// Left wall layout: 18 bricks, 4 of them turned. [default]
+const LEFT_PATTERN: &str = "..+...-....+...-..";
+/// Right wall layout: 18 bricks, 9 of them turned. [default]
+const RIGHT_PATTERN: &str = "+.-.+.-.+.-.+.-.+.";
+
+impl Default for WorldParams {
+    fn default() -> Self {
+        WorldParams {
+            corridor_left: 380.0,
+            corridor_right: 620.0,
+            corridor_top: 60.0,
+            corridor_bottom: 940.0,
+            left_wall: WallParams {
+                tilt_deg: 15.0,
+                pattern: LEFT_PATTERN.to_owned(),
+                friction: 0.25,
+            },
+            right_wall: WallParams {
+                tilt_deg: 15.0,
+                pattern: RIGHT_PATTERN.to_owned(),
+                friction: 0.5,
+            },
+            box_radius: 20.0,
+            slot_offset: 70.0,
+            robot_start_y: 850.0,
+            start_gap: 130.0,
+            noise: true,
+        }
+    }
+}
+
+/// A parameter that is out of its range, named by its key.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{key} = {value}: {reason}")]
+pub struct ParamError {
+    /// The parameter's key as it is written in a world file (`right_wall.friction`).
+    pub key: String,
+    /// The offending value as written.
+    pub value: String,
+    /// What it must be instead.
+    pub reason: String,
+}
+
+impl ParamError {
+    pub(crate) fn new(key: &str, value: impl fmt::Display, reason: impl Into<String>) -> Self {
+        ParamError {
+            key: key.to_owned(),
+            value: value.to_string(),
+            reason: reason.into(),
+        }
+    }
+}
+
+impl WorldParams {
+    /// Parse a world file's text. Unknown keys are refused.
+    pub fn from_toml(text: &str) -> Result<Self, toml::de::Error> {
+        toml::from_str(text)
+    }
+
+    /// The parameters as a world file.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).expect("world parameters always serialise")
+    }
+
+    /// Check every parameter's own range. Whether the starting poses fit the walls is checked
+    /// when the world is built, which needs the bitmap.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        let finite = [
+            ("corridor_left", self.corridor_left),
+            ("corridor_right", self.corridor_right),
+            ("corridor_top", self.corridor_top),
+            ("corridor_bottom", self.corridor_bottom),
+            ("box_radius", self.box_radius),
+            ("slot_offset", self.slot_offset),
+            ("robot_start_y", self.robot_start_y),
+            ("start_gap", self.start_gap),
+            ("left_wall.tilt_deg", self.left_wall.tilt_deg),
+            ("left_wall.friction", self.left_wall.friction),
+            ("right_wall.tilt_deg", self.right_wall.tilt_deg),
+            ("right_wall.friction", self.right_wall.friction),
+        ];
+        for (key, v) in finite {
+            if !v.is_finite() {
+                return Err(ParamError::new(key, v, "must be a finite number"));
+            }
+        }
+        // The walls are 20 mm thick; leave them room inside the 1000 mm world.
+        let lo = super::world::BRICK_THICKNESS;
+        let hi = super::world::WORLD_SIZE - lo;
+        for (key, v) in [
+            ("corridor_left", self.corridor_left),
+            ("corridor_right", self.corridor_right),
+            ("corridor_top", self.corridor_top),
+            ("corridor_bottom", self.corridor_bottom),
+        ] {
+            if !(lo..=hi).contains(&v) {
+                return Err(ParamError::new(
+                    key,
+                    v,
+                    format!("must lie between {lo} and {hi} mm, inside the world"),
+                ));
+            }
+        }
+        let min_width = 2.0 * super::ROBOT_RADIUS + 20.0;
+        if self.corridor_right - self.corridor_left < min_width {
+            return Err(ParamError::new(
+                "corridor_right",
+                self.corridor_right,
+                format!("must be at least {min_width} mm right of corridor_left"),
+            ));
+        }
+        if self.corridor_bottom - self.corridor_top < 4.0 * super::ROBOT_RADIUS {
+            return Err(ParamError::new(
+                "corridor_bottom",
+                self.corridor_bottom,
+                "leaves too short a corridor below corridor_top",
+            ));
+        }
+        if !(self.box_radius > 2.0 && self.box_radius <= 100.0) {
+            return Err(ParamError::new(
+                "box_radius",
+                self.box_radius,
+                "must be more than 2 and at most 100 mm",
+            ));
+        }
+        if self.slot_offset < 0.0 {
+            return Err(ParamError::new(
+                "slot_offset",
+                self.slot_offset,
+                "must not be negative",
+            ));
+        }
+        let touching = super::ROBOT_RADIUS + self.box_radius;
+        if self.start_gap <= touching {
+            return Err(ParamError::new(
+                "start_gap",
+                self.start_gap,
+                format!("must exceed robot radius + box radius = {touching} mm"),
+            ));
+        }
+        for (name, wall) in [("left_wall", &self.left_wall), ("right_wall", &self.right_wall)] {
+            if !(0.0..=45.0).contains(&wall.tilt_deg) {
+                return Err(ParamError::new(
+                    &format!("{name}.tilt_deg"),
+                    wall.tilt_deg,
+                    "must lie between 0 and 45 degrees",
+                ));
+            }
+            if !(0.0..=1.0).contains(&wall.friction) {
+                return Err(ParamError::new(
+                    &format!("{name}.friction"),
+                    wall.friction,
+                    "must lie between 0 and 1",
+                ));
+            }
+            if wall.pattern.is_empty() || !wall.pattern.chars().all(|c| ".+-".contains(c)) {
+                return Err(ParamError::new(
+                    &format!("{name}.pattern"),
+                    format!("{:?}", wall.pattern),
+                    "must be a non-empty string of '.', '+' and '-'",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// These parameters with both walls straight: no turned bricks. For the mirror tests.
+    pub fn with_smooth_walls(mut self) -> Self {
+        self.left_wall.pattern = ".".to_owned();
+        self.right_wall.pattern = ".".to_owned();
+        self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_committed_world_file_is_the_default() {
+        let text = include_str!("../../worlds/default.toml");
+        assert_eq!(WorldParams::from_toml(text).unwrap(), WorldParams::default());
+    }
+
+    #[test]
+    fn toml_round_trips() {
+        let p = WorldParams::default();
+        assert_eq!(WorldParams::from_toml(&p.to_toml()).unwrap(), p);
+    }
+
+    #[test]
+    fn a_misspelled_key_is_refused() {
+        let err = WorldParams::from_toml("box_raduis = 20.0\n").unwrap_err();
+        assert!(err.to_string().contains("box_raduis"), "{err}");
+        let err = WorldParams::from_toml("[left_wall]\nfriction = 0.1\nfricton = 2\n");
+        assert!(err.is_err());
+    }
+
+    #[test]
+    fn a_partial_file_keeps_the_other_defaults() {
+        let p = WorldParams::from_toml("box_radius = 25.0\n").unwrap();
+        assert_eq!(p.box_radius, 25.0);
+        assert_eq!(p.slot_offset, WorldParams::default().slot_offset);
+    }
+
+    #[test]
+    fn out_of_range_values_are_named() {
+        let mut p = WorldParams::default();
+        p.right_wall.friction = 1.5;
+        let e = p.validate().unwrap_err();
+        assert_eq!(e.key, "right_wall.friction");
+        assert_eq!(e.to_string(), "right_wall.friction = 1.5: must lie between 0 and 1");
+
+        let mut p = WorldParams::default();
+        p.box_radius = f64::NAN;
+        assert_eq!(p.validate().unwrap_err().key, "box_radius");
+
+        let mut p = WorldParams::default();
+        p.left_wall.pattern = "..x".into();
+        assert_eq!(p.validate().unwrap_err().key, "left_wall.pattern");
+
+        let mut p = WorldParams::default();
+        p.start_gap = 40.0;
+        assert_eq!(p.validate().unwrap_err().key, "start_gap");
+
+        assert_eq!(WorldParams::default().validate(), Ok(()));
+    }
+}

@@ -1,0 +1,146 @@
+//! The movable box: quasi-static pushing, sliding along a wall, and the robot held back by a
+//! box that cannot move (SPEC 5; the paper's authors added the box to KSim and did not
+//! publish how, so the whole rule is [default]).
+
+use super::robot::{Pose, probes_clear};
+use super::world::World;
+
+/// How far the robot may overlap the box after a step, mm. Pushing leaves them exactly
+/// touching; the tolerance only covers the rare fall-back to the robot's old position.
+pub const OVERLAP_TOLERANCE: f64 = 1.0;
+
+/// Resolve the box after the robot has moved from `old` to `robot` (walls already resolved).
+///
+/// If the robot now overlaps the box, the box is pushed along the line of centres just far
+/// enough to touch. If that would put it into a wall, it moves only by the tangential part of
+/// the push, reduced by the wall's friction; if that too is blocked it stays. Then a robot
+/// still overlapping the box is set back along the line of centres to touching distance, and
+/// if that would put the robot into a wall, it keeps its old position (and the box too, if
+/// the two would overlap). The robot's own wall collisions ignore the box.
+pub fn push(world: &World, old: Pose, old_box: (f64, f64), robot: Pose) -> (Pose, (f64, f64)) {
+    let touching = world.touching();
+    let (dx, dy) = (old_box.0 - robot.x, old_box.1 - robot.y);
+    let d2 = dx * dx + dy * dy;
+    if d2 >= touching * touching {
+        return (robot, old_box);
+    }
+    let d = d2.sqrt();
+    // Coincident centres cannot arise from a touching start, but have a direction anyway.
+    let (ux, uy) = if d > 1e-9 {
+        (dx / d, dy / d)
+    } else {
+        (robot.alpha.cos(), -robot.alpha.sin())
+    };
+    let target = (robot.x + ux * touching, robot.y + uy * touching);
+    let the_box = slide(world, old_box, target);
+
+    let (ex, ey) = (robot.x - the_box.0, robot.y - the_box.1);
+    let e = ex.hypot(ey);
+    if e >= touching {
+        return (robot, the_box);
+    }
+    let back = Pose {
+        x: the_box.0 + ex / e * touching,
+        y: the_box.1 + ey / e * touching,
+        alpha: robot.alpha,
+    };
+    if probes_clear(world.bitmap(), back.x, back.y) {
+        return (back, the_box);
+    }
+    let kept = Pose {
+        alpha: robot.alpha,
+        ..old
+    };
+    let gap = (kept.x - the_box.0).hypot(kept.y - the_box.1);
+    if gap >= touching - OVERLAP_TOLERANCE {
+        (kept, the_box)
+    } else {
+        (kept, old_box)
+    }
+}
+
+/// Where a box at `from`, pushed towards `target`, ends up against the walls.
+fn slide(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64, f64) {
+    let r = world.box_radius();
+    let bitmap = world.bitmap();
+    let Some((nx, ny)) = bitmap.wall_normal(target.0, target.1, r) else {
+        return target;
+    };
+    let (px, py) = (target.0 - from.0, target.1 - from.1);
+    let into = (px * nx + py * ny).min(0.0);
+    let keep = 1.0 - world.friction(world.side(target.0));
+    let moved = (from.0 + (px - into * nx) * keep, from.1 + (py - into * ny) * keep);
+    if bitmap.disc_hits_wall(moved.0, moved.1, r) {
+        from
+    } else {
+        moved
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::khepera::WorldParams;
+    use std::f64::consts::FRAC_PI_2;
+
+    fn world(friction: f64) -> World {
+        let mut p = WorldParams::default().with_smooth_walls();
+        p.left_wall.friction = friction;
+        p.right_wall.friction = friction;
+        World::new(&p).unwrap()
+    }
+
+    fn up(x: f64, y: f64) -> Pose {
+        Pose { x, y, alpha: FRAC_PI_2 }
+    }
+
+    #[test]
+    fn a_robot_clear_of_the_box_leaves_it() {
+        let w = world(0.5);
+        let (r, b) = push(&w, up(500.0, 600.0), (500.0, 500.0), up(500.0, 560.0));
+        assert_eq!((r, b), (up(500.0, 560.0), (500.0, 500.0)));
+    }
+
+    #[test]
+    fn a_head_on_push_moves_the_box_to_touching_distance() {
+        let w = world(0.5);
+        let (r, b) = push(&w, up(500.0, 550.0), (500.0, 500.0), up(500.0, 545.0));
+        assert_eq!(r, up(500.0, 545.0));
+        assert!((b.0 - 500.0).abs() < 1e-12 && (b.1 - 497.5).abs() < 1e-12);
+    }
+
+    #[test]
+    fn an_off_centre_push_sends_the_box_sideways() {
+        let w = world(0.5);
+        let (_, b) = push(&w, up(490.0, 550.0), (500.0, 500.0), up(490.0, 545.0));
+        assert!(b.0 > 500.0 && b.1 < 500.0, "{b:?}");
+        assert!(((b.0 - 490.0).hypot(b.1 - 545.0) - 47.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn a_box_against_a_wall_slides_along_it_slowed_by_friction() {
+        // The box all but touches the left wall (its last pixel centre is x = 379) and is
+        // pushed up and to the left, into it.
+        let (bx, by) = (399.5, 500.0);
+        let robot = up(bx + 20.0, by + 38.0);
+        let old = up(robot.x, robot.y + 4.0);
+        let slid = |f: f64| push(&world(f), old, (bx, by), robot).1;
+        let free = slid(0.0);
+        let rough = slid(0.5);
+        assert!((free.0 - bx).abs() < 0.05, "{free:?}");
+        assert!(free.1 < by - 3.0 && rough.1 < by && rough.1 > free.1, "{free:?} {rough:?}");
+        assert!(((by - rough.1) - 0.5 * (by - free.1)).abs() < 1e-9);
+        assert_eq!(slid(1.0), (bx, by));
+    }
+
+    #[test]
+    fn a_blocked_box_holds_the_robot_at_touching_distance() {
+        // Box jammed into the corner of the left wall and the far end (y = 60).
+        let w = world(1.0);
+        let the_box = (401.0, 81.0);
+        let robot = up(420.0, 118.0);
+        let (r, b) = push(&w, up(420.0, 123.0), the_box, robot);
+        assert_eq!(b, the_box);
+        assert!(((r.x - b.0).hypot(r.y - b.1) - w.touching()).abs() < 1e-9);
+    }
+}

@@ -1,0 +1,213 @@
+//! The Khepera's 8 infrared proximity sensors, as KSim models them (SPEC 4).
+//!
+//! Each sensor casts 3 rays of 5 sample points; a ray is worth the value of its first
+//! occupied sample, a reading is the sum of the 3 rays with KSim's noise on top. A sample is
+//! occupied when its pixel is wall, or when the pixel's centre lies inside the box.
+
+use super::robot::Pose;
+use super::world::{Bitmap, PIXEL, pixel_centre, pixel_of};
+use crate::seed::Rng;
+use rand::RngExt;
+use std::f64::consts::FRAC_1_SQRT_2;
+
+/// The number of sensors. [ksim]
+pub const SENSORS: usize = 8;
+
+/// The largest reading. [ksim]
+pub const MAX_READING: u16 = 1023;
+
+/// Sensor poses in the robot frame (x forward, y to the robot's left), mm, and the cosine and
+/// sine of their directions (+90, +45, 0, 0, -45, -90, 180, 180 degrees). [ksim]
+const POSES: [(f64, f64, f64, f64); SENSORS] = [
+    (9.5, 23.0, 0.0, 1.0),
+    (18.0, 17.5, FRAC_1_SQRT_2, FRAC_1_SQRT_2),
+    (24.5, 5.5, 1.0, 0.0),
+    (24.5, -5.5, 1.0, 0.0),
+    (18.0, -17.5, FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
+    (9.5, -23.0, 0.0, -1.0),
+    (-23.0, -9.5, -1.0, 0.0),
+    (-23.0, 9.5, -1.0, 0.0),
+];
+
+/// The 3 rays of 5 samples: (sx, sy, value) in pixels relative to the sensor's pixel and
+/// direction, nearest first. [ksim]
+pub const RAYS: [[(i8, i8, u16); 5]; 3] = [
+    [(-2, 2, 1023), (-4, 4, 800), (-5, 8, 600), (-7, 13, 400), (-9, 20, 60)],
+    [(0, 6, 900), (0, 10, 750), (0, 16, 650), (0, 22, 160), (0, 29, 40)],
+    [(2, 2, 1023), (4, 4, 800), (5, 8, 600), (7, 13, 400), (9, 20, 60)],
+];
+
+/// The farthest a sample's pixel centre can lie from its sensor's true position, mm: 29
+/// pixels out, plus a pixel's worth of truncation in the sensor's and the sample's position,
+/// plus half a pixel's diagonal to the centre.
+const REACH: f64 = 29.0 * PIXEL + 2.0 * PIXEL + PIXEL;
+
+/// Below this sum a noisy reading is replaced by uniform background noise 0..=6. [ksim]
+const NOISE_FLOOR: u32 = 7;
+/// A noisy reading is scaled by a factor uniform in [0.9, 1.1). [ksim]
+const READING_NOISE: (f64, f64) = (0.9, 1.1);
+
+/// The movable box as the sensors see it: a disc.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disc {
+    pub x: f64,
+    pub y: f64,
+    pub r: f64,
+}
+
+impl Disc {
+    #[inline(always)]
+    fn covers_pixel(&self, i: i32, j: i32) -> bool {
+        let (cx, cy) = pixel_centre(i, j);
+        (cx - self.x).powi(2) + (cy - self.y).powi(2) < self.r * self.r
+    }
+}
+
+/// The noiseless sum of sensor `k`'s three rays, for a robot at `pose`.
+#[inline(always)]
+pub fn raw_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, sin_a: f64, cos_a: f64, k: usize) -> u32 {
+    let (xi, yi, ca, sa) = POSES[k];
+    let xs = pose.x - yi * sin_a + xi * cos_a;
+    let ys = pose.y - yi * cos_a - xi * sin_a;
+    let (px, py) = pixel_of(xs, ys);
+    // The sensor's direction alpha + a_k, by the angle-sum identities.
+    let c = cos_a * ca - sin_a * sa;
+    let s = sin_a * ca + cos_a * sa;
+    let near_box = (xs - the_box.x).powi(2) + (ys - the_box.y).powi(2) < (REACH + the_box.r).powi(2);
+    let (fx, fy) = (f64::from(px), f64::from(py));
+    let mut sum = 0;
+    for ray in &RAYS {
+        for &(sx, sy, value) in ray {
+            let (sx, sy) = (f64::from(sx), f64::from(sy));
+            let i = (fx + sy * c + sx * s) as i32;
+            let j = (fy + sx * c - sy * s) as i32;
+            if bitmap.occupied(i, j) || (near_box && the_box.covers_pixel(i, j)) {
+                sum += u32::from(value);
+                break;
+            }
+        }
+    }
+    sum
+}
+
+/// KSim's noise on a sum of rays: background noise below 7, saturation above 1022, a
+/// multiplicative factor in between. Without a generator the sum is only capped.
+#[inline(always)]
+fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
+    let cap = u32::from(MAX_READING);
+    let Some(rng) = rng else {
+        return sum.min(cap) as u16;
+    };
+    if sum < NOISE_FLOOR {
+        rng.random_range(0..NOISE_FLOOR) as u16
+    } else if sum >= cap {
+        MAX_READING
+    } else {
+        let f: f64 = rng.random_range(READING_NOISE.0..READING_NOISE.1);
+        ((f64::from(sum) * f) as u32).min(cap) as u16
+    }
+}
+
+/// All 8 readings for a robot at `pose`, with noise when a generator is given.
+#[inline]
+pub fn read(bitmap: &Bitmap, the_box: &Disc, pose: Pose, mut rng: Option<&mut Rng>) -> [u16; SENSORS] {
+    let (sin_a, cos_a) = pose.alpha.sin_cos();
+    std::array::from_fn(|k| {
+        noisy(
+            raw_reading(bitmap, the_box, pose, sin_a, cos_a, k),
+            rng.as_deref_mut(),
+        )
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::khepera::{World, WorldParams};
+    use std::f64::consts::PI;
+
+    fn smooth() -> World {
+        World::new(&WorldParams::default().with_smooth_walls()).unwrap()
+    }
+
+    const FAR_BOX: Disc = Disc {
+        x: 500.0,
+        y: 150.0,
+        r: 20.0,
+    };
+
+    /// The reading the table gives for a sensor facing a wall head on: along direction 0 a
+    /// sample (sx, sy) lands on pixel column px + sy, so each ray takes the value of its
+    /// first sample with px + sy at or beyond the wall's first pixel column.
+    fn expected_from_table(sensor_px: i32, wall_px: i32) -> u32 {
+        RAYS.iter()
+            .map(|ray| {
+                ray.iter()
+                    .find(|&&(_, sy, _)| sensor_px + i32::from(sy) >= wall_px)
+                    .map_or(0, |&(_, _, v)| u32::from(v))
+            })
+            .sum()
+    }
+
+    #[test]
+    fn a_sensor_facing_a_flat_wall_reads_what_the_table_gives() {
+        let w = smooth();
+        // The right wall's first pixel column is 310 (x = 620 mm). Sensor 2 faces forward,
+        // 24.5 mm ahead of the centre; the robot faces east (alpha = 0).
+        let mut seen = std::collections::BTreeSet::new();
+        for tenth in 0..700 {
+            let gap = f64::from(tenth) / 10.0; // mm from the sensor to the wall face
+            let x = 620.0 - gap - 24.5;
+            let pose = Pose { x, y: 500.0, alpha: 0.0 };
+            for k in [2, 3] {
+                let (xi, _, _, _) = POSES[k];
+                let (px, _) = pixel_of(x + xi, 500.0);
+                let want = expected_from_table(px, 310);
+                let got = raw_reading(w.bitmap(), &FAR_BOX, pose, 0.0, 1.0, k);
+                assert_eq!(got, want, "sensor {k} at gap {gap} mm");
+                seen.insert(got);
+            }
+        }
+        // The sweep runs through every step of the table, from contact to out of range.
+        assert!(seen.contains(&2946) && seen.contains(&0), "{seen:?}");
+        assert!(seen.len() >= 10, "{seen:?}");
+    }
+
+    #[test]
+    fn a_sensor_turned_away_from_the_wall_reads_nothing() {
+        let w = smooth();
+        let pose = Pose { x: 590.0, y: 500.0, alpha: PI };
+        let r = read(w.bitmap(), &FAR_BOX, pose, None);
+        // The back sensors 6 and 7 face the right wall at 30.5 mm: both see it.
+        assert_eq!(r[..6], [0; 6]);
+        assert!(r[6] > 0 && r[6] == r[7]);
+    }
+
+    #[test]
+    fn the_box_is_visible() {
+        let w = smooth();
+        let pose = Pose { x: 500.0, y: 500.0, alpha: PI / 2.0 };
+        let near = Disc { x: 500.0, y: 450.0, r: 20.0 };
+        let r = read(w.bitmap(), &near, pose, None);
+        assert!(r[2] > 0 && r[3] > 0, "{r:?}");
+        assert_eq!([r[0], r[5], r[6], r[7]], [0; 4]);
+        let none = read(w.bitmap(), &FAR_BOX, pose, None);
+        assert_eq!(none, [0; 8]);
+    }
+
+    #[test]
+    fn noise_follows_ksim() {
+        let mut rng = crate::seed::Seed::new(9).rng();
+        for _ in 0..2000 {
+            assert!(noisy(0, Some(&mut rng)) < 7);
+            assert!(noisy(6, Some(&mut rng)) < 7);
+            assert_eq!(noisy(1023, Some(&mut rng)), 1023);
+            assert_eq!(noisy(3069, Some(&mut rng)), 1023);
+            let v = noisy(500, Some(&mut rng));
+            assert!((450..550).contains(&v), "{v}");
+            assert!(noisy(1000, Some(&mut rng)) <= 1023);
+        }
+        assert_eq!(noisy(3, None), 3);
+        assert_eq!(noisy(2046, None), 1023);
+    }
+}

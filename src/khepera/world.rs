@@ -1,0 +1,461 @@
+//! The static world: a bitmap of 2 mm pixels, the bricks it is drawn from, and the corridor.
+//!
+//! Frame [ksim]: x to the right, y downwards, mm; a pixel is 2 mm square, pixel (i, j) covers
+//! x in [2i, 2i + 2) and y in [2j, 2j + 2). Everything outside the world counts as wall.
+
+use super::params::{ParamError, WallParams, WorldParams};
+use super::robot::{Pose, probes_clear};
+use super::{ROBOT_RADIUS, START_HEADING};
+
+/// The world is a square of this side, mm. [ksim]
+pub const WORLD_SIZE: f64 = 1000.0;
+/// Side of one bitmap pixel, mm. [ksim]
+pub const PIXEL: f64 = 2.0;
+/// Pixels along each side of the bitmap: 500. [ksim]
+pub const PIXELS: i32 = 500;
+/// A KSim BRICK is a rectangle this thick, mm. [ksim]
+pub const BRICK_THICKNESS: f64 = 20.0;
+/// A KSim BRICK is a rectangle this long, mm. [ksim]
+pub const BRICK_LENGTH: f64 = 50.0;
+
+/// 64-bit words per bitmap row.
+const WORDS_PER_ROW: usize = (PIXELS as usize).div_ceil(64);
+/// Side of a coarse cell, in pixels: a cell is marked when any of its pixels is set, so that
+/// the box's wall test can skip the open corridor without reading pixels.
+const CELL: i32 = 8;
+const CELLS: i32 = (PIXELS + CELL - 1) / CELL;
+
+/// A brick: a 20 x 50 mm rectangle with its centre and the angle of its long side, measured
+/// counter-clockwise on screen from the x axis, in degrees. [ksim]
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Brick {
+    pub x: f64,
+    pub y: f64,
+    pub angle_deg: f64,
+}
+
+impl Brick {
+    /// The four corners, in order around the rectangle.
+    pub fn corners(&self) -> [(f64, f64); 4] {
+        let (s, c) = self.angle_deg.to_radians().sin_cos();
+        let (hl, ht) = (BRICK_LENGTH / 2.0, BRICK_THICKNESS / 2.0);
+        // Along the long side: (c, -s) in the y-down frame; across it: (s, c).
+        [(hl, ht), (-hl, ht), (-hl, -ht), (hl, -ht)]
+            .map(|(u, v)| (self.x + u * c + v * s, self.y - u * s + v * c))
+    }
+
+    /// Whether a point lies inside the rectangle (its boundary included).
+    fn contains(&self, px: f64, py: f64) -> bool {
+        let (s, c) = self.angle_deg.to_radians().sin_cos();
+        let (dx, dy) = (px - self.x, py - self.y);
+        let u = dx * c - dy * s;
+        let v = dx * s + dy * c;
+        u.abs() <= BRICK_LENGTH / 2.0 && v.abs() <= BRICK_THICKNESS / 2.0
+    }
+}
+
+/// The bitmap of wall pixels, one bit each (about 31 KB), with a coarse map of occupied cells.
+#[derive(Clone, Debug)]
+pub struct Bitmap {
+    bits: Vec<u64>,
+    cells: Vec<bool>,
+}
+
+impl Bitmap {
+    fn empty() -> Self {
+        Bitmap {
+            bits: vec![0; WORDS_PER_ROW * PIXELS as usize],
+            cells: vec![false; (CELLS * CELLS) as usize],
+        }
+    }
+
+    /// Set every pixel whose centre lies inside the brick.
+    fn draw(&mut self, brick: &Brick) {
+        let corners = brick.corners();
+        let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+        for (x, y) in corners {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        let lo = |v: f64| ((v / PIXEL).floor() as i32).clamp(0, PIXELS - 1);
+        for j in lo(y0)..=lo(y1) {
+            for i in lo(x0)..=lo(x1) {
+                let (cx, cy) = pixel_centre(i, j);
+                if brick.contains(cx, cy) {
+                    self.set(i, j);
+                }
+            }
+        }
+    }
+
+    fn set(&mut self, i: i32, j: i32) {
+        self.bits[j as usize * WORDS_PER_ROW + (i as usize >> 6)] |= 1 << (i & 63);
+        self.cells[((j / CELL) * CELLS + i / CELL) as usize] = true;
+    }
+
+    /// Whether pixel (i, j) is wall; outside the world everything is.
+    #[inline(always)]
+    pub fn occupied(&self, i: i32, j: i32) -> bool {
+        if (i as u32) >= PIXELS as u32 || (j as u32) >= PIXELS as u32 {
+            return true;
+        }
+        let word = self.bits[j as usize * WORDS_PER_ROW + (i as usize >> 6)];
+        (word >> (i & 63)) & 1 == 1
+    }
+
+    /// Whether any coarse cell that meets the pixel rectangle [i0, i1] x [j0, j1] holds wall,
+    /// or the rectangle leaves the world. `false` means every pixel in it is free.
+    fn any_cell(&self, i0: i32, i1: i32, j0: i32, j1: i32) -> bool {
+        if i0 < 0 || j0 < 0 || i1 >= PIXELS || j1 >= PIXELS {
+            return true;
+        }
+        (j0 / CELL..=j1 / CELL)
+            .any(|cj| (i0 / CELL..=i1 / CELL).any(|ci| self.cells[(cj * CELLS + ci) as usize]))
+    }
+
+    /// The wall pixels whose centres lie strictly inside the disc, through `f`; returns
+    /// whether there were any. Pixels outside the world count, at their would-be centres.
+    fn disc_pixels(&self, x: f64, y: f64, r: f64, mut f: impl FnMut(f64, f64)) -> bool {
+        let (i0, i1) = (((x - r) / PIXEL).floor() as i32, ((x + r) / PIXEL).floor() as i32);
+        let (j0, j1) = (((y - r) / PIXEL).floor() as i32, ((y + r) / PIXEL).floor() as i32);
+        if !self.any_cell(i0, i1, j0, j1) {
+            return false;
+        }
+        let mut any = false;
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let (cx, cy) = pixel_centre(i, j);
+                if (cx - x).powi(2) + (cy - y).powi(2) < r * r && self.occupied(i, j) {
+                    any = true;
+                    f(cx, cy);
+                }
+            }
+        }
+        any
+    }
+
+    /// Whether a disc overlaps wall: some wall pixel's centre lies strictly inside it.
+    pub fn disc_hits_wall(&self, x: f64, y: f64, r: f64) -> bool {
+        self.disc_pixels(x, y, r, |_, _| {})
+    }
+
+    /// The unit normal pointing from the wall pixels inside a disc to its centre (the
+    /// direction away from the wall), or `None` if the disc is clear or the normal is undefined.
+    pub fn wall_normal(&self, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
+        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
+        self.disc_pixels(x, y, r, |cx, cy| {
+            sx += cx;
+            sy += cy;
+            n += 1.0;
+        });
+        if n == 0.0 {
+            return None;
+        }
+        let (dx, dy) = (x - sx / n, y - sy / n);
+        let len = dx.hypot(dy);
+        (len > 1e-9).then(|| (dx / len, dy / len))
+    }
+}
+
+/// The centre of pixel (i, j), mm.
+#[inline(always)]
+pub fn pixel_centre(i: i32, j: i32) -> (f64, f64) {
+    ((i as f64 + 0.5) * PIXEL, (j as f64 + 0.5) * PIXEL)
+}
+
+/// The pixel a point lies in, as KSim finds it: truncate to whole mm, then halve.
+#[inline(always)]
+pub fn pixel_of(x: f64, y: f64) -> (i32, i32) {
+    ((x as i32) / 2, (y as i32) / 2)
+}
+
+/// Which side wall a contact belongs to, for its friction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Left,
+    Right,
+}
+
+/// One of the nine starting positions, 0 to 8.
+///
+/// Position k = 3 r + b, with r the robot's lateral slot and b the box's, each 0 = left,
+/// 1 = centre, 2 = right. [inferred: Table 1 pairs up mirror-wise, k with 8 - k, and 0, 4 and
+/// 8, with the robot straight behind the box, are the easy ones]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct StartPosition(u8);
+
+impl StartPosition {
+    /// The number of starting positions. [paper]
+    pub const COUNT: usize = 9;
+
+    /// Position `k`, if it is one of 0 to 8.
+    pub fn new(k: usize) -> Option<Self> {
+        (k < Self::COUNT).then_some(StartPosition(k as u8))
+    }
+
+    /// All nine, in order.
+    pub fn all() -> impl Iterator<Item = StartPosition> {
+        (0..Self::COUNT as u8).map(StartPosition)
+    }
+
+    pub fn index(self) -> usize {
+        self.0 as usize
+    }
+
+    /// The robot's slot (0 left, 1 centre, 2 right).
+    pub fn robot_slot(self) -> usize {
+        self.index() / 3
+    }
+
+    /// The box's slot.
+    pub fn box_slot(self) -> usize {
+        self.index() % 3
+    }
+
+    /// The mirror image about the corridor's centre line: 8 - k.
+    pub fn mirror(self) -> Self {
+        StartPosition(8 - self.0)
+    }
+}
+
+impl std::fmt::Display for StartPosition {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+/// The built world: the corridor's bitmap and everything derived from the parameters.
+#[derive(Clone, Debug)]
+pub struct World {
+    params: WorldParams,
+    bricks: Vec<Brick>,
+    bitmap: Bitmap,
+}
+
+impl World {
+    /// Build the corridor of SPEC 2 from validated parameters, and check that every starting
+    /// pose is free of the walls.
+    pub fn new(params: &WorldParams) -> Result<World, ParamError> {
+        params.validate()?;
+        let bricks = corridor_bricks(params);
+        let mut bitmap = Bitmap::empty();
+        for b in &bricks {
+            bitmap.draw(b);
+        }
+        let world = World {
+            params: params.clone(),
+            bricks,
+            bitmap,
+        };
+        for p in StartPosition::all() {
+            let (robot, (bx, by)) = world.start(p);
+            if !probes_clear(&world.bitmap, robot.x, robot.y) {
+                return Err(ParamError::new(
+                    "slot_offset",
+                    params.slot_offset,
+                    format!("puts the robot of position {p} into a wall"),
+                ));
+            }
+            if world.bitmap.disc_hits_wall(bx, by, params.box_radius) {
+                return Err(ParamError::new(
+                    "slot_offset",
+                    params.slot_offset,
+                    format!("puts the box of position {p} into a wall"),
+                ));
+            }
+        }
+        Ok(world)
+    }
+
+    pub fn params(&self) -> &WorldParams {
+        &self.params
+    }
+
+    pub fn bricks(&self) -> &[Brick] {
+        &self.bricks
+    }
+
+    pub fn bitmap(&self) -> &Bitmap {
+        &self.bitmap
+    }
+
+    pub fn box_radius(&self) -> f64 {
+        self.params.box_radius
+    }
+
+    pub fn noise(&self) -> bool {
+        self.params.noise
+    }
+
+    /// The side wall nearest to a point, for the box's friction against it.
+    pub fn side(&self, x: f64) -> Side {
+        if x < 0.5 * (self.params.corridor_left + self.params.corridor_right) {
+            Side::Left
+        } else {
+            Side::Right
+        }
+    }
+
+    /// The wall's friction on that side.
+    pub fn friction(&self, side: Side) -> f64 {
+        match side {
+            Side::Left => self.params.left_wall.friction,
+            Side::Right => self.params.right_wall.friction,
+        }
+    }
+
+    /// The robot's starting pose and the box's starting centre (SPEC 6).
+    pub fn start(&self, position: StartPosition) -> (Pose, (f64, f64)) {
+        let p = &self.params;
+        let centre = 0.5 * (p.corridor_left + p.corridor_right);
+        let slot = |s: usize| centre + (s as f64 - 1.0) * p.slot_offset;
+        let robot = Pose {
+            x: slot(position.robot_slot()),
+            y: p.robot_start_y,
+            alpha: START_HEADING,
+        };
+        let the_box = (slot(position.box_slot()), p.robot_start_y - p.start_gap);
+        (robot, the_box)
+    }
+
+    /// The distance between robot and box centres at which they touch.
+    pub fn touching(&self) -> f64 {
+        ROBOT_RADIUS + self.params.box_radius
+    }
+}
+
+/// The bricks of the corridor: a wall of upright bricks on each side, turned as the wall's
+/// pattern says, and a row of flat bricks closing each end.
+fn corridor_bricks(p: &WorldParams) -> Vec<Brick> {
+    let mut bricks = Vec::new();
+    let length = p.corridor_bottom - p.corridor_top;
+    let n = (length / BRICK_LENGTH).ceil() as usize;
+    let half = BRICK_THICKNESS / 2.0;
+    let side = |bricks: &mut Vec<Brick>, x: f64, wall: &WallParams| {
+        let pattern: Vec<char> = wall.pattern.chars().collect();
+        for k in 0..n {
+            let turn = match pattern[k % pattern.len()] {
+                '+' => wall.tilt_deg,
+                '-' => -wall.tilt_deg,
+                _ => 0.0,
+            };
+            bricks.push(Brick {
+                x,
+                y: p.corridor_top + BRICK_LENGTH * (k as f64 + 0.5),
+                angle_deg: 90.0 + turn,
+            });
+        }
+    };
+    side(&mut bricks, p.corridor_left - half, &p.left_wall);
+    side(&mut bricks, p.corridor_right + half, &p.right_wall);
+    // The ends span the walls' full thickness so that no corner is left open.
+    let (x0, x1) = (p.corridor_left - BRICK_THICKNESS, p.corridor_right + BRICK_THICKNESS);
+    let m = ((x1 - x0) / BRICK_LENGTH).ceil() as usize;
+    for y in [p.corridor_top - half, p.corridor_bottom + half] {
+        for k in 0..m {
+            bricks.push(Brick {
+                x: x0 + BRICK_LENGTH * (k as f64 + 0.5),
+                y,
+                angle_deg: 0.0,
+            });
+        }
+    }
+    bricks
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn smooth() -> World {
+        World::new(&WorldParams::default().with_smooth_walls()).unwrap()
+    }
+
+    #[test]
+    fn smooth_walls_have_their_faces_where_the_parameters_say() {
+        let w = smooth();
+        let b = w.bitmap();
+        let row = 250;
+        // Left wall: x in [360, 380] is pixels 180..=189; right: [620, 640] is 310..=319.
+        assert!(!b.occupied(179, row) && b.occupied(180, row) && b.occupied(189, row));
+        assert!(!b.occupied(190, row) && !b.occupied(309, row));
+        assert!(b.occupied(310, row) && b.occupied(319, row) && !b.occupied(320, row));
+        // Closed ends: y in [40, 60] and [940, 960].
+        assert!(b.occupied(250, 29) && !b.occupied(250, 30));
+        assert!(!b.occupied(250, 469) && b.occupied(250, 470) && b.occupied(250, 479));
+        assert!(b.occupied(-1, 0) && b.occupied(0, PIXELS));
+    }
+
+    #[test]
+    fn rough_bricks_jut_into_the_corridor_the_right_wall_more_often() {
+        let w = World::new(&WorldParams::default()).unwrap();
+        let b = w.bitmap();
+        let jut_rows = |i: i32| (30..470).filter(|&j| b.occupied(i, j)).count();
+        // Pixel 191 (x 382..384) lies inside the corridor of a smooth wall.
+        let (left, right) = (jut_rows(191), jut_rows(308));
+        assert!(left > 0 && right > left, "left {left} rows, right {right} rows");
+        // A 15 degree turn of a 20 x 50 brick juts under 7 mm, never 8.
+        assert_eq!(jut_rows(194), 0);
+        assert_eq!(jut_rows(305), 0);
+    }
+
+    #[test]
+    fn a_brick_is_rasterised_by_pixel_centres() {
+        let mut b = Bitmap::empty();
+        b.draw(&Brick {
+            x: 101.0,
+            y: 101.0,
+            angle_deg: 0.0,
+        });
+        // x in [76, 126], y in [91, 111]: centres x = 77..=125 (25) and y = 91..=111 (11).
+        let count = (0..PIXELS)
+            .flat_map(|j| (0..PIXELS).map(move |i| (i, j)))
+            .filter(|&(i, j)| b.occupied(i, j))
+            .count();
+        assert_eq!(count, 25 * 11);
+        assert!(b.occupied(38, 45) && !b.occupied(37, 45) && b.occupied(62, 55));
+        assert!(!b.occupied(63, 55) && !b.occupied(50, 56) && !b.occupied(50, 44));
+    }
+
+    #[test]
+    fn the_disc_test_skips_open_space_and_finds_walls() {
+        let w = smooth();
+        let b = w.bitmap();
+        assert!(!b.disc_hits_wall(500.0, 500.0, 20.0));
+        assert!(!b.disc_hits_wall(400.5, 500.0, 20.0));
+        // The left wall's last pixel centre is x = 379: strictly inside only from x < 399.
+        assert!(!b.disc_hits_wall(399.0, 500.0, 20.0));
+        assert!(b.disc_hits_wall(398.5, 500.0, 20.0));
+        let (nx, ny) = b.wall_normal(398.5, 500.0, 20.0).unwrap();
+        assert!((nx - 1.0).abs() < 1e-9 && ny.abs() < 1e-9);
+        let (nx, _) = b.wall_normal(601.5, 500.0, 20.0).unwrap();
+        assert!((nx + 1.0).abs() < 1e-9);
+        assert_eq!(b.wall_normal(500.0, 500.0, 20.0), None);
+    }
+
+    #[test]
+    fn starting_positions_follow_the_slots() {
+        let w = World::new(&WorldParams::default()).unwrap();
+        let p = |k| StartPosition::new(k).unwrap();
+        let (r, b) = w.start(p(4));
+        assert_eq!((r.x, r.y, b), (500.0, 850.0, (500.0, 720.0)));
+        let (r, b) = w.start(p(5));
+        assert_eq!((r.x, b.0), (500.0, 570.0));
+        let (r, b) = w.start(p(6));
+        assert_eq!((r.x, b.0), (570.0, 430.0));
+        assert_eq!(p(2).mirror(), p(6));
+        assert_eq!(StartPosition::new(9), None);
+    }
+
+    #[test]
+    fn a_start_inside_a_wall_is_refused() {
+        let p = WorldParams {
+            slot_offset: 100.0,
+            ..WorldParams::default()
+        };
+        let e = World::new(&p).unwrap_err();
+        assert_eq!(e.key, "slot_offset");
+    }
+}
