@@ -12,5 +12,8 @@
 //! - [`khepera::trial`]: one episode of 100 steps from a starting position, giving an
 //!   [`khepera::Outcome`] (its fitness) and, on request, a [`khepera::Trace`].
 
-pub mod seed;
+pub mod files;
 pub mod khepera;
+pub mod report;
+pub mod seed;
+pub mod stats;

@@ -14,7 +14,7 @@ mod world;
 
 pub use params::{ParamError, WallParams, WorldParams};
 pub use pushing::OVERLAP_TOLERANCE;
-pub use robot::{Motors, PROBES, Pose};
+pub use robot::{Motors, PROBES, Pose, wrap as wrap_angle};
 pub use sensors::SENSORS;
 pub use trial::{Constant, Controller, Outcome, STEPS, Trace, traced_trial, trial};
 pub use world::{Bitmap, Brick, PIXEL, StartPosition, World, pixel_of};

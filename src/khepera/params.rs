@@ -200,7 +200,10 @@ impl WorldParams {
                 format!("must exceed robot radius + box radius = {touching} mm"),
             ));
         }
-        for (name, wall) in [("left_wall", &self.left_wall), ("right_wall", &self.right_wall)] {
+        for (name, wall) in [
+            ("left_wall", &self.left_wall),
+            ("right_wall", &self.right_wall),
+        ] {
             if !(0.0..=45.0).contains(&wall.tilt_deg) {
                 return Err(ParamError::new(
                     &format!("{name}.tilt_deg"),
@@ -241,7 +244,10 @@ mod tests {
     #[test]
     fn the_committed_world_file_is_the_default() {
         let text = include_str!("../../worlds/default.toml");
-        assert_eq!(WorldParams::from_toml(text).unwrap(), WorldParams::default());
+        assert_eq!(
+            WorldParams::from_toml(text).unwrap(),
+            WorldParams::default()
+        );
     }
 
     #[test]
@@ -271,18 +277,25 @@ mod tests {
         p.right_wall.friction = 1.5;
         let e = p.validate().unwrap_err();
         assert_eq!(e.key, "right_wall.friction");
-        assert_eq!(e.to_string(), "right_wall.friction = 1.5: must lie between 0 and 1");
+        assert_eq!(
+            e.to_string(),
+            "right_wall.friction = 1.5: must lie between 0 and 1"
+        );
 
-        let mut p = WorldParams::default();
-        p.box_radius = f64::NAN;
+        let p = WorldParams {
+            box_radius: f64::NAN,
+            ..WorldParams::default()
+        };
         assert_eq!(p.validate().unwrap_err().key, "box_radius");
 
         let mut p = WorldParams::default();
         p.left_wall.pattern = "..x".into();
         assert_eq!(p.validate().unwrap_err().key, "left_wall.pattern");
 
-        let mut p = WorldParams::default();
-        p.start_gap = 40.0;
+        let p = WorldParams {
+            start_gap: 40.0,
+            ..WorldParams::default()
+        };
         assert_eq!(p.validate().unwrap_err().key, "start_gap");
 
         assert_eq!(WorldParams::default().validate(), Ok(()));

@@ -69,7 +69,10 @@ fn slide(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64, f64) {
     let (px, py) = (target.0 - from.0, target.1 - from.1);
     let into = (px * nx + py * ny).min(0.0);
     let keep = 1.0 - world.friction(world.side(target.0));
-    let moved = (from.0 + (px - into * nx) * keep, from.1 + (py - into * ny) * keep);
+    let moved = (
+        from.0 + (px - into * nx) * keep,
+        from.1 + (py - into * ny) * keep,
+    );
     if bitmap.disc_hits_wall(moved.0, moved.1, r) {
         from
     } else {
@@ -91,7 +94,11 @@ mod tests {
     }
 
     fn up(x: f64, y: f64) -> Pose {
-        Pose { x, y, alpha: FRAC_PI_2 }
+        Pose {
+            x,
+            y,
+            alpha: FRAC_PI_2,
+        }
     }
 
     #[test]
@@ -128,7 +135,10 @@ mod tests {
         let free = slid(0.0);
         let rough = slid(0.5);
         assert!((free.0 - bx).abs() < 0.05, "{free:?}");
-        assert!(free.1 < by - 3.0 && rough.1 < by && rough.1 > free.1, "{free:?} {rough:?}");
+        assert!(
+            free.1 < by - 3.0 && rough.1 < by && rough.1 > free.1,
+            "{free:?} {rough:?}"
+        );
         assert!(((by - rough.1) - 0.5 * (by - free.1)).abs() < 1e-9);
         assert_eq!(slid(1.0), (bx, by));
     }

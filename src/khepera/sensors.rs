@@ -32,15 +32,28 @@ const POSES: [(f64, f64, f64, f64); SENSORS] = [
 /// The 3 rays of 5 samples: (sx, sy, value) in pixels relative to the sensor's pixel and
 /// direction, nearest first. [ksim]
 pub const RAYS: [[(i8, i8, u16); 5]; 3] = [
-    [(-2, 2, 1023), (-4, 4, 800), (-5, 8, 600), (-7, 13, 400), (-9, 20, 60)],
-    [(0, 6, 900), (0, 10, 750), (0, 16, 650), (0, 22, 160), (0, 29, 40)],
-    [(2, 2, 1023), (4, 4, 800), (5, 8, 600), (7, 13, 400), (9, 20, 60)],
+    [
+        (-2, 2, 1023),
+        (-4, 4, 800),
+        (-5, 8, 600),
+        (-7, 13, 400),
+        (-9, 20, 60),
+    ],
+    [
+        (0, 6, 900),
+        (0, 10, 750),
+        (0, 16, 650),
+        (0, 22, 160),
+        (0, 29, 40),
+    ],
+    [
+        (2, 2, 1023),
+        (4, 4, 800),
+        (5, 8, 600),
+        (7, 13, 400),
+        (9, 20, 60),
+    ],
 ];
-
-/// The farthest a sample's pixel centre can lie from its sensor's true position, mm: 29
-/// pixels out, plus a pixel's worth of truncation in the sensor's and the sample's position,
-/// plus half a pixel's diagonal to the centre.
-const REACH: f64 = 29.0 * PIXEL + 2.0 * PIXEL + PIXEL;
 
 /// Below this sum a noisy reading is replaced by uniform background noise 0..=6. [ksim]
 const NOISE_FLOOR: u32 = 7;
@@ -63,9 +76,71 @@ impl Disc {
     }
 }
 
-/// The noiseless sum of sensor `k`'s three rays, for a robot at `pose`.
+/// Each ray's bounding rectangle in the sample frame, pixels: (sx min, sx max, sy min, sy max).
+const RAY_BOUNDS: [(f64, f64, f64, f64); 3] = [
+    (-9.0, -2.0, 2.0, 20.0),
+    (0.0, 0.0, 6.0, 29.0),
+    (2.0, 9.0, 2.0, 20.0),
+];
+
+/// For each sample, the smallest clearance (see [`Bitmap::clearance`]) at which it cannot
+/// land on a wall. From the sensor's pixel, the sample's pixel lies at most
+/// ceil(|(sx, sy)|) pixels away along either axis (rotation keeps the length; truncation
+/// adds less than one), so a wall that near must be at least that near.
+const fn wall_free_at(sx: i8, sy: i8) -> u8 {
+    // The ceiling of the Euclidean length, by integer search (const fn has no sqrt).
+    let sq = (sx as i32) * (sx as i32) + (sy as i32) * (sy as i32);
+    let mut n = 0;
+    while n * n < sq {
+        n += 1;
+    }
+    (n + 1) as u8
+}
+
+const fn wall_free_table() -> [[u8; 5]; 3] {
+    let mut t = [[0; 5]; 3];
+    let mut r = 0;
+    while r < 3 {
+        let mut k = 0;
+        while k < 5 {
+            t[r][k] = wall_free_at(RAYS[r][k].0, RAYS[r][k].1);
+            k += 1;
+        }
+        r += 1;
+    }
+    t
+}
+
+/// [`wall_free_at`] of every sample.
+const WALL_FREE: [[u8; 5]; 3] = wall_free_table();
+
+/// Each ray's samples lie within a radius of a centre point, in the sample frame, pixels:
+/// (centre sx, centre sy, radius). A ray whose centre's pixel has a clearance beyond the
+/// radius plus one (truncation moves a sample's pixel by under one pixel against the
+/// centre's) can meet no wall: this is what skips the rays pointing away from a wall.
+const RAY_FANS: [(f64, f64, f64); 3] = [(-5.5, 11.0, 9.7), (0.0, 17.5, 11.5), (5.5, 11.0, 9.7)];
+
+/// A sample's pixel centre lies within this many pixels of the sample's exact point (half a
+/// pixel's diagonal), so a sample farther than the box's radius plus this from its centre
+/// cannot see the box.
+const CENTRE_SLACK: f64 = std::f64::consts::FRAC_1_SQRT_2;
+
+/// The noiseless sum of sensor `k`'s three rays, for a robot at `pose` whose heading has
+/// sine `sin_a` and cosine `cos_a`.
+///
+/// The result is exactly KSim's rule; the tests in it only skip samples that provably cannot
+/// hit: samples nearer to the sensor than the walls' clearance test no wall pixel, and
+/// samples far from the box (measured in the sample frame, where the table's offsets are
+/// exact) test no box.
 #[inline(always)]
-pub fn raw_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, sin_a: f64, cos_a: f64, k: usize) -> u32 {
+pub fn raw_reading(
+    bitmap: &Bitmap,
+    the_box: &Disc,
+    pose: Pose,
+    sin_a: f64,
+    cos_a: f64,
+    k: usize,
+) -> u32 {
     let (xi, yi, ca, sa) = POSES[k];
     let xs = pose.x - yi * sin_a + xi * cos_a;
     let ys = pose.y - yi * cos_a - xi * sin_a;
@@ -73,15 +148,41 @@ pub fn raw_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, sin_a: f64, cos_
     // The sensor's direction alpha + a_k, by the angle-sum identities.
     let c = cos_a * ca - sin_a * sa;
     let s = sin_a * ca + cos_a * sa;
-    let near_box = (xs - the_box.x).powi(2) + (ys - the_box.y).powi(2) < (REACH + the_box.r).powi(2);
     let (fx, fy) = (f64::from(px), f64::from(py));
+    // The box's centre in the sample frame, pixels: the inverse of the sample rotation.
+    let (dx, dy) = (the_box.x / PIXEL - 0.5 - fx, the_box.y / PIXEL - 0.5 - fy);
+    let (box_sx, box_sy) = (dx * s + dy * c, dx * c - dy * s);
+    let box_reach = the_box.r / PIXEL + CENTRE_SLACK;
+    let clearance = bitmap.clearance(px, py);
     let mut sum = 0;
-    for ray in &RAYS {
-        for &(sx, sy, value) in ray {
+    for (r, ray) in RAYS.iter().enumerate() {
+        let (x0, x1, y0, y1) = RAY_BOUNDS[r];
+        let box_near_ray = box_sx + box_reach > x0
+            && box_sx - box_reach < x1
+            && box_sy + box_reach > y0
+            && box_sy - box_reach < y1;
+        // A ray's last sample is its farthest.
+        let mut walls_near_ray = clearance < WALL_FREE[r][4];
+        if walls_near_ray {
+            let (cx, cy, radius) = RAY_FANS[r];
+            let ci = (fx + cy * c + cx * s) as i32;
+            let cj = (fy + cx * c - cy * s) as i32;
+            walls_near_ray = f64::from(bitmap.clearance(ci, cj)) <= radius + 1.0;
+        }
+        if !walls_near_ray && !box_near_ray {
+            continue;
+        }
+        for (&(sx, sy, value), &free) in ray.iter().zip(&WALL_FREE[r]) {
+            let walls = walls_near_ray && clearance < free;
             let (sx, sy) = (f64::from(sx), f64::from(sy));
+            let box_near = box_near_ray
+                && (sx - box_sx).powi(2) + (sy - box_sy).powi(2) < box_reach * box_reach;
+            if !walls && !box_near {
+                continue;
+            }
             let i = (fx + sy * c + sx * s) as i32;
             let j = (fy + sx * c - sy * s) as i32;
-            if bitmap.occupied(i, j) || (near_box && the_box.covers_pixel(i, j)) {
+            if (walls && bitmap.occupied(i, j)) || (box_near && the_box.covers_pixel(i, j)) {
                 sum += u32::from(value);
                 break;
             }
@@ -108,16 +209,40 @@ fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
     }
 }
 
+/// No sample of any sensor can land farther from the robot's pixel than this many pixels
+/// along either axis: sensors sit within 25.1 mm of the centre, samples within 58 mm of
+/// their sensor, and truncation adds 2.5 pixels.
+const ROBOT_SENSE_REACH: u8 = 45;
+/// No sample of any sensor can land farther than this from the robot's centre, mm, so a
+/// box farther than this plus its radius is seen by none.
+const ROBOT_SENSE_RADIUS: f64 = 25.1 + 58.0 + 5.0;
+
 /// All 8 readings for a robot at `pose`, with noise when a generator is given.
+///
+/// When no wall is within reach of the robot and the box is far from it, no sensor can see
+/// anything: all read 0 before noise, as their rays would, without casting them.
 #[inline]
-pub fn read(bitmap: &Bitmap, the_box: &Disc, pose: Pose, mut rng: Option<&mut Rng>) -> [u16; SENSORS] {
+pub fn read(
+    bitmap: &Bitmap,
+    the_box: &Disc,
+    pose: Pose,
+    mut rng: Option<&mut Rng>,
+) -> [u16; SENSORS] {
     let (sin_a, cos_a) = pose.alpha.sin_cos();
-    std::array::from_fn(|k| {
-        noisy(
-            raw_reading(bitmap, the_box, pose, sin_a, cos_a, k),
-            rng.as_deref_mut(),
-        )
-    })
+    let (ri, rj) = pixel_of(pose.x, pose.y);
+    let walls = bitmap.clearance(ri, rj) <= ROBOT_SENSE_REACH;
+    let (dx, dy) = (the_box.x - pose.x, the_box.y - pose.y);
+    let sees_box = dx * dx + dy * dy < (ROBOT_SENSE_RADIUS + the_box.r).powi(2);
+    let mut readings = [0; SENSORS];
+    for (k, reading) in readings.iter_mut().enumerate() {
+        let sum = if walls || sees_box {
+            raw_reading(bitmap, the_box, pose, sin_a, cos_a, k)
+        } else {
+            0
+        };
+        *reading = noisy(sum, rng.as_deref_mut());
+    }
+    readings
 }
 
 #[cfg(test)]
@@ -158,7 +283,11 @@ mod tests {
         for tenth in 0..700 {
             let gap = f64::from(tenth) / 10.0; // mm from the sensor to the wall face
             let x = 620.0 - gap - 24.5;
-            let pose = Pose { x, y: 500.0, alpha: 0.0 };
+            let pose = Pose {
+                x,
+                y: 500.0,
+                alpha: 0.0,
+            };
             for k in [2, 3] {
                 let (xi, _, _, _) = POSES[k];
                 let (px, _) = pixel_of(x + xi, 500.0);
@@ -176,7 +305,11 @@ mod tests {
     #[test]
     fn a_sensor_turned_away_from_the_wall_reads_nothing() {
         let w = smooth();
-        let pose = Pose { x: 590.0, y: 500.0, alpha: PI };
+        let pose = Pose {
+            x: 590.0,
+            y: 500.0,
+            alpha: PI,
+        };
         let r = read(w.bitmap(), &FAR_BOX, pose, None);
         // The back sensors 6 and 7 face the right wall at 30.5 mm: both see it.
         assert_eq!(r[..6], [0; 6]);
@@ -186,8 +319,16 @@ mod tests {
     #[test]
     fn the_box_is_visible() {
         let w = smooth();
-        let pose = Pose { x: 500.0, y: 500.0, alpha: PI / 2.0 };
-        let near = Disc { x: 500.0, y: 450.0, r: 20.0 };
+        let pose = Pose {
+            x: 500.0,
+            y: 500.0,
+            alpha: PI / 2.0,
+        };
+        let near = Disc {
+            x: 500.0,
+            y: 450.0,
+            r: 20.0,
+        };
         let r = read(w.bitmap(), &near, pose, None);
         assert!(r[2] > 0 && r[3] > 0, "{r:?}");
         assert_eq!([r[0], r[5], r[6], r[7]], [0; 4]);

@@ -54,11 +54,18 @@ impl Brick {
     }
 }
 
-/// The bitmap of wall pixels, one bit each (about 31 KB), with a coarse map of occupied cells.
+/// Clearances are counted up to this many pixels; anything farther is "far".
+const CLEARANCE_CAP: u8 = 64;
+
+/// The bitmap of wall pixels, one bit each (about 31 KB), with two maps that let the hot
+/// paths skip work that provably finds nothing, and change no result: the 8 x 8 pixel
+/// cells that hold any wall, and each pixel's clearance, the Chebyshev distance in pixels to
+/// the nearest wall pixel or the world's edge.
 #[derive(Clone, Debug)]
 pub struct Bitmap {
     bits: Vec<u64>,
     cells: Vec<bool>,
+    clearance: Vec<u8>,
 }
 
 impl Bitmap {
@@ -66,6 +73,65 @@ impl Bitmap {
         Bitmap {
             bits: vec![0; WORDS_PER_ROW * PIXELS as usize],
             cells: vec![false; (CELLS * CELLS) as usize],
+            clearance: vec![0; (PIXELS * PIXELS) as usize],
+        }
+    }
+
+    /// Measure every pixel's clearance: the two-pass distance transform with the 3 x 3
+    /// mask of ones, exact for the Chebyshev distance. Outside the world counts as wall.
+    fn measure_clearance(&mut self) {
+        let n = PIXELS;
+        let at = |i: i32, j: i32| (j * n + i) as usize;
+        let mut d: Vec<u8> = (0..n * n)
+            .map(|k| {
+                if self.occupied(k % n, k / n) {
+                    0
+                } else {
+                    CLEARANCE_CAP
+                }
+            })
+            .collect();
+        // Outside the world is wall, one pixel beyond the edge.
+        let get = |d: &[u8], i: i32, j: i32| {
+            if i < 0 || j < 0 || i >= n || j >= n {
+                0
+            } else {
+                d[at(i, j)]
+            }
+        };
+        for j in 0..n {
+            for i in 0..n {
+                let m = [(-1, -1), (0, -1), (1, -1), (-1, 0)]
+                    .iter()
+                    .map(|&(di, dj)| get(&d, i + di, j + dj))
+                    .min()
+                    .unwrap_or(CLEARANCE_CAP);
+                let k = at(i, j);
+                d[k] = d[k].min(m.saturating_add(1));
+            }
+        }
+        for j in (0..n).rev() {
+            for i in (0..n).rev() {
+                let m = [(1, 1), (0, 1), (-1, 1), (1, 0)]
+                    .iter()
+                    .map(|&(di, dj)| get(&d, i + di, j + dj))
+                    .min()
+                    .unwrap_or(CLEARANCE_CAP);
+                let k = at(i, j);
+                d[k] = d[k].min(m.saturating_add(1));
+            }
+        }
+        self.clearance = d;
+    }
+
+    /// The Chebyshev distance in pixels from pixel (i, j) to the nearest wall pixel (or the
+    /// world's edge), capped at 64: every pixel nearer than this is free.
+    #[inline(always)]
+    pub fn clearance(&self, i: i32, j: i32) -> u8 {
+        if (i as u32) < PIXELS as u32 && (j as u32) < PIXELS as u32 {
+            self.clearance[(j * PIXELS + i) as usize]
+        } else {
+            0
         }
     }
 
@@ -118,8 +184,14 @@ impl Bitmap {
     /// The wall pixels whose centres lie strictly inside the disc, through `f`; returns
     /// whether there were any. Pixels outside the world count, at their would-be centres.
     fn disc_pixels(&self, x: f64, y: f64, r: f64, mut f: impl FnMut(f64, f64)) -> bool {
-        let (i0, i1) = (((x - r) / PIXEL).floor() as i32, ((x + r) / PIXEL).floor() as i32);
-        let (j0, j1) = (((y - r) / PIXEL).floor() as i32, ((y + r) / PIXEL).floor() as i32);
+        let (i0, i1) = (
+            ((x - r) / PIXEL).floor() as i32,
+            ((x + r) / PIXEL).floor() as i32,
+        );
+        let (j0, j1) = (
+            ((y - r) / PIXEL).floor() as i32,
+            ((y + r) / PIXEL).floor() as i32,
+        );
         if !self.any_cell(i0, i1, j0, j1) {
             return false;
         }
@@ -244,6 +316,7 @@ impl World {
         for b in &bricks {
             bitmap.draw(b);
         }
+        bitmap.measure_clearance();
         let world = World {
             params: params.clone(),
             bricks,
@@ -351,7 +424,10 @@ fn corridor_bricks(p: &WorldParams) -> Vec<Brick> {
     side(&mut bricks, p.corridor_left - half, &p.left_wall);
     side(&mut bricks, p.corridor_right + half, &p.right_wall);
     // The ends span the walls' full thickness so that no corner is left open.
-    let (x0, x1) = (p.corridor_left - BRICK_THICKNESS, p.corridor_right + BRICK_THICKNESS);
+    let (x0, x1) = (
+        p.corridor_left - BRICK_THICKNESS,
+        p.corridor_right + BRICK_THICKNESS,
+    );
     let m = ((x1 - x0) / BRICK_LENGTH).ceil() as usize;
     for y in [p.corridor_top - half, p.corridor_bottom + half] {
         for k in 0..m {
@@ -395,7 +471,10 @@ mod tests {
         let jut_rows = |i: i32| (30..470).filter(|&j| b.occupied(i, j)).count();
         // Pixel 191 (x 382..384) lies inside the corridor of a smooth wall.
         let (left, right) = (jut_rows(191), jut_rows(308));
-        assert!(left > 0 && right > left, "left {left} rows, right {right} rows");
+        assert!(
+            left > 0 && right > left,
+            "left {left} rows, right {right} rows"
+        );
         // A 15 degree turn of a 20 x 50 brick juts under 7 mm, never 8.
         assert_eq!(jut_rows(194), 0);
         assert_eq!(jut_rows(305), 0);
@@ -433,6 +512,25 @@ mod tests {
         let (nx, _) = b.wall_normal(601.5, 500.0, 20.0).unwrap();
         assert!((nx + 1.0).abs() < 1e-9);
         assert_eq!(b.wall_normal(500.0, 500.0, 20.0), None);
+    }
+
+    #[test]
+    fn clearance_is_the_chebyshev_distance_to_the_nearest_wall() {
+        let w = World::new(&WorldParams::default()).unwrap();
+        let b = w.bitmap();
+        // Brute force on a sample of pixels across the corridor and the walls.
+        for j in (0..PIXELS).step_by(7) {
+            for i in (150..350).step_by(3) {
+                let want = (0..=i32::from(CLEARANCE_CAP))
+                    .find(|&r| (j - r..=j + r).any(|y| (i - r..=i + r).any(|x| b.occupied(x, y))))
+                    .unwrap_or(i32::from(CLEARANCE_CAP));
+                assert_eq!(i32::from(b.clearance(i, j)), want, "pixel ({i}, {j})");
+            }
+        }
+        assert_eq!(b.clearance(190, 250), 1);
+        assert_eq!(b.clearance(189, 250), 0);
+        assert_eq!(b.clearance(-1, 250), 0);
+        assert_eq!(b.clearance(0, 250), 1);
     }
 
     #[test]

@@ -1,0 +1,177 @@
+//! The corridor and trajectories of robot and box, drawn as SVG in the layout of the paper's
+//! Figure 3: one panel per starting position, three to a row.
+
+use crate::khepera::{Outcome, ROBOT_RADIUS, StartPosition, Trace, World};
+use std::fmt::Write;
+
+/// One panel: a starting position and what a controller did from it.
+pub struct Panel {
+    pub position: StartPosition,
+    pub outcome: Outcome,
+    pub trace: Trace,
+}
+
+/// Margin around the corridor inside a panel, mm.
+const MARGIN: f64 = 40.0;
+/// Room above a panel for its label, mm.
+const LABEL: f64 = 50.0;
+/// Gap between panels, mm.
+const GAP: f64 = 30.0;
+/// Panels to a row, as in the paper's Figure 3.
+const COLUMNS: usize = 3;
+/// Width of the whole drawing, in SVG user units of the viewer (pixels).
+const WIDTH_PX: f64 = 720.0;
+
+/// Draw the panels under a title. The drawing uses KSim's frame (y downwards) directly, so
+/// the box is pushed up the page as in the paper.
+pub fn trajectories_svg(world: &World, title: &str, panels: &[Panel]) -> String {
+    let p = world.params();
+    let (x0, y0) = (p.corridor_left - MARGIN, p.corridor_top - MARGIN);
+    let (w, h) = (
+        p.corridor_right - p.corridor_left + 2.0 * MARGIN,
+        p.corridor_bottom - p.corridor_top + 2.0 * MARGIN,
+    );
+    let rows = panels.len().div_ceil(COLUMNS).max(1);
+    let cols = panels.len().clamp(1, COLUMNS);
+    let total_w = cols as f64 * (w + GAP) + GAP;
+    let total_h = LABEL + rows as f64 * (h + LABEL + GAP) + GAP;
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" xmlns:xlink="http://www.w3.org/1999/xlink" width="{:.0}" height="{:.0}" viewBox="0 0 {total_w:.1} {total_h:.1}" font-family="sans-serif">"#,
+        WIDTH_PX,
+        WIDTH_PX * total_h / total_w
+    );
+    let _ = writeln!(
+        s,
+        r#"<rect width="100%" height="100%" fill="white"/><text x="{GAP}" y="{:.1}" font-size="32">{}</text>"#,
+        LABEL * 0.7,
+        escape(title)
+    );
+    let _ = writeln!(
+        s,
+        r##"<defs><clipPath id="panel"><rect x="{x0}" y="{y0}" width="{w}" height="{h}"/></clipPath><g id="walls" fill="#777" stroke="none">"##
+    );
+    for b in world.bricks() {
+        let pts: Vec<String> = b
+            .corners()
+            .iter()
+            .map(|(x, y)| format!("{x:.2},{y:.2}"))
+            .collect();
+        let _ = writeln!(s, r#"<polygon points="{}"/>"#, pts.join(" "));
+    }
+    let _ = writeln!(s, "</g></defs>");
+    let r = world.box_radius();
+    for (n, panel) in panels.iter().enumerate() {
+        let (col, row) = (n % COLUMNS, n / COLUMNS);
+        let (ox, oy) = (
+            GAP + col as f64 * (w + GAP),
+            LABEL + GAP + row as f64 * (h + LABEL + GAP),
+        );
+        let _ = writeln!(
+            s,
+            r#"<g transform="translate({ox:.1} {oy:.1})"><text x="0" y="{:.1}" font-size="30">position {} <tspan font-size="24">F = {:.1}</tspan></text>"#,
+            LABEL * 0.6,
+            panel.position,
+            panel.outcome.fitness
+        );
+        let _ = writeln!(
+            s,
+            r##"<g transform="translate({:.1} {:.1})" clip-path="url(#panel)"><rect x="{x0}" y="{y0}" width="{w}" height="{h}" fill="#fafafa" stroke="#ccc"/><use href="#walls" xlink:href="#walls"/>"##,
+            -x0,
+            LABEL - y0
+        );
+        let t = &panel.trace;
+        let robot: Vec<(f64, f64)> = t.robot.iter().map(|p| (p.x, p.y)).collect();
+        polyline(&mut s, &robot, "#1f5fbf");
+        polyline(&mut s, &t.boxes, "#d2691e");
+        if let (Some(first), Some(last)) = (t.robot.first(), t.robot.last()) {
+            robot_circle(&mut s, first.x, first.y, first.alpha, true);
+            robot_circle(&mut s, last.x, last.y, last.alpha, false);
+        }
+        if let (Some(first), Some(last)) = (t.boxes.first(), t.boxes.last()) {
+            box_circle(&mut s, *first, r, true);
+            box_circle(&mut s, *last, r, false);
+        }
+        let _ = writeln!(s, "</g></g>");
+    }
+    s.push_str("</svg>\n");
+    s
+}
+
+fn polyline(s: &mut String, pts: &[(f64, f64)], colour: &str) {
+    let pts: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
+    let _ = writeln!(
+        s,
+        r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="2.5"/>"#,
+        pts.join(" ")
+    );
+}
+
+fn robot_circle(s: &mut String, x: f64, y: f64, alpha: f64, start: bool) {
+    let dash = if start {
+        r#" stroke-dasharray="6 4""#
+    } else {
+        ""
+    };
+    let (hx, hy) = (
+        x + ROBOT_RADIUS * alpha.cos(),
+        y - ROBOT_RADIUS * alpha.sin(),
+    );
+    let _ = writeln!(
+        s,
+        r##"<circle cx="{x:.1}" cy="{y:.1}" r="{ROBOT_RADIUS}" fill="none" stroke="#1f5fbf" stroke-width="3"{dash}/><line x1="{x:.1}" y1="{y:.1}" x2="{hx:.1}" y2="{hy:.1}" stroke="#1f5fbf" stroke-width="3"/>"##
+    );
+}
+
+fn box_circle(s: &mut String, (x, y): (f64, f64), r: f64, start: bool) {
+    let dash = if start {
+        r#" stroke-dasharray="5 3""#
+    } else {
+        ""
+    };
+    let _ = writeln!(
+        s,
+        r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r}" fill="none" stroke="#d2691e" stroke-width="3"{dash}/>"##
+    );
+}
+
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::khepera::{Constant, Motors, WorldParams, traced_trial};
+    use crate::seed::Seed;
+
+    #[test]
+    fn a_drawing_has_a_panel_per_position_with_its_paths() {
+        let w = World::new(&WorldParams::default()).unwrap();
+        let panels: Vec<Panel> = [0, 4, 8]
+            .into_iter()
+            .map(|k| {
+                let position = StartPosition::new(k).unwrap();
+                let mut c = Constant(Motors::new(10, 10));
+                let (outcome, trace) = traced_trial(&w, &mut c, position, Seed::new(1));
+                Panel {
+                    position,
+                    outcome,
+                    trace,
+                }
+            })
+            .collect();
+        let svg = trajectories_svg(&w, "a < b & c", &panels);
+        assert!(svg.starts_with("<svg") && svg.ends_with("</svg>\n"));
+        assert!(svg.contains("a &lt; b &amp; c"));
+        for k in [0, 4, 8] {
+            assert!(svg.contains(&format!("position {k} ")), "panel {k}");
+        }
+        assert_eq!(svg.matches("<polyline").count(), 6);
+        assert_eq!(svg.matches("<circle").count(), 12);
+        assert_eq!(svg.matches("<polygon").count(), w.bricks().len());
+    }
+}

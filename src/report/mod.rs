@@ -1,0 +1,3 @@
+//! Reports: figures (SVG) drawn from traces and records.
+
+pub mod figure;

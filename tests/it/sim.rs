@@ -1,0 +1,230 @@
+//! The simulator's contract, on the default world and on variants of it.
+
+use islands::khepera::{
+    Constant, Controller, Motors, OVERLAP_TOLERANCE, PROBES, SENSORS, StartPosition, World,
+    WorldParams, pixel_of, traced_trial, trial,
+};
+use islands::seed::Seed;
+use proptest::prelude::*;
+
+fn default_world() -> World {
+    World::new(&WorldParams::default()).unwrap()
+}
+
+fn position(k: usize) -> StartPosition {
+    StartPosition::new(k).unwrap()
+}
+
+fn constant(left: i32, right: i32) -> Constant {
+    Constant(Motors::new(left, right))
+}
+
+#[test]
+fn full_speed_from_position_4_scores_about_390() {
+    let w = default_world();
+    let root = Seed::new(11);
+    let n = 50;
+    let mean = (0..n)
+        .map(|i| trial(&w, &mut constant(10, 10), position(4), root.child(i)).fitness)
+        .sum::<f64>()
+        / n as f64;
+    assert!((360.0..=420.0).contains(&mean), "mean {mean}");
+}
+
+#[test]
+fn standing_still_scores_minus_half_the_starting_gap() {
+    let w = default_world();
+    for k in 0..9 {
+        let p = position(k);
+        let (robot, b) = w.start(p);
+        let gap = (robot.x - b.0).hypot(robot.y - b.1);
+        let o = trial(&w, &mut constant(0, 0), p, Seed::new(k as u64));
+        assert_eq!(o.fitness, -0.5 * gap, "position {k}");
+        assert_eq!(o.box_displacement, 0.0);
+    }
+}
+
+#[test]
+fn spinning_in_place_leaves_the_box_where_it_was() {
+    let w = default_world();
+    let (o, trace) = traced_trial(&w, &mut constant(10, -10), position(4), Seed::new(5));
+    assert_eq!(o.box_displacement, 0.0);
+    let start = trace.robot[0];
+    for p in &trace.robot {
+        assert!((p.x - start.x).abs() < 1e-9 && (p.y - start.y).abs() < 1e-9);
+    }
+    // About 0.2 rad a step, clockwise on screen: 100 steps turn about 20 rad.
+    let turned: f64 = trace
+        .robot
+        .windows(2)
+        .map(|w| islands::khepera::wrap_angle(w[1].alpha - w[0].alpha))
+        .sum();
+    assert!((-21.0..=-19.0).contains(&turned), "{turned}");
+}
+
+#[test]
+fn a_trace_has_every_step_and_ends_at_the_outcome() {
+    let w = default_world();
+    let (o, t) = traced_trial(&w, &mut constant(10, 9), position(2), Seed::new(1));
+    assert_eq!(t.robot.len(), islands::khepera::STEPS + 1);
+    assert_eq!(t.boxes.len(), islands::khepera::STEPS + 1);
+    let (r, b) = (t.robot[100], t.boxes[100]);
+    assert_eq!(o.final_distance, (r.x - b.0).hypot(r.y - b.1));
+    assert_eq!(
+        o,
+        trial(&w, &mut constant(10, 9), position(2), Seed::new(1))
+    );
+}
+
+#[test]
+fn the_same_seed_gives_the_same_trace_and_another_seed_another() {
+    let w = default_world();
+    let run = |s| traced_trial(&w, &mut constant(10, 7), position(5), Seed::new(s));
+    let (a, b, c) = (run(3), run(3), run(4));
+    let bits = |t: &islands::khepera::Trace| {
+        t.robot
+            .iter()
+            .flat_map(|p| [p.x.to_bits(), p.y.to_bits(), p.alpha.to_bits()])
+            .chain(t.boxes.iter().flat_map(|b| [b.0.to_bits(), b.1.to_bits()]))
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(bits(&a.1), bits(&b.1));
+    assert_eq!(a.0.fitness.to_bits(), b.0.fitness.to_bits());
+    assert_ne!(bits(&a.1), bits(&c.1));
+}
+
+#[test]
+fn constant_drives_mirror_each_other_between_k_and_8_minus_k() {
+    let mut p = WorldParams::default().with_smooth_walls();
+    p.noise = false;
+    let w = World::new(&p).unwrap();
+    let centre = 0.5 * (p.corridor_left + p.corridor_right);
+    let pixel = islands::khepera::PIXEL;
+    let drives = [(10, 10), (10, 8), (6, 10), (10, 3), (-4, 9), (10, -2)];
+    for k in 0..9 {
+        for &(l, r) in &drives {
+            let (_, a) = traced_trial(&w, &mut constant(l, r), position(k), Seed::new(0));
+            let (_, b) = traced_trial(&w, &mut constant(r, l), position(8 - k), Seed::new(0));
+            for step in 0..a.robot.len() {
+                let (ra, rb) = (a.robot[step], b.robot[step]);
+                let (ba, bb) = (a.boxes[step], b.boxes[step]);
+                let what = format!("position {k}, ({l}, {r}), step {step}");
+                assert!(
+                    (ra.x - (2.0 * centre - rb.x)).abs() <= pixel,
+                    "robot x: {what}"
+                );
+                assert!((ra.y - rb.y).abs() <= pixel, "robot y: {what}");
+                assert!(
+                    (ba.0 - (2.0 * centre - bb.0)).abs() <= pixel,
+                    "box x: {what}"
+                );
+                assert!((ba.1 - bb.1).abs() <= pixel, "box y: {what}");
+            }
+        }
+    }
+}
+
+/// A controller that replays a fixed sequence of commands, each held for some steps.
+struct Replay {
+    commands: Vec<Motors>,
+    step: usize,
+}
+
+impl Controller for Replay {
+    fn reset(&mut self) {
+        self.step = 0;
+    }
+    fn act(&mut self, _: &[u16; SENSORS]) -> Motors {
+        let m = self.commands[self.step.min(self.commands.len() - 1)];
+        self.step += 1;
+        m
+    }
+}
+
+/// Check the contact invariants after every step of a trace; say whether the box came
+/// within a pixel of a wall (so that callers can tell the walls were really tested).
+fn check_invariants(w: &World, trace: &islands::khepera::Trace) -> Result<bool, String> {
+    let r = w.box_radius();
+    let mut touched = false;
+    for (step, (p, b)) in trace.robot.iter().zip(&trace.boxes).enumerate() {
+        let (i, j) = pixel_of(p.x, p.y);
+        if w.bitmap().occupied(i, j) {
+            return Err(format!("robot centre in a wall at step {step}"));
+        }
+        if PROBES
+            .iter()
+            .any(|&(dx, dy)| w.bitmap().occupied(i + dx, j + dy))
+        {
+            return Err(format!("a probe of the robot in a wall at step {step}"));
+        }
+        if w.bitmap().disc_hits_wall(b.0, b.1, r) {
+            return Err(format!("box in a wall at step {step}: {b:?}"));
+        }
+        let gap = (p.x - b.0).hypot(p.y - b.1);
+        if gap < w.touching() - OVERLAP_TOLERANCE - 1e-9 {
+            return Err(format!(
+                "robot overlaps the box by {} mm at step {step}",
+                w.touching() - gap
+            ));
+        }
+        touched |= w
+            .bitmap()
+            .disc_hits_wall(b.0, b.1, r + islands::khepera::PIXEL);
+    }
+    Ok(touched)
+}
+
+#[test]
+fn every_constant_drive_keeps_robot_and_box_out_of_the_walls() {
+    let w = default_world();
+    let mut touched = 0;
+    for k in 0..9 {
+        for l in -10..=10 {
+            for r in -10..=10 {
+                let seed = Seed::new((k * 441 + (l + 10) * 21 + r + 10) as u64);
+                let (_, trace) = traced_trial(&w, &mut constant(l, r), position(k as usize), seed);
+                touched += usize::from(
+                    check_invariants(&w, &trace)
+                        .unwrap_or_else(|e| panic!("position {k}, ({l}, {r}): {e}")),
+                );
+            }
+        }
+    }
+    // The sweep must really press the box against the walls for the check to mean much.
+    assert!(
+        touched >= 20,
+        "the box touched a wall in only {touched} trials"
+    );
+}
+
+fn segments() -> impl Strategy<Value = Vec<Motors>> {
+    let motors = (-10..=10i32, -10..=10i32).prop_map(|(l, r)| Motors::new(l, r));
+    prop::collection::vec((motors, 1..40usize), 1..8).prop_map(|segs| {
+        segs.into_iter()
+            .flat_map(|(m, n)| std::iter::repeat_n(m, n))
+            .collect()
+    })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn random_drives_never_end_a_step_in_a_wall_nor_push_the_box_into_one(
+        commands in segments(),
+        k in 0..9usize,
+        seed in any::<u64>(),
+        rough in any::<bool>(),
+    ) {
+        let mut p = WorldParams::default();
+        if !rough {
+            p = p.with_smooth_walls();
+        }
+        let w = World::new(&p).unwrap();
+        let mut c = Replay { commands, step: 0 };
+        let (_, trace) = traced_trial(&w, &mut c, position(k), Seed::new(seed));
+        if let Err(e) = check_invariants(&w, &trace) {
+            return Err(TestCaseError::fail(e));
+        }
+    }
+}
