@@ -12,4 +12,5 @@
 //! - [`khepera::trial`]: one episode of 100 steps from a starting position, giving an
 //!   [`khepera::Outcome`] (its fitness) and, on request, a [`khepera::Trace`].
 
+pub mod network;
 pub mod seed;

@@ -1,0 +1,1225 @@
+//! The controller: a layered recurrent network over connection genes, driving both wheels
+//! through mirror symmetry (SPEC 8), and the canonical form of its genome (SPEC 9).
+//!
+//! This module knows nothing of the simulator or of evolution. A [`Genome`] is a flat array
+//! of connection genes laid out by its [`Topology`]; a [`MirroredController`] compiles it into
+//! dense weight arrays once and then turns 8 sensor readings into two motor commands per step
+//! without allocating.
+//!
+//! # Exactness of the canonical form
+//!
+//! Negating or permuting hidden nodes must leave the motor commands *exactly* unchanged, not
+//! just up to rounding, so that a canonical genome is the same controller. Two things make
+//! that hold in floating point:
+//!
+//! - Every sum whose terms are indexed by hidden nodes (a hidden node's recurrent inputs, the
+//!   output's inputs) is taken by [`symmetric_sum`]: the terms are sorted by value, then added
+//!   pairwise from both ends. The result depends only on the multiset of terms, so permuting
+//!   hidden nodes cannot change it; and negating every term negates it exactly, because the
+//!   sorted order of the negated terms is the reverse of the original and the pairing is
+//!   palindromic.
+//! - Sums over inputs are taken in the fixed input order, which relabelling never changes.
+//!
+//! IEEE round-to-nearest is symmetric, so `fl(-a - b) = -fl(a + b)` and `(-a) * b = -(a * b)`
+//! exactly. The only asymmetry is the sign of a zero sum (`x + -x` is `+0` either way); a
+//! signed zero only ever reaches another sum, a product or `exp`, none of which lets it change
+//! a non-zero value, so the motor commands agree exactly.
+//!
+//! # Non-finite values
+//!
+//! Linear recurrent units can grow geometrically. The rule, applied at every step:
+//!
+//! - a hidden value is clamped to `[-HIDDEN_LIMIT, HIDDEN_LIMIT]` before it is used or stored
+//!   as recurrent state, and a NaN hidden value (only possible when `inf - inf` arises from
+//!   astronomically large weights) becomes 0, both as output and as state. So the recurrent
+//!   state is always finite, and an absent connection (effective weight 0) contributes
+//!   exactly nothing, never `0 * inf = NaN`;
+//! - the output's sigmoid maps an activation of `+inf` to +10 and `-inf` to -10 (its limits),
+//!   and a NaN activation drives the motor at 0.
+//!
+//! Both rules commute with negation, so they keep the canonical form exact.
+
+use serde::{Deserialize, Serialize};
+
+/// Number of IR proximity sensors of the Khepera. [ksim]
+pub const SENSORS: usize = 8;
+
+/// Largest sensor reading; readings are scaled by it into [0, 1]. Larger readings are treated
+/// as this value. [ksim]
+pub const SENSOR_MAX: u16 = 1023;
+
+/// The edge detectors: signed differences `s[a] - s[b]` of neighbouring scaled sensors.
+/// [inferred, SPEC 8: the paper says "edge-detecting inputs", not which ones]
+pub const EDGE_PAIRS: [(usize, usize); 6] = [(0, 1), (1, 2), (2, 3), (3, 4), (4, 5), (6, 7)];
+
+/// The mirror image of the robot's sensor ring: sensor `i` of the mirrored robot is sensor
+/// `MIRROR[i]` of the real one (left and right swapped, front and back kept). [ksim layout,
+/// paper: mirror symmetry]
+pub const MIRROR: [usize; SENSORS] = [5, 4, 3, 2, 1, 0, 7, 6];
+
+/// Largest motor command in absolute value; the output sigmoid maps onto [-10, +10]. [paper]
+pub const MOTOR_MAX: i32 = 10;
+
+/// Hidden nodes of the paper's network. [paper]
+pub const DEFAULT_HIDDEN: usize = 4;
+
+/// A sane upper bound on hidden nodes: the paper used 4; 32 keeps genomes small (1,569 genes)
+/// and lets a step keep its scratch on the stack. [default]
+pub const MAX_HIDDEN: usize = 32;
+
+/// Bound on a hidden value's magnitude (see the module docs). Far beyond anything a controller
+/// with weights of order 1 produces from inputs in [-1, 1], yet small enough that products
+/// with any plausible evolved weight cannot overflow. [default]
+pub const HIDDEN_LIMIT: f64 = 1e12;
+
+const MAX_INPUTS: usize = SENSORS + EDGE_PAIRS.len();
+
+/// The shape of the network, as data. The default is the paper's network.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Topology {
+    /// Number of linear hidden nodes. [paper: 4]
+    pub hidden: usize,
+    /// Hidden-to-hidden connections (self loops included) carrying the previous step's
+    /// values; off gives a feedforward network with no recurrent genes. [paper: on]
+    pub recurrent: bool,
+    /// The 6 edge-detector inputs besides the 8 scaled sensors. [paper: on]
+    pub edge_inputs: bool,
+}
+
+impl Default for Topology {
+    fn default() -> Self {
+        Topology {
+            hidden: DEFAULT_HIDDEN,
+            recurrent: true,
+            edge_inputs: true,
+        }
+    }
+}
+
+/// A [`Topology`] that cannot be built.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum TopologyError {
+    #[error("hidden = {0}: must be between 1 and {MAX_HIDDEN}")]
+    Hidden(usize),
+}
+
+/// One possible connection of the network, named by the nodes it joins.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Connection {
+    HiddenBias(usize),
+    InputToHidden {
+        input: usize,
+        hidden: usize,
+    },
+    /// From hidden node `from` at the previous step into hidden node `to`.
+    Recurrent {
+        from: usize,
+        to: usize,
+    },
+    OutputBias,
+    HiddenToOutput(usize),
+}
+
+/// A non-input node: the nodes that have incoming genes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Node {
+    Hidden(usize),
+    Output,
+}
+
+/// The genome layout. Genes are grouped by the node they enter: the hidden biases, then each
+/// hidden node's input weights, then each hidden node's recurrent weights, then the output's
+/// bias and weights.
+impl Topology {
+    pub fn validate(&self) -> Result<(), TopologyError> {
+        if (1..=MAX_HIDDEN).contains(&self.hidden) {
+            Ok(())
+        } else {
+            Err(TopologyError::Hidden(self.hidden))
+        }
+    }
+
+    /// Number of input nodes: 8 scaled sensors, plus 6 edge detectors if enabled.
+    pub fn inputs(&self) -> usize {
+        if self.edge_inputs {
+            MAX_INPUTS
+        } else {
+            SENSORS
+        }
+    }
+
+    fn recurrent_genes(&self) -> usize {
+        if self.recurrent {
+            self.hidden * self.hidden
+        } else {
+            0
+        }
+    }
+
+    fn input_base(&self) -> usize {
+        self.hidden
+    }
+
+    fn recurrent_base(&self) -> usize {
+        self.hidden + self.hidden * self.inputs()
+    }
+
+    fn output_base(&self) -> usize {
+        self.recurrent_base() + self.recurrent_genes()
+    }
+
+    /// Number of genes: 81 for the paper's network.
+    pub fn gene_count(&self) -> usize {
+        self.output_base() + 1 + self.hidden
+    }
+
+    /// The non-input nodes: the hidden nodes in order, then the output.
+    pub fn nodes(&self) -> impl Iterator<Item = Node> + use<> {
+        (0..self.hidden)
+            .map(Node::Hidden)
+            .chain(std::iter::once(Node::Output))
+    }
+
+    /// The gene of a connection, or `None` if this topology has no such connection.
+    pub fn gene(&self, connection: Connection) -> Option<usize> {
+        let h = self.hidden;
+        match connection {
+            Connection::HiddenBias(k) if k < h => Some(k),
+            Connection::InputToHidden { input, hidden } if input < self.inputs() && hidden < h => {
+                Some(self.input_base() + hidden * self.inputs() + input)
+            }
+            Connection::Recurrent { from, to } if self.recurrent && from < h && to < h => {
+                Some(self.recurrent_base() + to * h + from)
+            }
+            Connection::OutputBias => Some(self.output_base()),
+            Connection::HiddenToOutput(k) if k < h => Some(self.output_base() + 1 + k),
+            _ => None,
+        }
+    }
+
+    /// The connection of a gene, or `None` past the end of the genome.
+    pub fn connection(&self, gene: usize) -> Option<Connection> {
+        let (h, n) = (self.hidden, self.inputs());
+        if gene < self.input_base() {
+            Some(Connection::HiddenBias(gene))
+        } else if gene < self.recurrent_base() {
+            let g = gene - self.input_base();
+            Some(Connection::InputToHidden {
+                input: g % n,
+                hidden: g / n,
+            })
+        } else if gene < self.output_base() {
+            let g = gene - self.recurrent_base();
+            Some(Connection::Recurrent {
+                from: g % h,
+                to: g / h,
+            })
+        } else if gene == self.output_base() {
+            Some(Connection::OutputBias)
+        } else if gene < self.gene_count() {
+            Some(Connection::HiddenToOutput(gene - self.output_base() - 1))
+        } else {
+            None
+        }
+    }
+
+    /// The genes entering a node, its bias included (for nodes mutation and nodes
+    /// crossover). Every gene enters exactly one node. Empty for a node not in the topology.
+    pub fn incoming(&self, node: Node) -> impl Iterator<Item = usize> + use<> {
+        let (h, n) = (self.hidden, self.inputs());
+        let (bias, inputs, recurrent) = match node {
+            Node::Hidden(k) if k < h => (
+                Some(k),
+                self.input_base() + k * n..self.input_base() + (k + 1) * n,
+                if self.recurrent {
+                    self.recurrent_base() + k * h..self.recurrent_base() + (k + 1) * h
+                } else {
+                    0..0
+                },
+            ),
+            Node::Hidden(_) => (None, 0..0, 0..0),
+            Node::Output => (
+                Some(self.output_base()),
+                self.output_base() + 1..self.gene_count(),
+                0..0,
+            ),
+        };
+        bias.into_iter().chain(inputs).chain(recurrent)
+    }
+
+    /// Every gene touching a hidden node: its bias, its input weights, its recurrent links in
+    /// and out (the self loop once) and its output weight (for node existence mutation).
+    /// Empty for a hidden node not in the topology.
+    pub fn touching(&self, hidden: usize) -> impl Iterator<Item = usize> + use<> {
+        let topology = *self;
+        let exists = hidden < self.hidden;
+        let h = if exists { self.hidden } else { 0 };
+        let outgoing_recurrent = (0..if self.recurrent { h } else { 0 })
+            .filter(move |&to| to != hidden)
+            .filter_map(move |to| topology.gene(Connection::Recurrent { from: hidden, to }));
+        let output = topology.gene(Connection::HiddenToOutput(hidden));
+        self.incoming(Node::Hidden(hidden))
+            .chain(outgoing_recurrent)
+            .chain(output)
+    }
+}
+
+/// A connection gene: a presence bit and a weight. An absent gene contributes nothing but
+/// keeps its weight, so that switching it back on restores it. [paper]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gene {
+    pub present: bool,
+    pub weight: f64,
+}
+
+impl Gene {
+    /// The weight the network uses: the weight if present, else 0. Never `-0.0`, so that
+    /// comparisons of effective weights do not depend on the sign of an absent weight.
+    pub fn effective(self) -> f64 {
+        if self.present && self.weight != 0.0 {
+            self.weight
+        } else {
+            0.0
+        }
+    }
+}
+
+/// A genome: one gene per possible connection of its topology.
+///
+/// Its topology is valid and its genes match it in number: both are checked on construction
+/// and deserialisation, so a malformed controller file is refused with a clear error.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "GenomeData")]
+pub struct Genome {
+    topology: Topology,
+    genes: Vec<Gene>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GenomeData {
+    topology: Topology,
+    genes: Vec<Gene>,
+}
+
+impl TryFrom<GenomeData> for Genome {
+    type Error = GenomeError;
+    fn try_from(data: GenomeData) -> Result<Self, GenomeError> {
+        Genome::new(data.topology, data.genes)
+    }
+}
+
+/// A genome that cannot be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum GenomeError {
+    #[error("topology: {0}")]
+    Topology(#[from] TopologyError),
+    #[error("genes: {found} genes, but the topology has {expected}")]
+    GeneCount { expected: usize, found: usize },
+    #[error("genes[{gene}].weight = {weight}: must be finite")]
+    NonFiniteWeight { gene: usize, weight: f64 },
+}
+
+impl Genome {
+    pub fn new(topology: Topology, genes: Vec<Gene>) -> Result<Self, GenomeError> {
+        topology.validate()?;
+        if genes.len() != topology.gene_count() {
+            return Err(GenomeError::GeneCount {
+                expected: topology.gene_count(),
+                found: genes.len(),
+            });
+        }
+        if let Some((gene, g)) = genes
+            .iter()
+            .enumerate()
+            .find(|(_, g)| !g.weight.is_finite())
+        {
+            return Err(GenomeError::NonFiniteWeight {
+                gene,
+                weight: g.weight,
+            });
+        }
+        Ok(Genome { topology, genes })
+    }
+
+    pub fn topology(&self) -> &Topology {
+        &self.topology
+    }
+
+    pub fn genes(&self) -> &[Gene] {
+        &self.genes
+    }
+
+    /// Mutable genes, for the genetic operators. Weights should stay finite; if one does not,
+    /// the controller still never lets a non-finite value reach a motor.
+    pub fn genes_mut(&mut self) -> &mut [Gene] {
+        &mut self.genes
+    }
+
+    fn effective(&self, connection: Connection) -> f64 {
+        self.topology
+            .gene(connection)
+            .map_or(0.0, |g| self.genes[g].effective())
+    }
+
+    /// The relabelling of hidden nodes that brings this genome to canonical form.
+    ///
+    /// Each hidden node's sign is chosen so that the first non-zero of its effective bias,
+    /// input weights (in input order) and output weight is positive; so every hidden bias
+    /// becomes non-negative, and a node with an absent or zero bias still gets a definite
+    /// sign. The nodes are then sorted by their [`Genome::node_key`]: by effective bias first,
+    /// as SPEC 9 asks, and on ties (absent biases are common: half the genes start absent) by
+    /// the rest of the key. Nodes equal in their whole key (they may differ only in their
+    /// links to other hidden nodes) keep their current order.
+    pub fn canonical_relabelling(&self) -> Relabelling {
+        let (flipped, keys): (Vec<bool>, Vec<Vec<f64>>) =
+            (0..self.topology.hidden).map(|k| self.node_key(k)).unzip();
+        let mut order: Vec<usize> = (0..self.topology.hidden).collect();
+        // A stable sort: nodes with equal keys keep their order.
+        order.sort_by(|&a, &b| {
+            keys[a]
+                .iter()
+                .zip(&keys[b])
+                .map(|(x, y)| x.total_cmp(y))
+                .find(|o| o.is_ne())
+                .unwrap_or(std::cmp::Ordering::Equal)
+        });
+        Relabelling { order, flipped }
+    }
+
+    /// Whether hidden node `k` is negated in canonical form, and its sort key afterwards.
+    ///
+    /// The key is the node's signed sequence (bias, input weights in input order, output
+    /// weight: the genes negation changes) then its self loop (which negation leaves alone),
+    /// first as effective weights, then as raw weights. The raw half only matters between
+    /// nodes with equal effective keys, such as two nodes removed by node existence mutation;
+    /// it puts their dormant weights in a definite order and sign too, so that crossover
+    /// lines them up. The sign follows the first non-zero effective weight of the signed
+    /// sequence, or failing one, the first non-zero raw weight.
+    fn node_key(&self, k: usize) -> (bool, Vec<f64>) {
+        let t = &self.topology;
+        let signed: Vec<Gene> = std::iter::once(Connection::HiddenBias(k))
+            .chain((0..t.inputs()).map(|input| Connection::InputToHidden { input, hidden: k }))
+            .chain(std::iter::once(Connection::HiddenToOutput(k)))
+            .filter_map(|c| t.gene(c).map(|g| self.genes[g]))
+            .collect();
+        let self_loop = t
+            .gene(Connection::Recurrent { from: k, to: k })
+            .map(|g| self.genes[g]);
+        fn negative_first(mut weights: impl Iterator<Item = f64>) -> Option<bool> {
+            weights.find(|&w| w != 0.0).map(|w| w < 0.0)
+        }
+        let flip = negative_first(signed.iter().map(|g| g.effective()))
+            .or_else(|| negative_first(signed.iter().map(|g| g.weight)))
+            .unwrap_or(false);
+        // Zeros of either sign compare equal: `0.0 * -1.0 + 0.0` is `+0.0`.
+        let sign = |w: f64| if flip { -w } else { w } + 0.0;
+        let key = signed
+            .iter()
+            .map(|g| sign(g.effective()))
+            .chain(self_loop.map(Gene::effective))
+            .chain(signed.iter().map(|g| sign(g.weight)))
+            .chain(self_loop.map(|g| g.weight + 0.0))
+            .collect();
+        (flip, key)
+    }
+
+    /// This genome with its hidden nodes relabelled: the same controller, exactly.
+    pub fn relabelled(&self, relabelling: &Relabelling) -> Genome {
+        let genes = (0..self.genes.len())
+            .map(|g| {
+                let (source, negate) = relabelling.source(&self.topology, g);
+                let gene = self.genes[source];
+                Gene {
+                    present: gene.present,
+                    weight: if negate { -gene.weight } else { gene.weight },
+                }
+            })
+            .collect();
+        Genome {
+            topology: self.topology,
+            genes,
+        }
+    }
+
+    /// The canonical form against competing conventions (Thierens et al.; SPEC 9): the same
+    /// controller, with every hidden bias non-negative and the hidden nodes sorted (see
+    /// [`Genome::canonical_relabelling`]).
+    pub fn canonical(&self) -> Genome {
+        self.relabelled(&self.canonical_relabelling())
+    }
+
+    /// Sum of absolute differences of effective weights, gene by gene, as the genomes stand;
+    /// infinite for genomes of different topologies. See [`genotype_distance`].
+    pub fn weight_distance(&self, other: &Genome) -> f64 {
+        if self.topology != other.topology {
+            return f64::INFINITY;
+        }
+        self.genes
+            .iter()
+            .zip(&other.genes)
+            .map(|(a, b)| (a.effective() - b.effective()).abs())
+            .sum()
+    }
+}
+
+/// The genotype distance for crowding: the [`Genome::weight_distance`] of the canonical
+/// forms, so that equivalent networks are at distance 0. [default, SPEC 9]
+pub fn genotype_distance(a: &Genome, b: &Genome) -> f64 {
+    a.canonical().weight_distance(&b.canonical())
+}
+
+/// A relabelling of hidden nodes: a permutation and a sign flip per node. Applied to a genome
+/// it gives the same controller; applied to any per-gene data (such as the island each gene
+/// came from) it moves that data along with the genes.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Relabelling {
+    /// Hidden node `p` of the relabelled genome is node `order[p]` of the original.
+    order: Vec<usize>,
+    /// Whether original node `k` is negated.
+    flipped: Vec<bool>,
+}
+
+impl Relabelling {
+    /// Whether the relabelling changes nothing.
+    pub fn is_identity(&self) -> bool {
+        self.order.iter().enumerate().all(|(p, &k)| p == k) && !self.flipped.iter().any(|&f| f)
+    }
+
+    /// Where gene `gene` of the relabelled genome comes from, and whether its weight is
+    /// negated. A link between two hidden nodes is negated iff exactly one end is flipped,
+    /// so a self loop never is.
+    fn source(&self, topology: &Topology, gene: usize) -> (usize, bool) {
+        let old = |p: usize| self.order[p];
+        let (connection, negate) = match topology.connection(gene) {
+            Some(Connection::HiddenBias(p)) => {
+                (Connection::HiddenBias(old(p)), self.flipped[old(p)])
+            }
+            Some(Connection::InputToHidden { input, hidden }) => (
+                Connection::InputToHidden {
+                    input,
+                    hidden: old(hidden),
+                },
+                self.flipped[old(hidden)],
+            ),
+            Some(Connection::Recurrent { from, to }) => (
+                Connection::Recurrent {
+                    from: old(from),
+                    to: old(to),
+                },
+                self.flipped[old(from)] != self.flipped[old(to)],
+            ),
+            Some(Connection::HiddenToOutput(p)) => {
+                (Connection::HiddenToOutput(old(p)), self.flipped[old(p)])
+            }
+            Some(Connection::OutputBias) | None => (Connection::OutputBias, false),
+        };
+        (topology.gene(connection).unwrap_or(gene), negate)
+    }
+
+    /// Per-gene data moved along with the genes (signs do not apply to it).
+    pub fn permute<T: Copy>(&self, topology: &Topology, data: &[T]) -> Vec<T> {
+        (0..data.len())
+            .map(|g| data[self.source(topology, g).0])
+            .collect()
+    }
+}
+
+/// The sum of `terms` as a function of their multiset alone, with `sum(-t) = -sum(t)` exactly
+/// (up to the sign of a zero result; see the module docs). Sorts `terms` in place.
+fn symmetric_sum(terms: &mut [f64]) -> f64 {
+    // Insertion sort: the slices are a few hidden nodes long.
+    for i in 1..terms.len() {
+        let mut j = i;
+        while j > 0 && terms[j - 1].total_cmp(&terms[j]).is_gt() {
+            terms.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let n = terms.len();
+    let mut sum = 0.0;
+    for i in 0..n / 2 {
+        sum += terms[i] + terms[n - 1 - i];
+    }
+    if n % 2 == 1 {
+        sum += terms[n / 2];
+    }
+    sum
+}
+
+/// A hidden value made safe to use and store (see the module docs).
+fn sanitise(value: f64) -> f64 {
+    if value.is_nan() {
+        0.0
+    } else {
+        value.clamp(-HIDDEN_LIMIT, HIDDEN_LIMIT)
+    }
+}
+
+/// The motor command for an output activation: `round(20 / (1 + e^-a) - 10)`, and 0 for NaN.
+fn motor(activation: f64) -> i32 {
+    if activation.is_nan() {
+        0
+    } else {
+        let span = f64::from(2 * MOTOR_MAX);
+        (span / (1.0 + (-activation).exp()) - f64::from(MOTOR_MAX)).round() as i32
+    }
+}
+
+/// The network's effective weights (absent genes as 0), dense and node-major.
+#[derive(Clone, Debug)]
+struct Weights {
+    hidden: usize,
+    inputs: usize,
+    recurrent: bool,
+    bias: Vec<f64>,
+    /// `input[k * inputs + i]`: input `i` into hidden node `k`.
+    input: Vec<f64>,
+    /// `recurrent[to * hidden + from]`.
+    recurrent_weights: Vec<f64>,
+    output_bias: f64,
+    output: Vec<f64>,
+}
+
+impl Weights {
+    fn new(genome: &Genome) -> Self {
+        let t = genome.topology;
+        let (h, n) = (t.hidden, t.inputs());
+        let get = |c| genome.effective(c);
+        Weights {
+            hidden: h,
+            inputs: n,
+            recurrent: t.recurrent,
+            bias: (0..h).map(|k| get(Connection::HiddenBias(k))).collect(),
+            input: (0..h * n)
+                .map(|g| {
+                    get(Connection::InputToHidden {
+                        input: g % n,
+                        hidden: g / n,
+                    })
+                })
+                .collect(),
+            recurrent_weights: (0..h * h)
+                .map(|g| {
+                    get(Connection::Recurrent {
+                        from: g % h,
+                        to: g / h,
+                    })
+                })
+                .collect(),
+            output_bias: get(Connection::OutputBias),
+            output: (0..h).map(|k| get(Connection::HiddenToOutput(k))).collect(),
+        }
+    }
+
+    /// One step: updates the hidden `state` (the previous step's values) from `inputs` and
+    /// returns the output activation.
+    fn step(&self, inputs: &[f64], state: &mut [f64]) -> f64 {
+        let (h, n) = (self.hidden, self.inputs);
+        let mut next = [0.0; MAX_HIDDEN];
+        let mut terms = [0.0; MAX_HIDDEN];
+        for (k, value) in next[..h].iter_mut().enumerate() {
+            let mut sum = self.bias[k];
+            for (w, x) in self.input[k * n..(k + 1) * n].iter().zip(inputs) {
+                sum += w * x;
+            }
+            if self.recurrent {
+                let weights = &self.recurrent_weights[k * h..(k + 1) * h];
+                for ((t, w), s) in terms.iter_mut().zip(weights).zip(&*state) {
+                    *t = w * s;
+                }
+                sum += symmetric_sum(&mut terms[..h]);
+            }
+            *value = sanitise(sum);
+        }
+        state.copy_from_slice(&next[..h]);
+        for ((t, w), s) in terms.iter_mut().zip(&self.output).zip(&*state) {
+            *t = w * s;
+        }
+        self.output_bias + symmetric_sum(&mut terms[..h])
+    }
+}
+
+/// Fills `inputs` from sensor readings seen through `view` (the identity, or [`MIRROR`]).
+fn fill_inputs(sensors: &[u16; SENSORS], view: &[usize; SENSORS], inputs: &mut [f64]) {
+    let mut scaled = [0.0; SENSORS];
+    for (s, &i) in scaled.iter_mut().zip(view) {
+        *s = f64::from(sensors[i].min(SENSOR_MAX)) / f64::from(SENSOR_MAX);
+    }
+    inputs[..SENSORS].copy_from_slice(&scaled);
+    for (x, &(a, b)) in inputs[SENSORS..].iter_mut().zip(&EDGE_PAIRS) {
+        *x = scaled[a] - scaled[b];
+    }
+}
+
+const IDENTITY: [usize; SENSORS] = [0, 1, 2, 3, 4, 5, 6, 7];
+
+/// The two-wheel controller [paper]: one genome; the left motor is the network fed the
+/// sensors as they are, the right motor the same network fed the mirrored sensors. Each copy
+/// keeps its own recurrent state, zero at construction and after [`MirroredController::reset`].
+#[derive(Clone, Debug)]
+pub struct MirroredController {
+    weights: Weights,
+    left: Vec<f64>,
+    right: Vec<f64>,
+}
+
+impl MirroredController {
+    pub fn new(genome: &Genome) -> Self {
+        let weights = Weights::new(genome);
+        let h = weights.hidden;
+        MirroredController {
+            weights,
+            left: vec![0.0; h],
+            right: vec![0.0; h],
+        }
+    }
+
+    /// Zeroes the recurrent state of both copies, as at the start of a trial.
+    pub fn reset(&mut self) {
+        self.left.fill(0.0);
+        self.right.fill(0.0);
+    }
+
+    /// One step: sensor readings (0..=1023) to motor commands `(left, right)`, each in
+    /// -10..=10.
+    pub fn step(&mut self, sensors: &[u16; SENSORS]) -> (i32, i32) {
+        let (left, right) = self.activations(sensors);
+        (motor(left), motor(right))
+    }
+
+    /// The output activations before the sigmoid, `(left, right)`.
+    fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64) {
+        let n = self.weights.inputs;
+        let mut inputs = [0.0; MAX_INPUTS];
+        fill_inputs(sensors, &IDENTITY, &mut inputs);
+        let left = self.weights.step(&inputs[..n], &mut self.left);
+        fill_inputs(sensors, &MIRROR, &mut inputs);
+        let right = self.weights.step(&inputs[..n], &mut self.right);
+        (left, right)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn paper() -> Topology {
+        Topology::default()
+    }
+
+    fn genome_with(topology: Topology, set: &[(Connection, f64)]) -> Genome {
+        let mut genes = vec![
+            Gene {
+                present: false,
+                weight: 0.7
+            };
+            topology.gene_count()
+        ];
+        for &(c, w) in set {
+            genes[topology.gene(c).unwrap()] = Gene {
+                present: true,
+                weight: w,
+            };
+        }
+        Genome::new(topology, genes).unwrap()
+    }
+
+    /// Same value, NaN included; `-0.0` equals `0.0` (see the module docs).
+    fn same(a: f64, b: f64) -> bool {
+        a == b || a.is_nan() && b.is_nan()
+    }
+
+    fn all_topologies() -> Vec<Topology> {
+        let mut all = Vec::new();
+        for hidden in [1, 2, 4, 7] {
+            for recurrent in [false, true] {
+                for edge_inputs in [false, true] {
+                    all.push(Topology {
+                        hidden,
+                        recurrent,
+                        edge_inputs,
+                    });
+                }
+            }
+        }
+        all
+    }
+
+    #[test]
+    fn the_papers_network_has_81_genes() {
+        let t = paper();
+        assert_eq!((t.inputs(), t.gene_count()), (14, 81));
+        let feedforward = Topology {
+            recurrent: false,
+            ..t
+        };
+        assert_eq!(feedforward.gene_count(), 81 - 16);
+        let no_edges = Topology {
+            edge_inputs: false,
+            ..t
+        };
+        assert_eq!(no_edges.gene_count(), 81 - 24);
+    }
+
+    #[test]
+    fn genes_and_connections_are_inverse() {
+        for t in all_topologies() {
+            for g in 0..t.gene_count() {
+                let c = t.connection(g).unwrap();
+                assert_eq!(t.gene(c), Some(g), "{t:?} gene {g}");
+            }
+            assert_eq!(t.connection(t.gene_count()), None);
+            assert_eq!(t.gene(Connection::HiddenBias(t.hidden)), None);
+            assert_eq!(
+                t.gene(Connection::Recurrent { from: 0, to: 0 }).is_some(),
+                t.recurrent
+            );
+        }
+    }
+
+    #[test]
+    fn every_gene_enters_exactly_one_node() {
+        for t in all_topologies() {
+            let mut owner = vec![None; t.gene_count()];
+            for node in t.nodes() {
+                for g in t.incoming(node) {
+                    assert_eq!(owner[g], None, "{t:?}: gene {g} enters two nodes");
+                    owner[g] = Some(node);
+                    let to = match t.connection(g).unwrap() {
+                        Connection::HiddenBias(k)
+                        | Connection::InputToHidden { hidden: k, .. }
+                        | Connection::Recurrent { to: k, .. } => Node::Hidden(k),
+                        Connection::OutputBias | Connection::HiddenToOutput(_) => Node::Output,
+                    };
+                    assert_eq!(to, node);
+                }
+            }
+            assert!(
+                owner.iter().all(Option::is_some),
+                "{t:?}: a gene enters no node"
+            );
+            assert_eq!(t.nodes().count(), t.hidden + 1);
+            assert_eq!(t.incoming(Node::Hidden(t.hidden)).count(), 0);
+        }
+    }
+
+    #[test]
+    fn touching_lists_every_gene_naming_the_node_once() {
+        for t in all_topologies() {
+            for k in 0..t.hidden {
+                let mut touching: Vec<usize> = t.touching(k).collect();
+                touching.sort_unstable();
+                let expected: Vec<usize> = (0..t.gene_count())
+                    .filter(|&g| match t.connection(g).unwrap() {
+                        Connection::HiddenBias(j)
+                        | Connection::InputToHidden { hidden: j, .. }
+                        | Connection::HiddenToOutput(j) => j == k,
+                        Connection::Recurrent { from, to } => from == k || to == k,
+                        Connection::OutputBias => false,
+                    })
+                    .collect();
+                assert_eq!(touching, expected, "{t:?} node {k}");
+                let recurrent = if t.recurrent { 2 * t.hidden - 1 } else { 0 };
+                assert_eq!(touching.len(), 1 + t.inputs() + recurrent + 1);
+            }
+            assert_eq!(t.touching(t.hidden).count(), 0);
+        }
+    }
+
+    #[test]
+    fn bad_topologies_and_genomes_are_refused_by_name() {
+        let zero = Topology {
+            hidden: 0,
+            ..paper()
+        };
+        assert_eq!(
+            zero.validate().unwrap_err().to_string(),
+            "hidden = 0: must be between 1 and 32"
+        );
+        assert!(
+            Topology {
+                hidden: 33,
+                ..paper()
+            }
+            .validate()
+            .is_err()
+        );
+        assert!(
+            Topology {
+                hidden: 32,
+                ..paper()
+            }
+            .validate()
+            .is_ok()
+        );
+        let gene = Gene {
+            present: true,
+            weight: 1.0,
+        };
+        assert_eq!(
+            Genome::new(paper(), vec![gene; 80])
+                .unwrap_err()
+                .to_string(),
+            "genes: 80 genes, but the topology has 81"
+        );
+        let mut genes = vec![gene; 81];
+        genes[7].weight = f64::NAN;
+        assert_eq!(
+            Genome::new(paper(), genes).unwrap_err().to_string(),
+            "genes[7].weight = NaN: must be finite"
+        );
+    }
+
+    #[test]
+    fn a_genome_round_trips_through_json_and_a_mismatch_is_refused() {
+        let g = genome_with(paper(), &[(Connection::OutputBias, -0.25)]);
+        let json = serde_json::to_string(&g).unwrap();
+        assert_eq!(serde_json::from_str::<Genome>(&json).unwrap(), g);
+        let small = json.replace("\"hidden\":4", "\"hidden\":3");
+        let err = serde_json::from_str::<Genome>(&small)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("81 genes, but the topology has 58"), "{err}");
+        let misspelt = json.replace("\"recurrent\"", "\"recurent\"");
+        assert!(serde_json::from_str::<Genome>(&misspelt).is_err());
+        let topology: Topology =
+            serde_json::from_str(r#"{"hidden":2,"recurrent":false,"edge_inputs":true}"#).unwrap();
+        assert_eq!(topology.gene_count(), 2 + 28 + 1 + 2);
+    }
+
+    #[test]
+    fn the_output_is_the_rounded_sigmoid() {
+        for (a, m) in [
+            (0.0, 0),
+            (0.2, 1),
+            (-0.2, -1),
+            (0.05, 0),
+            (3.0, 9),
+            (5.0, 10),
+            (-5.0, -10),
+        ] {
+            let g = genome_with(paper(), &[(Connection::OutputBias, a)]);
+            let mut c = MirroredController::new(&g);
+            assert_eq!(c.step(&[0; 8]), (m, m), "bias {a}");
+        }
+        assert_eq!(motor(f64::INFINITY), 10);
+        assert_eq!(motor(f64::NEG_INFINITY), -10);
+        assert_eq!(motor(f64::NAN), 0);
+    }
+
+    #[test]
+    fn hidden_nodes_are_linear_and_recurrence_uses_the_previous_step() {
+        // h0 = 0.5 + 2 * s2 + 0.5 * h0(t-1); h1 = edge s0-s1 + h0(t-1); a = h0 - h1.
+        let edge01 = SENSORS;
+        let g = genome_with(
+            paper(),
+            &[
+                (Connection::HiddenBias(0), 0.5),
+                (
+                    Connection::InputToHidden {
+                        input: 2,
+                        hidden: 0,
+                    },
+                    2.0,
+                ),
+                (Connection::Recurrent { from: 0, to: 0 }, 0.5),
+                (
+                    Connection::InputToHidden {
+                        input: edge01,
+                        hidden: 1,
+                    },
+                    1.0,
+                ),
+                (Connection::Recurrent { from: 0, to: 1 }, 1.0),
+                (Connection::HiddenToOutput(0), 1.0),
+                (Connection::HiddenToOutput(1), -1.0),
+            ],
+        );
+        let mut c = MirroredController::new(&g);
+        let sensors = [1023, 0, 1023, 0, 0, 0, 0, 0];
+        let mut h0 = 0.0;
+        for _ in 0..5 {
+            let h1 = 1.0 + h0;
+            h0 = 0.5 + 2.0 + 0.5 * h0;
+            let (left, _) = c.activations(&sensors);
+            assert_eq!(left, h0 - h1);
+        }
+        // The right copy sees the mirror image: s2 becomes s3 = 0, s0 - s1 becomes s5 - s4.
+        let mut c = MirroredController::new(&g);
+        let (_, right) = c.activations(&sensors);
+        assert_eq!(right, 0.5);
+    }
+
+    #[test]
+    fn edge_detectors_are_differences_of_neighbours_and_readings_saturate() {
+        let sensors = [1023, 0, 512, 100, 2000, 7, 300, 1];
+        let mut inputs = [0.0; MAX_INPUTS];
+        fill_inputs(&sensors, &IDENTITY, &mut inputs);
+        let s = |i: usize| f64::from(sensors[i].min(1023)) / 1023.0;
+        assert_eq!(inputs[4], 1.0);
+        for (e, &(a, b)) in EDGE_PAIRS.iter().enumerate() {
+            assert_eq!(inputs[SENSORS + e], s(a) - s(b));
+        }
+        let mut mirrored = [0.0; MAX_INPUTS];
+        fill_inputs(&sensors, &MIRROR, &mut mirrored);
+        assert_eq!(
+            &mirrored[..SENSORS],
+            &[s(5), s(4), s(3), s(2), s(1), s(0), s(7), s(6)]
+        );
+        assert_eq!(mirrored[SENSORS], s(5) - s(4));
+        assert_eq!(mirrored[SENSORS + 5], s(7) - s(6));
+    }
+
+    #[test]
+    fn an_exploding_recurrent_node_saturates_and_never_reaches_a_motor_as_non_finite() {
+        let g = genome_with(
+            paper(),
+            &[
+                (Connection::HiddenBias(0), 1.0),
+                (Connection::Recurrent { from: 0, to: 0 }, 10.0),
+                (Connection::HiddenToOutput(0), -1e-12),
+            ],
+        );
+        let mut c = MirroredController::new(&g);
+        for _ in 0..100 {
+            let (l, r) = c.step(&[0; 8]);
+            assert!((-10..=10).contains(&l) && (-10..=10).contains(&r));
+        }
+        assert_eq!(c.left[0], HIDDEN_LIMIT);
+        assert_eq!(c.activations(&[0; 8]).0, -1.0);
+        assert_eq!(c.step(&[0; 8]), (-5, -5));
+    }
+
+    #[test]
+    fn a_nan_hidden_value_becomes_zero_and_a_nan_activation_stops_the_motor() {
+        // Node 1 saturates at -HIDDEN_LIMIT; at the next step node 0's inputs overflow to
+        // +inf and its recurrent link from node 1 to -inf: their sum is NaN.
+        let t = paper();
+        let g = genome_with(
+            t,
+            &[
+                (Connection::HiddenBias(0), f64::MAX),
+                (
+                    Connection::InputToHidden {
+                        input: 0,
+                        hidden: 0,
+                    },
+                    f64::MAX,
+                ),
+                (Connection::HiddenBias(1), -1e13),
+                (Connection::Recurrent { from: 1, to: 0 }, 1e300),
+                (Connection::HiddenToOutput(0), 1.0),
+                (Connection::OutputBias, 0.5),
+            ],
+        );
+        let mut c = MirroredController::new(&g);
+        let sensors = [1023, 0, 0, 0, 0, 0, 0, 0];
+        let (a, _) = c.activations(&sensors);
+        assert_eq!(
+            (c.left[0], c.left[1], a),
+            (HIDDEN_LIMIT, -HIDDEN_LIMIT, 1e12 + 0.5)
+        );
+        let (a, _) = c.activations(&sensors);
+        assert_eq!((c.left[0], a), (0.0, 0.5));
+        // Two hidden nodes at the limit, weighted to overflow in opposite directions.
+        let g = genome_with(
+            t,
+            &[
+                (Connection::HiddenBias(0), 1e13),
+                (Connection::HiddenBias(1), 1e13),
+                (Connection::HiddenToOutput(0), 1e300),
+                (Connection::HiddenToOutput(1), -1e300),
+            ],
+        );
+        let mut c = MirroredController::new(&g);
+        assert!(c.activations(&[0; 8]).0.is_nan());
+        assert_eq!(c.step(&[0; 8]), (0, 0));
+        assert!(c.left.iter().all(|h| h.is_finite()));
+    }
+
+    #[test]
+    fn reset_zeroes_both_copies() {
+        let g = genome_with(
+            paper(),
+            &[
+                (
+                    Connection::InputToHidden {
+                        input: 0,
+                        hidden: 0,
+                    },
+                    1.0,
+                ),
+                (Connection::Recurrent { from: 0, to: 0 }, 0.9),
+                (Connection::HiddenToOutput(0), 2.0),
+            ],
+        );
+        let sensors = [900, 0, 0, 0, 0, 300, 0, 0];
+        let mut fresh = MirroredController::new(&g);
+        let first = fresh.activations(&sensors);
+        let mut used = MirroredController::new(&g);
+        for _ in 0..10 {
+            used.activations(&sensors);
+        }
+        assert_ne!(used.activations(&sensors), first);
+        used.reset();
+        assert_eq!(used.activations(&sensors), first);
+    }
+
+    #[test]
+    fn symmetric_sum_has_teeth() {
+        // Left to right, these terms give 0 or 1 depending on their order.
+        let naive = |t: &[f64]| t.iter().fold(0.0, |s, x| s + x);
+        assert_ne!(naive(&[1e16, 1.0, -1e16]), naive(&[1e16, -1e16, 1.0]));
+        let mut a = [1e16, 1.0, -1e16, 3.5];
+        let mut b = [3.5, -1e16, 1.0, 1e16];
+        let mut neg = [-1e16, -1.0, 1e16, -3.5];
+        let s = symmetric_sum(&mut a);
+        assert_eq!(s, symmetric_sum(&mut b));
+        assert_eq!(-s, symmetric_sum(&mut neg));
+    }
+
+    fn weight() -> impl Strategy<Value = f64> {
+        prop_oneof![
+            6 => -2.0..2.0f64,
+            // Ties, between nodes and between terms.
+            2 => (-2i32..=2).prop_map(f64::from),
+            1 => -1e6..1e6f64,
+            // Overflow to infinities and NaN.
+            1 => prop_oneof![Just(1e300), Just(-1e300), Just(f64::MAX)],
+        ]
+    }
+
+    fn topology() -> impl Strategy<Value = Topology> {
+        (1usize..=6, any::<bool>(), any::<bool>()).prop_map(|(hidden, recurrent, edge_inputs)| {
+            Topology {
+                hidden,
+                recurrent,
+                edge_inputs,
+            }
+        })
+    }
+
+    fn genome() -> impl Strategy<Value = Genome> {
+        topology().prop_flat_map(|t| {
+            prop::collection::vec(
+                (any::<bool>(), weight()).prop_map(|(present, weight)| Gene { present, weight }),
+                t.gene_count(),
+            )
+            .prop_map(move |genes| Genome::new(t, genes).unwrap())
+        })
+    }
+
+    fn sensors() -> impl Strategy<Value = Vec<[u16; SENSORS]>> {
+        let reading = prop_oneof![4 => 0u16..=1023, 1 => Just(0u16), 1 => Just(1023u16)];
+        prop::collection::vec(prop::array::uniform8(reading), 1..40)
+    }
+
+    /// A genome and an arbitrary relabelling of its hidden nodes.
+    fn relabelled_genome() -> impl Strategy<Value = (Genome, Relabelling)> {
+        genome().prop_flat_map(|g| {
+            let h = g.topology().hidden;
+            let order = Just((0..h).collect::<Vec<_>>()).prop_shuffle();
+            let flipped = prop::collection::vec(any::<bool>(), h);
+            (Just(g), order, flipped)
+                .prop_map(|(g, order, flipped)| (g, Relabelling { order, flipped }))
+        })
+    }
+
+    fn assert_same_controller(a: &Genome, b: &Genome, sequence: &[[u16; SENSORS]]) {
+        let (mut ca, mut cb) = (MirroredController::new(a), MirroredController::new(b));
+        for (t, s) in sequence.iter().enumerate() {
+            let (la, ra) = ca.activations(s);
+            let (lb, rb) = cb.activations(s);
+            assert!(
+                same(la, lb) && same(ra, rb),
+                "step {t}: ({la}, {ra}) != ({lb}, {rb})"
+            );
+            assert_eq!((motor(la), motor(ra)), (motor(lb), motor(rb)));
+        }
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(512))]
+
+        #[test]
+        fn any_relabelling_gives_exactly_the_same_outputs(
+            (g, r) in relabelled_genome(),
+            sequence in sensors(),
+        ) {
+            assert_same_controller(&g, &g.relabelled(&r), &sequence);
+        }
+
+        #[test]
+        fn the_canonical_form_gives_exactly_the_same_outputs(
+            g in genome(),
+            sequence in sensors(),
+        ) {
+            assert_same_controller(&g, &g.canonical(), &sequence);
+        }
+
+        #[test]
+        fn the_canonical_form_has_non_negative_sorted_biases_and_is_idempotent(g in genome()) {
+            let c = g.canonical();
+            let t = *c.topology();
+            let biases: Vec<f64> =
+                (0..t.hidden).map(|k| c.effective(Connection::HiddenBias(k))).collect();
+            prop_assert!(biases.iter().all(|&b| b >= 0.0), "{biases:?}");
+            prop_assert!(biases.windows(2).all(|w| w[0] <= w[1]), "{biases:?}");
+            prop_assert!(c.canonical_relabelling().is_identity());
+            prop_assert_eq!(c.canonical(), c.clone());
+            prop_assert_eq!(genotype_distance(&g, &c), 0.0);
+        }
+
+        #[test]
+        fn equivalent_genomes_have_one_canonical_form((g, r) in relabelled_genome()) {
+            let c = g.canonical();
+            let h = c.topology().hidden;
+            // Nodes equal in every key are left in place, which may tell such genomes apart.
+            prop_assume!((1..h).all(|k| c.node_key(k - 1).1 != c.node_key(k).1));
+            let other = g.relabelled(&r);
+            prop_assert_eq!(other.canonical(), c);
+            prop_assert_eq!(genotype_distance(&g, &other), 0.0);
+        }
+
+        #[test]
+        fn per_gene_data_moves_with_the_genes((g, r) in relabelled_genome()) {
+            let t = *g.topology();
+            let ids: Vec<usize> = (0..t.gene_count()).collect();
+            let moved = r.permute(&t, &ids);
+            let relabelled = g.relabelled(&r);
+            for (gene, &source) in relabelled.genes().iter().zip(&moved) {
+                prop_assert_eq!(gene.present, g.genes()[source].present);
+                prop_assert_eq!(gene.weight.abs(), g.genes()[source].weight.abs());
+            }
+            let mut sorted = moved.clone();
+            sorted.sort_unstable();
+            prop_assert_eq!(sorted, ids);
+        }
+
+        #[test]
+        fn mirrored_sensors_swap_the_motors(g in genome(), sequence in sensors()) {
+            let mut straight = MirroredController::new(&g);
+            let mut mirrored = MirroredController::new(&g);
+            for s in &sequence {
+                let m: [u16; SENSORS] = std::array::from_fn(|i| s[MIRROR[i]]);
+                let (l, r) = straight.step(s);
+                prop_assert_eq!(mirrored.step(&m), (r, l));
+            }
+        }
+
+        #[test]
+        fn motors_stay_in_range(g in genome(), sequence in sensors()) {
+            let mut c = MirroredController::new(&g);
+            for s in &sequence {
+                let (l, r) = c.step(s);
+                prop_assert!((-MOTOR_MAX..=MOTOR_MAX).contains(&l));
+                prop_assert!((-MOTOR_MAX..=MOTOR_MAX).contains(&r));
+                prop_assert!(c.left.iter().chain(&c.right).all(|h| h.is_finite()));
+            }
+        }
+    }
+}
