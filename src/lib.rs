@@ -12,5 +12,6 @@
 //! - [`khepera::trial`]: one episode of 100 steps from a starting position, giving an
 //!   [`khepera::Outcome`] (its fitness) and, on request, a [`khepera::Trace`].
 
+pub mod evolve;
 pub mod network;
 pub mod seed;

@@ -1,0 +1,844 @@
+//! A steady-state population on a set of instances (SPEC 9), stepped one birth at a time.
+//!
+//! A birth: one operator drawn by weight; parents by tournament; the child (the better of two
+//! for a crossover) evaluated by the re-trial rule; then it replaces, by crowding, the most
+//! similar of a few members drawn at random, never the best. After any change the best
+//! member is topped up to `best_trials` trials, and if that costs it its place, the new best
+//! is topped up too, until the best has all its trials: stop tests and reports read means
+//! over the trials the paper prescribes.
+//!
+//! # Seeds
+//!
+//! From the population's seed `S`, by position:
+//! - initial member `i`: genome from `S/0/i/0`, trials from `S/0/i/1`;
+//! - the `c`-th child made: selection and operator from `S/1/c/0`, trials of its one or two
+//!   children from `S/1/c/1` and `S/1/c/2`;
+//! - the `b`-th birth (insertion): crowding draws from `S/2/b`;
+//! - the `a`-th arrival (an individual evaluated afresh on this population's instances, at a
+//!   merge or when inserted from elsewhere): trials from `S/3/a`.
+//!
+//! Trial `t` on instance `k` of an evaluation with identity `E` is seeded `E/k/t`.
+
+use super::fitness::{self, Evaluation};
+use super::operators::{Chromosome, Operator};
+use super::{EaParams, IslandTag, ParamError, Task};
+use crate::network::{Genome, GenomeError, Topology};
+use crate::seed::{Rng, Seed};
+use rand::RngExt;
+use serde::{Deserialize, Serialize};
+
+const INITIAL: u64 = 0;
+const CHILD: u64 = 1;
+const REPLACEMENT: u64 = 2;
+const ARRIVAL: u64 = 3;
+
+/// A member of a population: a chromosome and its evaluation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Individual {
+    chromosome: Chromosome,
+    evaluation: Evaluation,
+}
+
+impl Individual {
+    /// An individual not evaluated yet; a population evaluates it when it is inserted.
+    pub fn new(chromosome: Chromosome) -> Self {
+        Individual {
+            chromosome,
+            evaluation: Evaluation::new(Seed::new(0), &[]),
+        }
+    }
+
+    pub fn chromosome(&self) -> &Chromosome {
+        &self.chromosome
+    }
+
+    pub fn genome(&self) -> &Genome {
+        self.chromosome.genome()
+    }
+
+    pub fn evaluation(&self) -> &Evaluation {
+        &self.evaluation
+    }
+
+    /// The overall fitness on the instances it was evaluated on.
+    pub fn fitness(&self) -> f64 {
+        self.evaluation.fitness()
+    }
+
+    pub fn into_chromosome(self) -> Chromosome {
+        self.chromosome
+    }
+}
+
+/// A child made and evaluated, not yet in the population.
+#[derive(Clone, Debug)]
+pub struct Offspring {
+    pub individual: Individual,
+    pub operator: Operator,
+}
+
+/// Why [`Population::run`] stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    /// The best individual's fitness exceeds the target.
+    TargetReached,
+    /// The births allowed have been made.
+    BirthBudget,
+}
+
+/// A population that cannot be built, or an individual it cannot take.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PopulationError {
+    #[error(transparent)]
+    Params(#[from] ParamError),
+    #[error(transparent)]
+    Genome(#[from] GenomeError),
+    #[error("population size = {0}: must be at least 2")]
+    Size(usize),
+    #[error("instances = []: must name at least one instance")]
+    NoInstances,
+    #[error("instances: {instance}: the task has instances 0 to {}", .count.saturating_sub(1))]
+    UnknownInstance { instance: usize, count: usize },
+    #[error("instances: {0} appears twice")]
+    DuplicateInstance(usize),
+    #[error("topology {found:?} differs from the population's {expected:?}")]
+    Topology { expected: Topology, found: Topology },
+}
+
+/// A population evolving on a set of the task's instances.
+pub struct Population<'a, T: Task + ?Sized> {
+    task: &'a T,
+    params: &'a EaParams,
+    topology: Topology,
+    instances: Vec<usize>,
+    members: Vec<Individual>,
+    best: usize,
+    seed: Seed,
+    children: u64,
+    births: u64,
+    arrivals: u64,
+    episodes: u64,
+}
+
+/// `k` distinct indices below `n` (all of them if `k >= n`), by Floyd's algorithm.
+fn sample_distinct(n: usize, k: usize, rng: &mut Rng) -> Vec<usize> {
+    let k = k.min(n);
+    let mut chosen = Vec::with_capacity(k);
+    for j in n - k..n {
+        let t = rng.random_range(0..=j);
+        chosen.push(if chosen.contains(&t) { j } else { t });
+    }
+    chosen
+}
+
+/// The fittest of `candidates`, the first on ties; `None` if there are none.
+fn fittest(members: &[Individual], candidates: impl Iterator<Item = usize>) -> Option<usize> {
+    candidates.reduce(|best, i| {
+        if members[i]
+            .fitness()
+            .total_cmp(&members[best].fitness())
+            .is_gt()
+        {
+            i
+        } else {
+            best
+        }
+    })
+}
+
+impl<'a, T: Task + ?Sized> Population<'a, T> {
+    /// `size` random individuals, evaluated on `instances`, their genes tagged `tag`.
+    pub fn random(
+        task: &'a T,
+        params: &'a EaParams,
+        topology: Topology,
+        instances: &[usize],
+        size: usize,
+        tag: IslandTag,
+        seed: Seed,
+    ) -> Result<Self, PopulationError> {
+        params.validate()?;
+        let instances = checked_instances(task, instances)?;
+        if size < 2 {
+            return Err(PopulationError::Size(size));
+        }
+        let members = (0..size as u64)
+            .map(|i| {
+                let place = seed.path(&[INITIAL, i]);
+                let chromosome =
+                    Chromosome::random(topology, params, tag, &mut place.child(0).rng())?;
+                Ok(Individual {
+                    chromosome,
+                    evaluation: Evaluation::new(place.child(1), &instances),
+                })
+            })
+            .collect::<Result<Vec<_>, GenomeError>>()?;
+        Ok(Population::evaluated(
+            task, params, topology, instances, members, seed, 0,
+        ))
+    }
+
+    /// A population of `individuals`, all evaluated afresh on `instances`: the merge of the
+    /// island protocol.
+    pub fn from_individuals(
+        task: &'a T,
+        params: &'a EaParams,
+        instances: &[usize],
+        individuals: Vec<Individual>,
+        seed: Seed,
+    ) -> Result<Self, PopulationError> {
+        params.validate()?;
+        let instances = checked_instances(task, instances)?;
+        let (Some(first), true) = (individuals.first(), individuals.len() >= 2) else {
+            return Err(PopulationError::Size(individuals.len()));
+        };
+        let topology = *first.genome().topology();
+        if let Some(other) = individuals
+            .iter()
+            .find(|i| i.genome().topology() != &topology)
+        {
+            return Err(PopulationError::Topology {
+                expected: topology,
+                found: *other.genome().topology(),
+            });
+        }
+        let arrivals = individuals.len() as u64;
+        let members = individuals
+            .into_iter()
+            .zip(0..)
+            .map(|(i, a)| Individual {
+                chromosome: i.chromosome,
+                evaluation: Evaluation::new(seed.path(&[ARRIVAL, a]), &instances),
+            })
+            .collect();
+        Ok(Population::evaluated(
+            task, params, topology, instances, members, seed, arrivals,
+        ))
+    }
+
+    fn evaluated(
+        task: &'a T,
+        params: &'a EaParams,
+        topology: Topology,
+        instances: Vec<usize>,
+        mut members: Vec<Individual>,
+        seed: Seed,
+        arrivals: u64,
+    ) -> Self {
+        let mut batch: Vec<(&Genome, &mut Evaluation)> = members
+            .iter_mut()
+            .map(|m| (m.chromosome.genome(), &mut m.evaluation))
+            .collect();
+        let episodes = fitness::evaluate(task, params, &mut batch);
+        let mut population = Population {
+            task,
+            params,
+            topology,
+            instances,
+            members,
+            best: 0,
+            seed,
+            children: 0,
+            births: 0,
+            arrivals,
+            episodes,
+        };
+        population.settle_best();
+        population
+    }
+
+    /// Finds the best member and tops it up to `best_trials`, until the best has them all.
+    /// Ends: each round tops up a different member, and a topped-up member stays so.
+    fn settle_best(&mut self) {
+        loop {
+            let Some(best) = fittest(&self.members, 0..self.members.len()) else {
+                return;
+            };
+            self.best = best;
+            let m = &mut self.members[best];
+            if m.evaluation.min_trials() >= self.params.best_trials {
+                return;
+            }
+            let mut batch = [(m.chromosome.genome(), &mut m.evaluation)];
+            self.episodes += fitness::top_up(self.task, &mut batch, self.params.best_trials);
+        }
+    }
+
+    /// Tournament selection: the fittest of `tournament_size` distinct members drawn at
+    /// random, the first drawn on ties.
+    fn tournament(&self, rng: &mut Rng) -> usize {
+        let drawn = sample_distinct(self.members.len(), self.params.tournament_size, rng);
+        fittest(&self.members, drawn.into_iter()).unwrap_or(self.best)
+    }
+
+    /// Makes and evaluates one child: an operator drawn by weight, parents by tournament;
+    /// of a crossover's two children, the better (the first on ties). The child is not
+    /// inserted: see [`Population::insert`].
+    pub fn make_child(&mut self) -> Offspring {
+        let place = self.seed.path(&[CHILD, self.children]);
+        self.children += 1;
+        let mut rng = place.child(0).rng();
+        let operator = Operator::choose(&self.params.operator_weights, &mut rng);
+        let chromosomes = match operator {
+            Operator::Mutation(mutation) => {
+                let mut child = self.members[self.tournament(&mut rng)].chromosome.clone();
+                mutation.apply(child.genome_mut(), self.params, &mut rng);
+                vec![child]
+            }
+            Operator::Crossover(crossover) => {
+                let (a, b) = (self.tournament(&mut rng), self.tournament(&mut rng));
+                let (a, b) = (&self.members[a].chromosome, &self.members[b].chromosome);
+                crossover.apply(a, b, &mut rng).into()
+            }
+        };
+        let mut children: Vec<Individual> = chromosomes
+            .into_iter()
+            .zip(1..)
+            .map(|(chromosome, i)| Individual {
+                chromosome,
+                evaluation: Evaluation::new(place.child(i), &self.instances),
+            })
+            .collect();
+        let mut batch: Vec<(&Genome, &mut Evaluation)> = children
+            .iter_mut()
+            .map(|c| (c.chromosome.genome(), &mut c.evaluation))
+            .collect();
+        self.episodes += fitness::evaluate(self.task, self.params, &mut batch);
+        let pick = fittest(&children, 0..children.len()).unwrap_or(0);
+        Offspring {
+            individual: children.swap_remove(pick),
+            operator,
+        }
+    }
+
+    /// Inserts an individual by crowding: it replaces the member nearest to it by genotype
+    /// distance among `crowding_factor` members drawn at random, the best excluded. One
+    /// birth. An individual not evaluated on exactly this population's instances (from
+    /// another island, or never evaluated) is first evaluated afresh on them.
+    pub fn insert(&mut self, individual: Individual) -> Result<(), PopulationError> {
+        let found = *individual.genome().topology();
+        if found != self.topology {
+            return Err(PopulationError::Topology {
+                expected: self.topology,
+                found,
+            });
+        }
+        let mut individual = individual;
+        if !individual.evaluation.covers(&self.instances) {
+            let identity = self.seed.path(&[ARRIVAL, self.arrivals]);
+            self.arrivals += 1;
+            individual.evaluation = Evaluation::new(identity, &self.instances);
+            let mut batch = [(individual.chromosome.genome(), &mut individual.evaluation)];
+            self.episodes += fitness::evaluate(self.task, self.params, &mut batch);
+        }
+        self.replace(individual);
+        Ok(())
+    }
+
+    fn replace(&mut self, newcomer: Individual) {
+        let mut rng = self.seed.path(&[REPLACEMENT, self.births]).rng();
+        let n = self.members.len();
+        // Draw among the n - 1 others and skip over the best.
+        let drawn = sample_distinct(n - 1, self.params.crowding_factor, &mut rng)
+            .into_iter()
+            .map(|i| if i >= self.best { i + 1 } else { i });
+        let canonical = newcomer.genome().canonical();
+        let distance = |i: usize| canonical.weight_distance(&self.members[i].genome().canonical());
+        let victim = drawn
+            .map(|i| (i, distance(i)))
+            .reduce(|a, b| if b.1 < a.1 { b } else { a })
+            .map_or(self.best, |(i, _)| i);
+        self.members[victim] = newcomer;
+        self.births += 1;
+        self.settle_best();
+    }
+
+    /// One birth: [`Population::make_child`], then insertion. Returns the operator used.
+    pub fn step(&mut self) -> Operator {
+        let Offspring {
+            individual,
+            operator,
+        } = self.make_child();
+        self.replace(individual);
+        operator
+    }
+
+    /// Births until the best individual's fitness exceeds `target` or `max_births` births
+    /// have been made by this call; `observer` sees the population after each birth.
+    pub fn run(
+        &mut self,
+        max_births: u64,
+        target: f64,
+        mut observer: impl FnMut(&Self),
+    ) -> Termination {
+        let mut births = 0;
+        loop {
+            if self.best().fitness() > target {
+                return Termination::TargetReached;
+            }
+            if births >= max_births {
+                return Termination::BirthBudget;
+            }
+            self.step();
+            births += 1;
+            observer(self);
+        }
+    }
+
+    /// The best member, with its `best_trials` trials.
+    pub fn best(&self) -> &Individual {
+        &self.members[self.best]
+    }
+
+    pub fn members(&self) -> &[Individual] {
+        &self.members
+    }
+
+    /// The members from the fittest down, in member order on ties.
+    pub fn ranked(&self) -> Vec<&Individual> {
+        let mut ranked: Vec<&Individual> = self.members.iter().collect();
+        ranked.sort_by(|a, b| b.fitness().total_cmp(&a.fitness()));
+        ranked
+    }
+
+    /// The instances this population is evaluated on, in increasing order.
+    pub fn instances(&self) -> &[usize] {
+        &self.instances
+    }
+
+    pub fn topology(&self) -> &Topology {
+        &self.topology
+    }
+
+    /// Individuals that entered the population since it was made.
+    pub fn births(&self) -> u64 {
+        self.births
+    }
+
+    /// Episodes run by this population, every trial of every evaluation included.
+    pub fn episodes(&self) -> u64 {
+        self.episodes
+    }
+}
+
+/// The instances sorted, or why they cannot be used.
+fn checked_instances<T: Task + ?Sized>(
+    task: &T,
+    instances: &[usize],
+) -> Result<Vec<usize>, PopulationError> {
+    let mut sorted = instances.to_vec();
+    sorted.sort_unstable();
+    if sorted.is_empty() {
+        return Err(PopulationError::NoInstances);
+    }
+    if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+        return Err(PopulationError::DuplicateInstance(w[0]));
+    }
+    let count = task.instances();
+    match sorted.iter().find(|&&k| k >= count) {
+        Some(&instance) => Err(PopulationError::UnknownInstance { instance, count }),
+        None => Ok(sorted),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evolve::operators::Mutation;
+    use crate::evolve::synthetic::Synthetic;
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    const ALL: [usize; 4] = [0, 1, 2, 3];
+
+    fn population<'a>(
+        params: &'a EaParams,
+        instances: &[usize],
+        size: usize,
+        tag: IslandTag,
+        seed: u64,
+    ) -> Population<'a, Synthetic> {
+        Population::random(
+            &Synthetic,
+            params,
+            Topology::default(),
+            instances,
+            size,
+            tag,
+            Seed::new(seed),
+        )
+        .unwrap()
+    }
+
+    fn mean_fitness<T: Task>(p: &Population<T>) -> f64 {
+        p.members().iter().map(Individual::fitness).sum::<f64>() / p.members().len() as f64
+    }
+
+    /// Everything a run produced, bit for bit (`Debug` prints `f64`s exactly).
+    fn fingerprint<T: Task>(p: &Population<T>, history: &[(u64, f64)]) -> String {
+        format!(
+            "{:?} {} {} {} {history:?}",
+            p.members(),
+            p.best,
+            p.births(),
+            p.episodes()
+        )
+    }
+
+    fn evolve(seed: u64, births: u64) -> String {
+        let params = EaParams::default();
+        let mut p = population(&params, &ALL, 20, 0, seed);
+        let mut history = Vec::new();
+        p.run(births, f64::INFINITY, |p| {
+            history.push((p.births(), p.best().fitness()))
+        });
+        fingerprint(&p, &history)
+    }
+
+    #[test]
+    fn the_ea_improves_fitness_well_beyond_the_initial_population() {
+        let params = EaParams::default();
+        let mut p = population(&params, &ALL, 30, 0, 11);
+        let (best, mean) = (p.best().fitness(), mean_fitness(&p));
+        let termination = p.run(400, f64::INFINITY, |_| {});
+        assert_eq!(termination, Termination::BirthBudget);
+        assert_eq!(p.births(), 400);
+        // Going straight ahead, which the easy instances reward, scores 325.
+        assert!(
+            p.best().fitness() > 350.0,
+            "{best} -> {}",
+            p.best().fitness()
+        );
+        assert!(
+            p.best().fitness() > best + 30.0,
+            "{best} -> {}",
+            p.best().fitness()
+        );
+        assert!(
+            mean_fitness(&p) > mean + 80.0,
+            "{mean} -> {}",
+            mean_fitness(&p)
+        );
+    }
+
+    #[test]
+    fn a_run_is_a_function_of_its_seed() {
+        assert_eq!(evolve(5, 60), evolve(5, 60));
+        assert_ne!(evolve(5, 60), evolve(6, 60));
+    }
+
+    #[test]
+    fn one_and_four_threads_give_identical_runs() {
+        let run = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| evolve(8, 120))
+        };
+        assert_eq!(run(1), run(4));
+    }
+
+    #[test]
+    fn the_re_trial_rule_holds_after_every_birth() {
+        let params = EaParams {
+            retrial_threshold: 300.0,
+            ..EaParams::default()
+        };
+        let mut p = population(&params, &ALL, 20, 0, 3);
+        let (mut single, mut retried) = (0, 0);
+        for _ in 0..150 {
+            p.step();
+            let best = p.best();
+            assert!(best.evaluation().min_trials() >= 100);
+            for m in p.members() {
+                assert!(m.fitness() <= best.fitness());
+                let trials: Vec<u32> = m.evaluation().per_instance().map(|f| f.trials).collect();
+                assert!(trials.iter().all(|&t| t == trials[0]), "{trials:?}");
+                match trials[0] {
+                    1 => {
+                        assert!(m.fitness() <= 300.0);
+                        single += 1;
+                    }
+                    10 | 100 => retried += 1,
+                    t => panic!("{t} trials"),
+                }
+            }
+        }
+        assert!(single > 0 && retried > 0, "{single} {retried}");
+    }
+
+    /// The synthetic task, counting its episodes.
+    #[derive(Default)]
+    struct Counting(AtomicU64);
+
+    impl Task for Counting {
+        fn instances(&self) -> usize {
+            Synthetic.instances()
+        }
+        fn episode(&self, genome: &Genome, instance: usize, seed: Seed) -> f64 {
+            self.0.fetch_add(1, Ordering::Relaxed);
+            Synthetic.episode(genome, instance, seed)
+        }
+    }
+
+    #[test]
+    fn every_episode_is_counted() {
+        let task = Counting::default();
+        let params = EaParams::default();
+        let t = Topology::default();
+        let mut a = Population::random(&task, &params, t, &[1, 2], 10, 0, Seed::new(1)).unwrap();
+        assert!(a.episodes() >= 10 * 2 + 99 * 2);
+        let mut b = Population::random(&task, &params, t, &[0], 10, 1, Seed::new(2)).unwrap();
+        a.run(30, f64::INFINITY, |_| {});
+        let hopper = b.make_child().individual;
+        a.insert(hopper).unwrap();
+        let total = task.0.load(Ordering::Relaxed);
+        assert_eq!(a.episodes() + b.episodes(), total);
+        assert_eq!((a.births(), b.births()), (31, 0));
+    }
+
+    #[test]
+    fn run_stops_at_the_target_or_the_budget() {
+        let params = EaParams::default();
+        let mut p = population(&params, &ALL, 10, 0, 4);
+        let mut seen = Vec::new();
+        assert_eq!(
+            p.run(25, f64::INFINITY, |p| seen.push(p.births())),
+            Termination::BirthBudget
+        );
+        assert_eq!(seen, (1..=25).collect::<Vec<_>>());
+        let best = p.best().fitness();
+        assert_eq!(p.run(25, best - 1.0, |_| {}), Termination::TargetReached);
+        assert_eq!(p.births(), 25);
+        // Reached as soon as the best exceeds it, which is before a budget runs out.
+        let mut q = population(&params, &ALL, 10, 0, 4);
+        let initial = q.best().fitness();
+        assert_eq!(
+            q.run(1000, initial + 5.0, |_| {}),
+            Termination::TargetReached
+        );
+        assert!(q.best().fitness() > initial + 5.0 && q.births() < 1000);
+    }
+
+    #[test]
+    fn tournament_picks_the_fitter_of_two() {
+        let params = EaParams::default();
+        let pair = population(&params, &ALL, 2, 0, 1);
+        let fitter = usize::from(pair.members[1].fitness() > pair.members[0].fitness());
+        assert_ne!(pair.members[0].fitness(), pair.members[1].fitness());
+        for s in 0..100 {
+            assert_eq!(pair.tournament(&mut Seed::new(s).rng()), fitter);
+        }
+        // Among 10, the member with r worse ones wins r of the 45 possible pairs.
+        let p = population(&params, &ALL, 10, 0, 2);
+        let mut worse = vec![0usize; 10];
+        for (i, m) in p.members().iter().enumerate() {
+            worse[i] = p
+                .members()
+                .iter()
+                .filter(|o| o.fitness() < m.fitness())
+                .count();
+        }
+        let mut sorted = worse.clone();
+        sorted.sort_unstable();
+        assert_eq!(sorted, (0..10).collect::<Vec<_>>(), "distinct fitnesses");
+        let mut wins = vec![0usize; 10];
+        let mut rng = Seed::new(3).rng();
+        for _ in 0..45_000 {
+            wins[p.tournament(&mut rng)] += 1;
+        }
+        for (i, &w) in wins.iter().enumerate() {
+            let expected = worse[i] * 1000;
+            assert!(
+                w.abs_diff(expected) <= 100 + expected / 10,
+                "{wins:?} {worse:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn crowding_never_replaces_the_best() {
+        let params = EaParams {
+            crowding_factor: 9,
+            ..EaParams::default()
+        };
+        let mut p = population(&params, &ALL, 10, 0, 6);
+        for s in 0..40 {
+            // Newcomers identical to the best: the nearest member, but never the one replaced.
+            let best = p.best().clone();
+            let mut twin = best.chromosome().clone();
+            if s % 2 == 0 {
+                Mutation::BiasedWeight.apply(twin.genome_mut(), &params, &mut Seed::new(s).rng());
+            }
+            p.insert(Individual::new(twin)).unwrap();
+            assert!(p.members().contains(&best), "birth {s} replaced the best");
+        }
+        assert_eq!(p.births(), 40);
+    }
+
+    #[test]
+    fn crowding_replaces_the_nearest_member_drawn() {
+        let params = EaParams {
+            crowding_factor: 9,
+            ..EaParams::default()
+        };
+        let mut p = population(&params, &ALL, 10, 0, 7);
+        let best = p.best;
+        for j in (0..10).filter(|&j| j != best) {
+            // A copy of member j, differing only in an absent gene's weight: at distance 0.
+            let mut twin = p.members[j].clone();
+            let absent = twin
+                .genome()
+                .genes()
+                .iter()
+                .position(|g| !g.present)
+                .unwrap();
+            twin.chromosome.genome_mut().genes_mut()[absent].weight += 1.0;
+            let before = p.members.clone();
+            p.insert(twin.clone()).unwrap();
+            for (i, (old, new)) in before.iter().zip(&p.members).enumerate() {
+                if i == j {
+                    assert_eq!(new.genome(), twin.genome());
+                } else {
+                    assert_eq!(old.genome(), new.genome(), "member {i} replaced, not {j}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn births_follow_the_operator_mix() {
+        let params = EaParams::default();
+        let mut p = population(&params, &ALL, 10, 0, 9);
+        let mut counts = [0u32; 6];
+        for _ in 0..800 {
+            let o = p.step();
+            counts[Operator::ALL.iter().position(|&x| x == o).unwrap()] += 1;
+        }
+        for (&count, expected) in counts.iter().zip([2.0, 2.0, 1.0, 1.0, 1.0, 1.0]) {
+            let share = f64::from(count) / 800.0;
+            assert!((share - expected / 8.0).abs() < 0.05, "{counts:?}");
+        }
+    }
+
+    #[test]
+    fn newcomers_from_elsewhere_are_evaluated_afresh_on_this_populations_instances() {
+        let params = EaParams::default();
+        let mut island = population(&params, &[2], 10, 2, 1);
+        let mut main = population(&params, &ALL, 10, 9, 2);
+        assert_eq!(
+            island.best().evaluation().instances().collect::<Vec<_>>(),
+            [2]
+        );
+        let hopper = island.make_child().individual;
+        main.insert(hopper.clone()).unwrap();
+        let arrived = main
+            .members()
+            .iter()
+            .find(|m| m.chromosome() == hopper.chromosome())
+            .expect("the hopper entered");
+        assert_eq!(arrived.evaluation().instances().collect::<Vec<_>>(), ALL);
+        assert!(arrived.chromosome().tags().iter().all(|&t| t == 2));
+        assert_eq!(island.births(), 0);
+        let other = Topology {
+            hidden: 3,
+            ..Topology::default()
+        };
+        let stranger = Chromosome::random(other, &params, 0, &mut Seed::new(1).rng()).unwrap();
+        assert!(matches!(
+            main.insert(Individual::new(stranger)),
+            Err(PopulationError::Topology { .. })
+        ));
+    }
+
+    #[test]
+    fn a_merged_population_is_re_evaluated_and_mixes_the_islands_genes() {
+        let params = EaParams::default();
+        let islands: Vec<_> = (0..4u16)
+            .map(|k| {
+                let mut p = population(&params, &[usize::from(k)], 8, k, u64::from(k));
+                p.run(20, f64::INFINITY, |_| {});
+                p
+            })
+            .collect();
+        let best: Vec<Individual> = islands
+            .iter()
+            .flat_map(|p| p.ranked().into_iter().take(4).cloned())
+            .collect();
+        let mut merged =
+            Population::from_individuals(&Synthetic, &params, &ALL, best.clone(), Seed::new(10))
+                .unwrap();
+        for (m, old) in merged.members().iter().zip(&best) {
+            assert_eq!(m.chromosome(), old.chromosome());
+            assert_eq!(m.evaluation().instances().collect::<Vec<_>>(), ALL);
+            assert_ne!(m.evaluation().identity(), old.evaluation().identity());
+        }
+        merged.run(150, f64::INFINITY, |_| {});
+        let mixed = merged
+            .members()
+            .iter()
+            .filter(|m| {
+                m.chromosome()
+                    .tags()
+                    .iter()
+                    .any(|&t| t != m.chromosome().tags()[0])
+            })
+            .count();
+        assert!(mixed > 0, "crossovers pass island tags along");
+    }
+
+    #[test]
+    fn bad_populations_are_refused_by_name() {
+        let params = EaParams::default();
+        let t = Topology::default();
+        let make = |instances: &[usize], size| {
+            Population::random(&Synthetic, &params, t, instances, size, 0, Seed::new(0))
+                .err()
+                .map(|e| e.to_string())
+        };
+        assert_eq!(
+            make(&ALL, 1).unwrap(),
+            "population size = 1: must be at least 2"
+        );
+        assert_eq!(
+            make(&[], 5).unwrap(),
+            "instances = []: must name at least one instance"
+        );
+        assert_eq!(
+            make(&[1, 4], 5).unwrap(),
+            "instances: 4: the task has instances 0 to 3"
+        );
+        assert_eq!(make(&[2, 1, 2], 5).unwrap(), "instances: 2 appears twice");
+        assert_eq!(make(&[3, 1], 5), None);
+        let bad = EaParams {
+            tournament_size: 0,
+            ..EaParams::default()
+        };
+        let err = Population::random(&Synthetic, &bad, t, &ALL, 5, 0, Seed::new(0)).err();
+        assert_eq!(
+            err.unwrap().to_string(),
+            "tournament_size = 0: must be at least 1"
+        );
+        let none = Population::from_individuals(&Synthetic, &params, &ALL, vec![], Seed::new(0));
+        assert_eq!(none.err(), Some(PopulationError::Size(0)));
+    }
+
+    #[test]
+    fn sample_distinct_draws_distinct_indices_uniformly() {
+        let mut rng = Seed::new(1).rng();
+        let mut counts = [0u32; 6];
+        for _ in 0..6000 {
+            let s = sample_distinct(6, 3, &mut rng);
+            assert_eq!(s.len(), 3);
+            assert!(s.iter().all(|&i| i < 6));
+            assert!(s[0] != s[1] && s[1] != s[2] && s[0] != s[2]);
+            s.iter().for_each(|&i| counts[i] += 1);
+        }
+        assert!(
+            counts.iter().all(|&c| (2800..3200).contains(&c)),
+            "{counts:?}"
+        );
+        assert_eq!(sample_distinct(2, 5, &mut rng).len(), 2);
+    }
+}
