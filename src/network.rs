@@ -13,7 +13,7 @@
 //! that hold in floating point:
 //!
 //! - Every sum whose terms are indexed by hidden nodes (a hidden node's recurrent inputs, the
-//!   output's inputs) is taken by [`symmetric_sum`]: the terms are sorted by value, then added
+//!   output's inputs) is taken by `symmetric_sum`: the terms are sorted by value, then added
 //!   pairwise from both ends. The result depends only on the multiset of terms, so permuting
 //!   hidden nodes cannot change it; and negating every term negates it exactly, because the
 //!   sorted order of the negated terms is the reverse of the original and the pairing is
@@ -41,11 +41,11 @@
 
 use serde::{Deserialize, Serialize};
 
-/// Number of IR proximity sensors of the Khepera. [ksim]
+/// Number of IR proximity sensors of the Khepera. \[ksim\]
 pub const SENSORS: usize = 8;
 
 /// Largest sensor reading; readings are scaled by it into [0, 1]. Larger readings are treated
-/// as this value. [ksim]
+/// as this value. \[ksim\]
 pub const SENSOR_MAX: u16 = 1023;
 
 /// The edge detectors: signed differences `s[a] - s[b]` of neighbouring scaled sensors.
@@ -57,19 +57,19 @@ pub const EDGE_PAIRS: [(usize, usize); 6] = [(0, 1), (1, 2), (2, 3), (3, 4), (4,
 /// paper: mirror symmetry]
 pub const MIRROR: [usize; SENSORS] = [5, 4, 3, 2, 1, 0, 7, 6];
 
-/// Largest motor command in absolute value; the output sigmoid maps onto [-10, +10]. [paper]
+/// Largest motor command in absolute value; the output sigmoid maps onto [-10, +10]. \[paper\]
 pub const MOTOR_MAX: i32 = 10;
 
-/// Hidden nodes of the paper's network. [paper]
+/// Hidden nodes of the paper's network. \[paper\]
 pub const DEFAULT_HIDDEN: usize = 4;
 
 /// A sane upper bound on hidden nodes: the paper used 4; 32 keeps genomes small (1,569 genes)
-/// and lets a step keep its scratch on the stack. [default]
+/// and lets a step keep its scratch on the stack. \[default\]
 pub const MAX_HIDDEN: usize = 32;
 
 /// Bound on a hidden value's magnitude (see the module docs). Far beyond anything a controller
 /// with weights of order 1 produces from inputs in [-1, 1], yet small enough that products
-/// with any plausible evolved weight cannot overflow. [default]
+/// with any plausible evolved weight cannot overflow. \[default\]
 pub const HIDDEN_LIMIT: f64 = 1e12;
 
 const MAX_INPUTS: usize = SENSORS + EDGE_PAIRS.len();
@@ -266,7 +266,7 @@ impl Topology {
 }
 
 /// A connection gene: a presence bit and a weight. An absent gene contributes nothing but
-/// keeps its weight, so that switching it back on restores it. [paper]
+/// keeps its weight, so that switching it back on restores it. \[paper\]
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Gene {
@@ -369,10 +369,16 @@ impl Genome {
     /// Each hidden node's sign is chosen so that the first non-zero of its effective bias,
     /// input weights (in input order) and output weight is positive; so every hidden bias
     /// becomes non-negative, and a node with an absent or zero bias still gets a definite
-    /// sign. The nodes are then sorted by their [`Genome::node_key`]: by effective bias first,
-    /// as SPEC 9 asks, and on ties (absent biases are common: half the genes start absent) by
-    /// the rest of the key. Nodes equal in their whole key (they may differ only in their
-    /// links to other hidden nodes) keep their current order.
+    /// sign. (A node with all of these zero takes its sign from its raw weights the same way.)
+    ///
+    /// The nodes are then sorted, lexicographically, by the key: effective bias, effective
+    /// input weights, effective output weight, effective self-loop weight, then the same
+    /// sequence of raw weights (signed as the node is). So by bias first, as SPEC 9 asks; on
+    /// ties (absent biases are common: half the genes start absent) by the rest. The raw
+    /// half only matters between nodes with equal effective keys, such as two nodes removed
+    /// by node existence mutation: it puts their dormant weights in a definite order, so that
+    /// crossover lines them up too. Nodes equal in their whole key (they may differ only in
+    /// their links to other hidden nodes) keep their current order.
     pub fn canonical_relabelling(&self) -> Relabelling {
         let (flipped, keys): (Vec<bool>, Vec<Vec<f64>>) =
             (0..self.topology.hidden).map(|k| self.node_key(k)).unzip();
@@ -389,15 +395,9 @@ impl Genome {
         Relabelling { order, flipped }
     }
 
-    /// Whether hidden node `k` is negated in canonical form, and its sort key afterwards.
-    ///
-    /// The key is the node's signed sequence (bias, input weights in input order, output
-    /// weight: the genes negation changes) then its self loop (which negation leaves alone),
-    /// first as effective weights, then as raw weights. The raw half only matters between
-    /// nodes with equal effective keys, such as two nodes removed by node existence mutation;
-    /// it puts their dormant weights in a definite order and sign too, so that crossover
-    /// lines them up. The sign follows the first non-zero effective weight of the signed
-    /// sequence, or failing one, the first non-zero raw weight.
+    /// Whether hidden node `k` is negated in canonical form, and its sort key afterwards (see
+    /// [`Genome::canonical_relabelling`]). The signed sequence holds the genes negation
+    /// changes; the self loop, which it leaves alone, comes after it.
     fn node_key(&self, k: usize) -> (bool, Vec<f64>) {
         let t = &self.topology;
         let signed: Vec<Gene> = std::iter::once(Connection::HiddenBias(k))
@@ -656,7 +656,7 @@ fn fill_inputs(sensors: &[u16; SENSORS], view: &[usize; SENSORS], inputs: &mut [
 
 const IDENTITY: [usize; SENSORS] = [0, 1, 2, 3, 4, 5, 6, 7];
 
-/// The two-wheel controller [paper]: one genome; the left motor is the network fed the
+/// The two-wheel controller \[paper\]: one genome; the left motor is the network fed the
 /// sensors as they are, the right motor the same network fed the mirrored sensors. Each copy
 /// keeps its own recurrent state, zero at construction and after [`MirroredController::reset`].
 #[derive(Clone, Debug)]

@@ -53,7 +53,7 @@ impl Evaluation {
     }
 
     /// The overall fitness: the mean over instances of the per-instance mean fitness
-    /// [paper]; `-inf` for an instance without trials, or no instances.
+    /// \[paper\]; `-inf` for an instance without trials, or no instances.
     pub fn fitness(&self) -> f64 {
         if self.trials.is_empty() || self.min_trials() == 0 {
             return f64::NEG_INFINITY;
@@ -125,7 +125,7 @@ pub(crate) fn top_up<T: Task + ?Sized>(
     jobs.len() as u64
 }
 
-/// Evaluates newcomers by the re-trial rule [paper]: one trial per instance, then, for those
+/// Evaluates newcomers by the re-trial rule \[paper\]: one trial per instance, then, for those
 /// whose fitness exceeds the threshold, the mean of `retrials` trials per instance. (The
 /// population's best gets its `best_trials` from the population.) Returns the episodes run.
 pub(crate) fn evaluate<T: Task + ?Sized>(

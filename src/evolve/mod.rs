@@ -10,7 +10,7 @@
 //!   a [`Termination`].
 //! - [`synthetic`]: a cheap task with easy and hard instances, for tests and benchmarks.
 //!
-//! Every random draw comes from a [`Seed`](crate::seed::Seed) derived from the population's
+//! Every random draw comes from a [`Seed`] derived from the population's
 //! seed by position (birth number, individual, instance, trial), and parallel results are
 //! collected before they are reduced in a fixed order, so a run is the same for any number
 //! of threads.
@@ -42,7 +42,7 @@ pub trait Task: Sync {
 pub type IslandTag = u16;
 
 /// The target fitness of the paper's runs: an island, or a population, stops when one of its
-/// individuals exceeds it. [paper]
+/// individuals exceeds it. \[paper\]
 pub const PAPER_TARGET_FITNESS: f64 = 325.0;
 
 /// Relative frequencies of the six operators; one is drawn per birth.

@@ -46,7 +46,7 @@ impl Chromosome {
         }
     }
 
-    /// A random initial chromosome [paper]: each gene present with the initial presence
+    /// A random initial chromosome \[paper\]: each gene present with the initial presence
     /// probability, each weight uniform in the initial range.
     pub fn random(
         topology: Topology,
@@ -54,6 +54,7 @@ impl Chromosome {
         tag: IslandTag,
         rng: &mut Rng,
     ) -> Result<Self, GenomeError> {
+        topology.validate()?;
         let r = params.initial_weight_range;
         let genes = (0..topology.gene_count())
             .map(|_| Gene {
@@ -65,7 +66,7 @@ impl Chromosome {
     }
 }
 
-/// The four mutations: one parent, one child; island tags are kept. [paper]
+/// The four mutations: one parent, one child; island tags are kept. \[paper\]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Mutation {
     /// Each weight, with the weight mutation probability, gets += uniform(-r, r).
@@ -79,7 +80,7 @@ pub enum Mutation {
 }
 
 /// The two crossovers: two parents, brought to canonical form, give two complementary
-/// children. [paper]
+/// children. \[paper\]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Crossover {
     /// Each gene from either parent; the second child gets the other parent's gene.
@@ -163,7 +164,7 @@ impl Crossover {
     }
 }
 
-/// uniform(-r, r), inclusive: a change is "in a range of [-0.3, +0.3]". [paper]
+/// uniform(-r, r), inclusive: a change is "in a range of [-0.3, +0.3]". \[paper\]
 fn perturbation(params: &EaParams, rng: &mut Rng) -> f64 {
     let r = params.weight_mutation_range;
     rng.random_range(-r..=r)
@@ -289,12 +290,15 @@ mod tests {
         let share = present as f64 / total as f64;
         assert!((0.48..0.52).contains(&share), "{share}");
         assert!(extreme > 0.99);
-        let bad = Topology {
-            hidden: 0,
-            ..Topology::default()
-        };
         let params = EaParams::default();
-        assert!(Chromosome::random(bad, &params, 0, &mut Seed::new(0).rng()).is_err());
+        for hidden in [0, usize::MAX] {
+            let bad = Topology {
+                hidden,
+                ..Topology::default()
+            };
+            let err = Chromosome::random(bad, &params, 0, &mut Seed::new(0).rng()).unwrap_err();
+            assert!(matches!(err, GenomeError::Topology(_)), "{err}");
+        }
     }
 
     #[test]

@@ -411,6 +411,12 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
         &self.topology
     }
 
+    /// Children made here by [`Population::make_child`], whether they entered this
+    /// population, another one, or none.
+    pub fn children(&self) -> u64 {
+        self.children
+    }
+
     /// Individuals that entered the population since it was made.
     pub fn births(&self) -> u64 {
         self.births
@@ -740,7 +746,7 @@ mod tests {
             .expect("the hopper entered");
         assert_eq!(arrived.evaluation().instances().collect::<Vec<_>>(), ALL);
         assert!(arrived.chromosome().tags().iter().all(|&t| t == 2));
-        assert_eq!(island.births(), 0);
+        assert_eq!((island.births(), island.children()), (0, 1));
         let other = Topology {
             hidden: 3,
             ..Topology::default()
@@ -819,6 +825,15 @@ mod tests {
         assert_eq!(
             err.unwrap().to_string(),
             "tournament_size = 0: must be at least 1"
+        );
+        let huge = Topology {
+            hidden: 1 << 40,
+            ..t
+        };
+        let err = Population::random(&Synthetic, &params, huge, &ALL, 5, 0, Seed::new(0)).err();
+        assert_eq!(
+            err.unwrap().to_string(),
+            "topology: hidden = 1099511627776: must be between 1 and 32"
         );
         let none = Population::from_individuals(&Synthetic, &params, &ALL, vec![], Seed::new(0));
         assert_eq!(none.err(), Some(PopulationError::Size(0)));
