@@ -533,6 +533,20 @@ mod tests {
         assert_ne!(evolve(5, 60), evolve(6, 60));
     }
 
+    /// A golden run: records name seeds and must stay reproducible, so any change to the
+    /// seed paths, the operators or the generator shows here.
+    #[test]
+    fn a_fixed_run_is_stable_across_versions() {
+        let params = EaParams::default();
+        let mut p = population(&params, &ALL, 12, 0, 2001);
+        p.run(40, f64::INFINITY, |_| {});
+        let digest = (p.best().fitness().to_bits(), p.episodes());
+        assert_eq!(digest, GOLDEN_RUN);
+    }
+    /// The best fitness's bits (312.0325) and the episodes. Motor commands go through `exp`
+    /// from the platform's libm, which could differ in the last bit on another platform.
+    const GOLDEN_RUN: (u64, u64) = (4_644_196_949_983_515_116, 1880);
+
     #[test]
     fn one_and_four_threads_give_identical_runs() {
         let run = |threads| {
