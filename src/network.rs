@@ -276,7 +276,8 @@ pub struct Gene {
 
 impl Gene {
     /// The weight the network uses: the weight if present, else 0. Never `-0.0`, so that
-    /// comparisons of effective weights do not depend on the sign of an absent weight.
+    /// comparing effective weights (in the canonical form's sort) never depends on the sign
+    /// of a zero.
     pub fn effective(self) -> f64 {
         if self.present && self.weight != 0.0 {
             self.weight
