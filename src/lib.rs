@@ -12,8 +12,10 @@
 //! - [`khepera::trial`]: one episode of 100 steps from a starting position, giving an
 //!   [`khepera::Outcome`] (its fitness) and, on request, a [`khepera::Trace`].
 
+pub mod evolve;
 pub mod files;
 pub mod khepera;
+pub mod network;
 pub mod report;
 pub mod seed;
 pub mod stats;
