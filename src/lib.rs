@@ -12,6 +12,7 @@
 //! - [`khepera::trial`]: one episode of 100 steps from a starting position, giving an
 //!   [`khepera::Outcome`] (its fitness) and, on request, a [`khepera::Trace`].
 
+pub mod controller;
 pub mod evolve;
 pub mod files;
 pub mod khepera;
@@ -19,3 +20,4 @@ pub mod network;
 pub mod report;
 pub mod seed;
 pub mod stats;
+pub mod task;
