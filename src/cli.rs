@@ -2,11 +2,18 @@
 
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+use islands::controller::{ControllerFile, Origin, PositionFitness};
+use islands::evolve::{EaParams, PAPER_TARGET_FITNESS, Population};
 use islands::files::{read_text, write_atomic};
-use islands::khepera::{Constant, Motors, StartPosition, World, WorldParams, traced_trial, trial};
+use islands::khepera::{
+    Constant, Controller, Motors, SENSORS, StartPosition, World, WorldParams, traced_trial, trial,
+};
+use islands::network::{MirroredController, Topology};
 use islands::report::figure::{Panel, trajectories_svg};
 use islands::seed::Seed;
 use islands::stats::Summary;
+use islands::task::BoxPushing;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
 
@@ -27,6 +34,8 @@ enum Command {
     Simulate(SimulateArgs),
     /// Draw the corridor and a controller's trajectories from starting positions, as SVG.
     Draw(DrawArgs),
+    /// Evolve a controller on starting positions with the paper's algorithm.
+    Evolve(EvolveArgs),
 }
 
 #[derive(Args)]
@@ -36,14 +45,24 @@ struct WorldArg {
     world: Option<PathBuf>,
 }
 
+/// What drives the robot: constant speeds or a controller file.
+#[derive(Args)]
+struct DriverArgs {
+    /// Drive at constant motor commands LEFT,RIGHT, each in -10..10.
+    #[arg(long, value_name = "L,R", value_parser = parse_motors, allow_hyphen_values = true)]
+    constant: Option<Motors>,
+    /// Drive with the network of a controller file (from `evolve` or `run`).
+    #[arg(long, value_name = "FILE", conflicts_with = "constant")]
+    controller: Option<PathBuf>,
+}
+
 #[derive(Args)]
 struct SimulateArgs {
     /// The starting position, 0 to 8.
     #[arg(long, value_name = "K", value_parser = parse_position)]
     position: StartPosition,
-    /// Drive at constant motor commands LEFT,RIGHT, each in -10..10.
-    #[arg(long, value_name = "L,R", value_parser = parse_motors, allow_hyphen_values = true)]
-    constant: Motors,
+    #[command(flatten)]
+    driver: DriverArgs,
     /// The number of trials.
     #[arg(long, value_name = "N", default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
     trials: u64,
@@ -62,9 +81,9 @@ struct DrawArgs {
     /// The SVG file to write.
     #[arg(long, value_name = "FILE.svg")]
     out: PathBuf,
-    /// Drive at constant motor commands LEFT,RIGHT, each in -10..10.
-    #[arg(long, value_name = "L,R", value_parser = parse_motors, allow_hyphen_values = true, default_value = "10,10")]
-    constant: Motors,
+    /// What drives the robot; constant 10,10 if neither is given.
+    #[command(flatten)]
+    driver: DriverArgs,
     /// The starting positions to draw, comma-separated.
     #[arg(long, value_name = "LIST", value_parser = parse_position, value_delimiter = ',', default_value = "0,1,2,3,4,5,6,7,8")]
     positions: Vec<StartPosition>,
@@ -73,6 +92,61 @@ struct DrawArgs {
     seed: u64,
     #[command(flatten)]
     world: WorldArg,
+}
+
+#[derive(Args)]
+struct EvolveArgs {
+    /// The starting positions to evolve on: a list and ranges, such as 5, 2,5,6 or 0-8.
+    #[arg(long, value_name = "LIST", value_parser = parse_position_list, default_value = "0-8")]
+    positions: PositionList,
+    /// Individuals in the population. [paper: 90]
+    #[arg(long, value_name = "N", default_value_t = 90)]
+    population: usize,
+    /// Births before the run stops. [paper: 4410]
+    #[arg(long, value_name = "N", default_value_t = 4410)]
+    births: u64,
+    /// The run stops once its best individual's fitness exceeds this. [paper: 325]
+    #[arg(long, value_name = "F", default_value_t = PAPER_TARGET_FITNESS)]
+    target: f64,
+    /// The run's seed.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// Where to save the best controller (a controller file, JSON).
+    #[arg(long, value_name = "FILE")]
+    out: PathBuf,
+    #[command(flatten)]
+    world: WorldArg,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// Starting positions, increasing, each once.
+#[derive(Clone, Debug)]
+struct PositionList(Vec<usize>);
+
+fn parse_position_list(s: &str) -> Result<PositionList, String> {
+    let mut positions = Vec::new();
+    for part in s.split(',') {
+        let part = part.trim();
+        let (a, b) = match part.split_once('-') {
+            Some((a, b)) => (parse_position(a)?, parse_position(b)?),
+            None => {
+                let p = parse_position(part)?;
+                (p, p)
+            }
+        };
+        if a > b {
+            return Err(format!("'{part}' is an empty range"));
+        }
+        positions.extend(a.index()..=b.index());
+    }
+    positions.sort_unstable();
+    positions.dedup();
+    Ok(PositionList(positions))
 }
 
 fn parse_position(s: &str) -> Result<StartPosition, String> {
@@ -99,6 +173,44 @@ fn parse_motors(s: &str) -> Result<Motors, String> {
         Ok(n)
     };
     Ok(Motors::new(speed(l)?, speed(r)?))
+}
+
+/// A controller chosen on the command line.
+#[derive(Clone)]
+enum Driver {
+    Constant(Constant),
+    Network(MirroredController),
+}
+
+impl Controller for Driver {
+    fn reset(&mut self) {
+        match self {
+            Driver::Constant(c) => c.reset(),
+            Driver::Network(n) => Controller::reset(n),
+        }
+    }
+    fn act(&mut self, sensors: &[u16; SENSORS]) -> Motors {
+        match self {
+            Driver::Constant(c) => c.act(sensors),
+            Driver::Network(n) => n.act(sensors),
+        }
+    }
+}
+
+impl DriverArgs {
+    /// The driver and a label for it; `fallback` when neither option is given.
+    fn load(&self, fallback: Option<Motors>) -> Result<(Driver, String)> {
+        if let Some(path) = &self.controller {
+            let file = ControllerFile::load(path)?;
+            let label = format!("controller {}", path.display());
+            return Ok((Driver::Network(MirroredController::new(&file.genome)), label));
+        }
+        let Some(m) = self.constant.or(fallback) else {
+            bail!("give --constant L,R or --controller FILE");
+        };
+        let label = format!("constant ({}, {})", m.left, m.right);
+        Ok((Driver::Constant(Constant(m)), label))
+    }
 }
 
 impl WorldArg {
@@ -138,6 +250,7 @@ impl Cli {
         match self.command {
             Command::Simulate(a) => simulate(a),
             Command::Draw(a) => draw(a),
+            Command::Evolve(a) => evolve(a),
         }
     }
 }
@@ -155,10 +268,14 @@ struct SimulateReport {
 
 fn simulate(a: SimulateArgs) -> Result<()> {
     let world = a.world.load()?;
+    let (driver, label) = a.driver.load(None)?;
     let root = Seed::new(a.seed);
     let outcomes: Vec<_> = (0..a.trials)
         .into_par_iter()
-        .map(|i| trial(&world, &mut Constant(a.constant), a.position, root.child(i)))
+        .map_init(
+            || driver.clone(),
+            |d, i| trial(&world, d, a.position, root.child(i)),
+        )
         .collect();
     let fitness: Vec<f64> = outcomes.iter().map(|o| o.fitness).collect();
     let boxes: Vec<f64> = outcomes.iter().map(|o| o.box_displacement).collect();
@@ -178,11 +295,9 @@ fn simulate(a: SimulateArgs) -> Result<()> {
         println!("{}", serde_json::to_string(&report)?);
     } else {
         println!(
-            "position {}, {} trials of ({}, {}): fitness mean {:.2}, sd {:.2}, min {:.2}, max {:.2}; box displacement mean {:.2} mm",
+            "position {}, {} trials of {label}: fitness mean {:.2}, sd {:.2}, min {:.2}, max {:.2}; box displacement mean {:.2} mm",
             report.position,
             report.trials,
-            a.constant.left,
-            a.constant.right,
             report.mean,
             report.sd,
             report.min,
@@ -195,18 +310,15 @@ fn simulate(a: SimulateArgs) -> Result<()> {
 
 fn draw(a: DrawArgs) -> Result<()> {
     let world = a.world.load()?;
+    check_writable_dir_of(&a.out)?;
+    let (mut driver, label) = a.driver.load(Some(Motors::new(10, 10)))?;
     let root = Seed::new(a.seed);
     let panels: Vec<Panel> = a
         .positions
         .iter()
         .map(|&position| {
-            let mut c = Constant(a.constant);
-            let (outcome, trace) = traced_trial(
-                &world,
-                &mut c,
-                position,
-                root.child(position.index() as u64),
-            );
+            let seed = root.child(position.index() as u64);
+            let (outcome, trace) = traced_trial(&world, &mut driver, position, seed);
             Panel {
                 position,
                 outcome,
@@ -214,12 +326,134 @@ fn draw(a: DrawArgs) -> Result<()> {
             }
         })
         .collect();
-    let title = format!(
-        "constant ({}, {}), seed {}",
-        a.constant.left, a.constant.right, a.seed
-    );
+    let title = format!("{label}, seed {}", a.seed);
     let svg = trajectories_svg(&world, &title, &panels);
     write_atomic(&a.out, svg.as_bytes()).context("cannot write the drawing")?;
     eprintln!("wrote {}", a.out.display());
     Ok(())
+}
+
+/// Fail early, before any work, if `path` cannot be written into.
+fn check_writable_dir_of(path: &Path) -> Result<()> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        bail!("{}: no such directory", dir.display());
+    }
+    Ok(())
+}
+
+/// Run `f` on a pool of `threads` workers, or on the default pool.
+fn with_threads<R: Send>(threads: Option<u16>, f: impl FnOnce() -> R + Send) -> Result<R> {
+    match threads {
+        None => Ok(f()),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(usize::from(n))
+                .build()
+                .context("cannot start the worker threads")?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
+#[derive(serde::Serialize)]
+struct EvolveReport {
+    births: u64,
+    episodes: u64,
+    overall: f64,
+    per_position: Vec<PositionReport>,
+}
+
+#[derive(serde::Serialize)]
+struct PositionReport {
+    position: usize,
+    fitness: f64,
+}
+
+fn evolve(a: EvolveArgs) -> Result<()> {
+    let world = a.world.load()?;
+    check_writable_dir_of(&a.out)?;
+    if !a.target.is_finite() {
+        bail!("--target {}: must be a finite number", a.target);
+    }
+    let task = BoxPushing::new(world);
+    let params = EaParams::default();
+    let positions = a.positions.0.clone();
+    let bar = progress_bar(a.quiet, a.births);
+    let (births, episodes, best) = with_threads(a.threads, || -> Result<_> {
+        let mut population = Population::random(
+            &task,
+            &params,
+            Topology::default(),
+            &positions,
+            a.population,
+            0,
+            Seed::new(a.seed),
+        )
+        .map_err(|e| anyhow::anyhow!("--population {}: {e}", a.population))?;
+        population.run(a.births, a.target, |p| {
+            bar.set_position(p.births());
+            bar.set_message(format!("best {:.1}", p.best().fitness()));
+        });
+        Ok((
+            population.births(),
+            population.episodes(),
+            population.best().clone(),
+        ))
+    })??;
+    bar.finish_and_clear();
+    let per_position: Vec<PositionFitness> = best
+        .evaluation()
+        .per_instance()
+        .map(|f| PositionFitness {
+            position: f.instance,
+            fitness: f.mean,
+            trials: f.trials,
+        })
+        .collect();
+    let origin = Origin {
+        source: "evolve".to_owned(),
+        seed: a.seed,
+        positions,
+        births,
+        fitness: best.fitness(),
+        per_position: per_position.clone(),
+    };
+    ControllerFile::new(origin, best.genome().clone())
+        .save(&a.out)
+        .context("cannot save the controller")?;
+    let report = EvolveReport {
+        births,
+        episodes,
+        overall: best.fitness(),
+        per_position: per_position
+            .iter()
+            .map(|p| PositionReport {
+                position: p.position,
+                fitness: p.fitness,
+            })
+            .collect(),
+    };
+    println!("{}", serde_json::to_string(&report)?);
+    Ok(())
+}
+
+/// A progress bar on stderr, hidden with `quiet` (and by indicatif when stderr is no
+/// terminal).
+fn progress_bar(quiet: bool, length: u64) -> ProgressBar {
+    if quiet {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(length);
+    bar.set_style(
+        ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:40}] {pos}/{len} births, eta {eta} {msg}",
+        )
+        .expect("the template is valid")
+        .progress_chars("=> "),
+    );
+    bar
 }
