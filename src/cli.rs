@@ -203,7 +203,10 @@ impl DriverArgs {
         if let Some(path) = &self.controller {
             let file = ControllerFile::load(path)?;
             let label = format!("controller {}", path.display());
-            return Ok((Driver::Network(MirroredController::new(&file.genome)), label));
+            return Ok((
+                Driver::Network(MirroredController::new(&file.genome)),
+                label,
+            ));
         }
         let Some(m) = self.constant.or(fallback) else {
             bail!("give --constant L,R or --controller FILE");

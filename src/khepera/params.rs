@@ -29,7 +29,8 @@ pub struct WallParams {
 
 /// The world's parameters, every one unpublished ([default] in SPEC sections 2, 5 and 6).
 ///
-/// A world file may give any subset of them; the rest keep these defaults.
+/// A world file may give any subset of them; the rest keep these defaults. A wall
+/// (`[left_wall]`, `[right_wall]`), if given, gives all three of its keys.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WorldParams {

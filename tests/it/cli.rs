@@ -1,0 +1,257 @@
+//! The command line, through the real binary.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn islands(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_islands"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn stdout(o: &Output) -> String {
+    String::from_utf8(o.stdout.clone()).unwrap()
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8(o.stderr.clone()).unwrap()
+}
+
+/// A failure: exit code 2, one line on stderr that mentions `what`, nothing on stdout.
+fn assert_refused(o: &Output, what: &str) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
+    assert!(err.contains(what), "{err} should mention {what}");
+    assert!(stdout(o).is_empty());
+}
+
+fn json(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "{}", stderr(o));
+    serde_json::from_str(stdout(o).trim()).expect("one JSON object on stdout")
+}
+
+#[test]
+fn simulate_prints_one_json_object_with_the_contract_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = islands(
+        &[
+            "simulate",
+            "--position",
+            "4",
+            "--constant",
+            "10,10",
+            "--trials",
+            "50",
+            "--json",
+        ],
+        dir.path(),
+    );
+    let v = json(&o);
+    let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+    let mut want = vec![
+        "position",
+        "trials",
+        "mean",
+        "sd",
+        "min",
+        "max",
+        "box_displacement_mean",
+    ];
+    want.sort_unstable();
+    let mut got = keys.clone();
+    got.sort_unstable();
+    assert_eq!(got, want);
+    assert_eq!(
+        (v["position"].as_u64(), v["trials"].as_u64()),
+        (Some(4), Some(50))
+    );
+    let mean = v["mean"].as_f64().unwrap();
+    assert!((360.0..=420.0).contains(&mean), "{mean}");
+    assert!(v["min"].as_f64().unwrap() <= mean && mean <= v["max"].as_f64().unwrap());
+}
+
+#[test]
+fn negative_speeds_are_speeds_not_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = islands(
+        &[
+            "simulate",
+            "--position",
+            "4",
+            "--constant",
+            "-10,10",
+            "--trials",
+            "3",
+            "--json",
+        ],
+        dir.path(),
+    );
+    let v = json(&o);
+    assert_eq!(v["mean"].as_f64(), Some(-65.0));
+}
+
+#[test]
+fn bad_arguments_get_one_line_and_exit_code_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("typo.toml"), "box_radius = 20.0\nslot_ofset = 3.0\n").unwrap();
+    let wall = "[right_wall]\ntilt_deg = 15.0\npattern = \"+.\"\nfriction = 1.5\n";
+    std::fs::write(d.join("range.toml"), wall).unwrap();
+    std::fs::write(d.join("broken.toml"), "box_radius = [\n").unwrap();
+    std::fs::write(d.join("bad.json"), "{\"format\": \"islands-controller\"").unwrap();
+    let cases: [(&[&str], &str); 10] = [
+        (&["simulate", "--position", "9", "--constant", "1,1"], "'9'"),
+        (&["simulate", "--position", "4", "--constant", "11,0"], "11"),
+        (&["simulate", "--position", "4", "--constant", "1"], "'1'"),
+        (&["simulate", "--constant", "1,1"], "--position"),
+        (
+            &[
+                "simulate",
+                "--position",
+                "4",
+                "--constant",
+                "1,1",
+                "--world",
+                "none.toml",
+            ],
+            "none.toml",
+        ),
+        (
+            &[
+                "simulate",
+                "--position",
+                "4",
+                "--constant",
+                "1,1",
+                "--world",
+                "typo.toml",
+            ],
+            "slot_ofset",
+        ),
+        (
+            &[
+                "simulate",
+                "--position",
+                "4",
+                "--constant",
+                "1,1",
+                "--world",
+                "range.toml",
+            ],
+            "right_wall.friction = 1.5",
+        ),
+        (
+            &[
+                "simulate",
+                "--position",
+                "4",
+                "--constant",
+                "1,1",
+                "--world",
+                "broken.toml",
+            ],
+            "broken.toml: line 1",
+        ),
+        (
+            &["simulate", "--position", "4", "--controller", "bad.json"],
+            "bad.json: not a controller file",
+        ),
+        (&["draw", "--out", "missing/f.svg"], "missing"),
+    ];
+    for (args, what) in cases {
+        assert_refused(&islands(args, d), what);
+    }
+    // Nothing was written by the refused commands.
+    let mut names: Vec<String> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().into_string().unwrap())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["bad.json", "broken.toml", "range.toml", "typo.toml"]
+    );
+}
+
+#[test]
+fn draw_writes_a_figure_of_the_chosen_positions() {
+    let dir = tempfile::tempdir().unwrap();
+    let o = islands(
+        &[
+            "draw",
+            "--out",
+            "f.svg",
+            "--positions",
+            "0,4,8",
+            "--constant",
+            "10,9",
+        ],
+        dir.path(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let svg = std::fs::read_to_string(dir.path().join("f.svg")).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("position 8 ") && !svg.contains("position 5 "));
+}
+
+#[test]
+fn evolve_saves_a_controller_that_simulate_and_draw_accept_and_threads_do_not_matter() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |threads: &str, out: &str| {
+        islands(
+            &[
+                "evolve",
+                "--positions",
+                "2,4-5",
+                "--population",
+                "6",
+                "--births",
+                "12",
+                "--seed",
+                "9",
+                "--threads",
+                threads,
+                "--out",
+                out,
+                "--quiet",
+            ],
+            d,
+        )
+    };
+    let (one, four) = (run("1", "a.json"), run("4", "b.json"));
+    let v = json(&one);
+    assert_eq!(stdout(&one), stdout(&four));
+    assert_eq!(
+        std::fs::read(d.join("a.json")).unwrap(),
+        std::fs::read(d.join("b.json")).unwrap()
+    );
+    assert_eq!(v["births"].as_u64(), Some(12));
+    let per: Vec<u64> = v["per_position"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["position"].as_u64().unwrap())
+        .collect();
+    assert_eq!(per, [2, 4, 5]);
+    assert!(v["episodes"].as_u64().unwrap() >= 6 * 3 + 12 * 3);
+
+    let sim = islands(
+        &[
+            "simulate",
+            "--position",
+            "4",
+            "--controller",
+            "a.json",
+            "--trials",
+            "5",
+            "--json",
+        ],
+        d,
+    );
+    assert!(json(&sim)["mean"].as_f64().unwrap().is_finite());
+    let draw = islands(&["draw", "--controller", "a.json", "--out", "c.svg"], d);
+    assert!(draw.status.success(), "{}", stderr(&draw));
+}
