@@ -528,18 +528,46 @@ impl Relabelling {
     }
 }
 
+/// A key whose integer order is `f64::total_cmp`'s order; [`from_order_key`] undoes it.
+#[inline(always)]
+fn order_key(x: f64) -> i64 {
+    let bits = x.to_bits() as i64;
+    bits ^ ((((bits >> 63) as u64) >> 1) as i64)
+}
+
+#[inline(always)]
+fn from_order_key(key: i64) -> f64 {
+    f64::from_bits((key ^ ((((key >> 63) as u64) >> 1) as i64)) as u64)
+}
+
 /// The sum of `terms` as a function of their multiset alone, with `sum(-t) = -sum(t)` exactly
 /// (up to the sign of a zero result; see the module docs). Sorts `terms` in place.
+#[inline]
 fn symmetric_sum(terms: &mut [f64]) -> f64 {
-    // Insertion sort: the slices are a few hidden nodes long.
-    for i in 1..terms.len() {
-        let mut j = i;
-        while j > 0 && terms[j - 1].total_cmp(&terms[j]).is_gt() {
-            terms.swap(j - 1, j);
-            j -= 1;
+    let n = terms.len();
+    if n == 4 {
+        // The paper's 4 hidden nodes: the optimal sorting network on integer keys, free of
+        // data-dependent branches.
+        let mut k = [0i64; 4];
+        for (k, &t) in k.iter_mut().zip(terms.iter()) {
+            *k = order_key(t);
+        }
+        for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
+            (k[i], k[j]) = (k[i].min(k[j]), k[i].max(k[j]));
+        }
+        for (t, &k) in terms.iter_mut().zip(&k) {
+            *t = from_order_key(k);
+        }
+    } else {
+        // Insertion sort: the slices are a few hidden nodes long.
+        for i in 1..n {
+            let mut j = i;
+            while j > 0 && order_key(terms[j - 1]) > order_key(terms[j]) {
+                terms.swap(j - 1, j);
+                j -= 1;
+            }
         }
     }
-    let n = terms.len();
     let mut sum = 0.0;
     for i in 0..n / 2 {
         sum += terms[i] + terms[n - 1 - i];
@@ -548,6 +576,21 @@ fn symmetric_sum(terms: &mut [f64]) -> f64 {
         sum += terms[n / 2];
     }
     sum
+}
+
+/// Adds the weighted inputs into `H` hidden nodes' sums, input by input, keeping the sums in
+/// registers: `sums[k] += weights[i * stride + k] * inputs[i]` in input order.
+#[inline(always)]
+fn accumulate<const H: usize>(sums: &mut [f64], weights: &[f64], stride: usize, inputs: &[f64]) {
+    let mut acc = [0.0; H];
+    acc.copy_from_slice(sums);
+    for (i, &x) in inputs.iter().enumerate() {
+        let w = &weights[i * stride..i * stride + H];
+        for k in 0..H {
+            acc[k] += w[k] * x;
+        }
+    }
+    sums.copy_from_slice(&acc);
 }
 
 /// A hidden value made safe to use and store (see the module docs).
@@ -576,7 +619,9 @@ struct Weights {
     inputs: usize,
     recurrent: bool,
     bias: Vec<f64>,
-    /// `input[k * inputs + i]`: input `i` into hidden node `k`.
+    /// `input[i * hidden + k]`: input `i` into hidden node `k`. Input-major, so that a step
+    /// accumulates all hidden nodes side by side (independent chains of additions, each in
+    /// input order as before, so the same sums to the bit, and several times faster).
     input: Vec<f64>,
     /// `recurrent[to * hidden + from]`.
     recurrent_weights: Vec<f64>,
@@ -597,8 +642,8 @@ impl Weights {
             input: (0..h * n)
                 .map(|g| {
                     get(Connection::InputToHidden {
-                        input: g % n,
-                        hidden: g / n,
+                        input: g / h,
+                        hidden: g % h,
                     })
                 })
                 .collect(),
@@ -616,39 +661,45 @@ impl Weights {
     }
 
     /// One step: updates the hidden `state` (the previous step's values) from `inputs` and
-    /// returns the output activation.
-    fn step(&self, inputs: &[f64], state: &mut [f64]) -> f64 {
-        let (h, n) = (self.hidden, self.inputs);
-        let mut next = [0.0; MAX_HIDDEN];
-        let mut terms = [0.0; MAX_HIDDEN];
-        for (k, value) in next[..h].iter_mut().enumerate() {
-            let mut sum = self.bias[k];
-            for (w, x) in self.input[k * n..(k + 1) * n].iter().zip(inputs) {
-                sum += w * x;
-            }
+    /// returns the output activation. `next` and `terms` are scratch space of the state's
+    /// length, kept by the caller so that a step allocates and clears nothing.
+    fn step(&self, inputs: &[f64], state: &mut [f64], next: &mut [f64], terms: &mut [f64]) -> f64 {
+        let h = self.hidden;
+        next.copy_from_slice(&self.bias);
+        // Four hidden nodes at a time, then one at a time.
+        let blocks = h / 4 * 4;
+        for k in (0..blocks).step_by(4) {
+            accumulate::<4>(&mut next[k..k + 4], &self.input[k..], h, inputs);
+        }
+        for k in blocks..h {
+            accumulate::<1>(&mut next[k..=k], &self.input[k..], h, inputs);
+        }
+        for (k, value) in next.iter_mut().enumerate() {
             if self.recurrent {
                 let weights = &self.recurrent_weights[k * h..(k + 1) * h];
                 for ((t, w), s) in terms.iter_mut().zip(weights).zip(&*state) {
                     *t = w * s;
                 }
-                sum += symmetric_sum(&mut terms[..h]);
+                *value += symmetric_sum(terms);
             }
-            *value = sanitise(sum);
+            *value = sanitise(*value);
         }
-        state.copy_from_slice(&next[..h]);
+        state.copy_from_slice(next);
         for ((t, w), s) in terms.iter_mut().zip(&self.output).zip(&*state) {
             *t = w * s;
         }
-        self.output_bias + symmetric_sum(&mut terms[..h])
+        self.output_bias + symmetric_sum(terms)
     }
 }
 
-/// Fills `inputs` from sensor readings seen through `view` (the identity, or [`MIRROR`]).
-fn fill_inputs(sensors: &[u16; SENSORS], view: &[usize; SENSORS], inputs: &mut [f64]) {
-    let mut scaled = [0.0; SENSORS];
-    for (s, &i) in scaled.iter_mut().zip(view) {
-        *s = f64::from(sensors[i].min(SENSOR_MAX)) / f64::from(SENSOR_MAX);
-    }
+/// The sensor readings scaled to [0, 1].
+fn scale(sensors: &[u16; SENSORS]) -> [f64; SENSORS] {
+    sensors.map(|s| f64::from(s.min(SENSOR_MAX)) / f64::from(SENSOR_MAX))
+}
+
+/// Fills `inputs` from scaled readings seen through `view` (the identity, or [`MIRROR`]).
+fn fill_inputs(scaled: &[f64; SENSORS], view: &[usize; SENSORS], inputs: &mut [f64]) {
+    let scaled: [f64; SENSORS] = std::array::from_fn(|k| scaled[view[k]]);
     inputs[..SENSORS].copy_from_slice(&scaled);
     for (x, &(a, b)) in inputs[SENSORS..].iter_mut().zip(&EDGE_PAIRS) {
         *x = scaled[a] - scaled[b];
@@ -665,6 +716,9 @@ pub struct MirroredController {
     weights: Weights,
     left: Vec<f64>,
     right: Vec<f64>,
+    /// Scratch space for a step, one value per hidden node each.
+    next: Vec<f64>,
+    terms: Vec<f64>,
 }
 
 impl MirroredController {
@@ -675,6 +729,8 @@ impl MirroredController {
             weights,
             left: vec![0.0; h],
             right: vec![0.0; h],
+            next: vec![0.0; h],
+            terms: vec![0.0; h],
         }
     }
 
@@ -695,10 +751,21 @@ impl MirroredController {
     fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64) {
         let n = self.weights.inputs;
         let mut inputs = [0.0; MAX_INPUTS];
-        fill_inputs(sensors, &IDENTITY, &mut inputs);
-        let left = self.weights.step(&inputs[..n], &mut self.left);
-        fill_inputs(sensors, &MIRROR, &mut inputs);
-        let right = self.weights.step(&inputs[..n], &mut self.right);
+        let scaled = scale(sensors);
+        fill_inputs(&scaled, &IDENTITY, &mut inputs);
+        let left = self.weights.step(
+            &inputs[..n],
+            &mut self.left,
+            &mut self.next,
+            &mut self.terms,
+        );
+        fill_inputs(&scaled, &MIRROR, &mut inputs);
+        let right = self.weights.step(
+            &inputs[..n],
+            &mut self.right,
+            &mut self.next,
+            &mut self.terms,
+        );
         (left, right)
     }
 }
@@ -959,14 +1026,14 @@ mod tests {
     fn edge_detectors_are_differences_of_neighbours_and_readings_saturate() {
         let sensors = [1023, 0, 512, 100, 2000, 7, 300, 1];
         let mut inputs = [0.0; MAX_INPUTS];
-        fill_inputs(&sensors, &IDENTITY, &mut inputs);
+        fill_inputs(&scale(&sensors), &IDENTITY, &mut inputs);
         let s = |i: usize| f64::from(sensors[i].min(1023)) / 1023.0;
         assert_eq!(inputs[4], 1.0);
         for (e, &(a, b)) in EDGE_PAIRS.iter().enumerate() {
             assert_eq!(inputs[SENSORS + e], s(a) - s(b));
         }
         let mut mirrored = [0.0; MAX_INPUTS];
-        fill_inputs(&sensors, &MIRROR, &mut mirrored);
+        fill_inputs(&scale(&sensors), &MIRROR, &mut mirrored);
         assert_eq!(
             &mirrored[..SENSORS],
             &[s(5), s(4), s(3), s(2), s(1), s(0), s(7), s(6)]
