@@ -179,14 +179,14 @@ fn parse_motors(s: &str) -> Result<Motors, String> {
 #[derive(Clone)]
 enum Driver {
     Constant(Constant),
-    Network(MirroredController),
+    Network(Box<MirroredController>),
 }
 
 impl Controller for Driver {
     fn reset(&mut self) {
         match self {
             Driver::Constant(c) => c.reset(),
-            Driver::Network(n) => Controller::reset(n),
+            Driver::Network(n) => Controller::reset(n.as_mut()),
         }
     }
     fn act(&mut self, sensors: &[u16; SENSORS]) -> Motors {
@@ -204,7 +204,7 @@ impl DriverArgs {
             let file = ControllerFile::load(path)?;
             let label = format!("controller {}", path.display());
             return Ok((
-                Driver::Network(MirroredController::new(&file.genome)),
+                Driver::Network(Box::new(MirroredController::new(&file.genome))),
                 label,
             ));
         }

@@ -120,6 +120,16 @@ const WALL_FREE: [[u8; 5]; 3] = wall_free_table();
 /// centre's) can meet no wall: this is what skips the rays pointing away from a wall.
 const RAY_FANS: [(f64, f64, f64); 3] = [(-5.5, 11.0, 9.7), (0.0, 17.5, 11.5), (5.5, 11.0, 9.7)];
 
+/// The fan of samples in the sample frame: how far out from the sensor its centre lies, and
+/// a radius that holds every sample, pixels. The farthest sample, (0, 29), lies 14.5 pixels
+/// from (0, 14.5); every other lies nearer.
+const FAN: (f64, f64) = (14.5, 14.5);
+
+/// From a sensor's pixel, every sample's pixel lies within 29 + 1 pixels along either axis
+/// (the farthest sample is 29 pixels out; truncation adds under one), so a sensor whose
+/// clearance (see [`Bitmap::clearance`]) is beyond this sees no wall.
+const WALL_REACH: u8 = 30;
+
 /// A sample's pixel centre lies within this many pixels of the sample's exact point (half a
 /// pixel's diagonal), so a sample farther than the box's radius plus this from its centre
 /// cannot see the box.
@@ -154,10 +164,15 @@ pub fn raw_reading(
     let (box_sx, box_sy) = (dx * s + dy * c, dx * c - dy * s);
     let box_reach = the_box.r / PIXEL + CENTRE_SLACK;
     let clearance = bitmap.clearance(px, py);
+    let box_near_fan = box_sx.powi(2) + (box_sy - FAN.0).powi(2) < (box_reach + FAN.1).powi(2);
+    if !box_near_fan && clearance > WALL_REACH {
+        return 0;
+    }
     let mut sum = 0;
     for (r, ray) in RAYS.iter().enumerate() {
         let (x0, x1, y0, y1) = RAY_BOUNDS[r];
-        let box_near_ray = box_sx + box_reach > x0
+        let box_near_ray = box_near_fan
+            && box_sx + box_reach > x0
             && box_sx - box_reach < x1
             && box_sy + box_reach > y0
             && box_sy - box_reach < y1;

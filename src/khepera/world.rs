@@ -20,10 +20,6 @@ pub const BRICK_LENGTH: f64 = 50.0;
 
 /// 64-bit words per bitmap row.
 const WORDS_PER_ROW: usize = (PIXELS as usize).div_ceil(64);
-/// Side of a coarse cell, in pixels: a cell is marked when any of its pixels is set, so that
-/// the box's wall test can skip the open corridor without reading pixels.
-const CELL: i32 = 8;
-const CELLS: i32 = (PIXELS + CELL - 1) / CELL;
 
 /// A brick: a 20 x 50 mm rectangle with its centre and the angle of its long side, measured
 /// counter-clockwise on screen from the x axis, in degrees. [ksim]
@@ -54,17 +50,22 @@ impl Brick {
     }
 }
 
+/// Side of a block of the clearance map, in pixels.
+const BLOCK: i32 = 4;
+const BLOCKS: i32 = (PIXELS + BLOCK - 1) / BLOCK;
+
 /// Clearances are counted up to this many pixels; anything farther is "far".
 const CLEARANCE_CAP: u8 = 64;
 
-/// The bitmap of wall pixels, one bit each (about 31 KB), with two maps that let the hot
-/// paths skip work that provably finds nothing, and change no result: the 8 x 8 pixel
-/// cells that hold any wall, and each pixel's clearance, the Chebyshev distance in pixels to
-/// the nearest wall pixel or the world's edge.
+/// The bitmap of wall pixels, one bit each (about 31 KB), with a map that lets the hot paths
+/// skip work that provably finds nothing, and changes no result:
+/// for each block of 4 x 4 pixels its clearance, the least
+/// Chebyshev distance in pixels from a pixel of the block to the nearest wall pixel or the
+/// world's edge. (Blocks, not pixels, so that the map is 16 KB and stays in cache beside the
+/// bitmap: a map per pixel is faster to consult only in theory.)
 #[derive(Clone, Debug)]
 pub struct Bitmap {
     bits: Vec<u64>,
-    cells: Vec<bool>,
     clearance: Vec<u8>,
 }
 
@@ -72,8 +73,7 @@ impl Bitmap {
     fn empty() -> Self {
         Bitmap {
             bits: vec![0; WORDS_PER_ROW * PIXELS as usize],
-            cells: vec![false; (CELLS * CELLS) as usize],
-            clearance: vec![0; (PIXELS * PIXELS) as usize],
+            clearance: vec![0; (BLOCKS * BLOCKS) as usize],
         }
     }
 
@@ -121,15 +121,25 @@ impl Bitmap {
                 d[k] = d[k].min(m.saturating_add(1));
             }
         }
-        self.clearance = d;
+        self.clearance = (0..BLOCKS * BLOCKS)
+            .map(|b| {
+                let (bi, bj) = (b % BLOCKS * BLOCK, b / BLOCKS * BLOCK);
+                (bj..(bj + BLOCK).min(n))
+                    .flat_map(|j| (bi..(bi + BLOCK).min(n)).map(move |i| (i, j)))
+                    .map(|(i, j)| d[at(i, j)])
+                    .min()
+                    .unwrap_or(0)
+            })
+            .collect();
     }
 
-    /// The Chebyshev distance in pixels from pixel (i, j) to the nearest wall pixel (or the
-    /// world's edge), capped at 64: every pixel nearer than this is free.
+    /// A lower bound (within 3 pixels) on the Chebyshev distance in pixels from pixel (i, j)
+    /// to the nearest wall pixel or the world's edge, capped at 64: every pixel nearer than
+    /// this is free.
     #[inline(always)]
     pub fn clearance(&self, i: i32, j: i32) -> u8 {
         if (i as u32) < PIXELS as u32 && (j as u32) < PIXELS as u32 {
-            self.clearance[(j * PIXELS + i) as usize]
+            self.clearance[((j / BLOCK) * BLOCKS + i / BLOCK) as usize]
         } else {
             0
         }
@@ -158,7 +168,6 @@ impl Bitmap {
 
     fn set(&mut self, i: i32, j: i32) {
         self.bits[j as usize * WORDS_PER_ROW + (i as usize >> 6)] |= 1 << (i & 63);
-        self.cells[((j / CELL) * CELLS + i / CELL) as usize] = true;
     }
 
     /// Whether pixel (i, j) is wall; outside the world everything is.
@@ -171,19 +180,16 @@ impl Bitmap {
         (word >> (i & 63)) & 1 == 1
     }
 
-    /// Whether any coarse cell that meets the pixel rectangle [i0, i1] x [j0, j1] holds wall,
-    /// or the rectangle leaves the world. `false` means every pixel in it is free.
-    fn any_cell(&self, i0: i32, i1: i32, j0: i32, j1: i32) -> bool {
-        if i0 < 0 || j0 < 0 || i1 >= PIXELS || j1 >= PIXELS {
-            return true;
-        }
-        (j0 / CELL..=j1 / CELL)
-            .any(|cj| (i0 / CELL..=i1 / CELL).any(|ci| self.cells[(cj * CELLS + ci) as usize]))
-    }
-
     /// The wall pixels whose centres lie strictly inside the disc, through `f`; returns
     /// whether there were any. Pixels outside the world count, at their would-be centres.
     fn disc_pixels(&self, x: f64, y: f64, r: f64, mut f: impl FnMut(f64, f64)) -> bool {
+        // Every pixel of the disc lies within r / 2 + 1 pixels of the centre's pixel along
+        // either axis: if no wall is that near, there is nothing to find. (Truncation finds
+        // the centre's pixel wherever the test can pass: inside the world, x and y > 0.)
+        let (ci, cj) = ((x / PIXEL) as i32, (y / PIXEL) as i32);
+        if f64::from(self.clearance(ci, cj)) > r / PIXEL + 1.0 {
+            return false;
+        }
         let (i0, i1) = (
             ((x - r) / PIXEL).floor() as i32,
             ((x + r) / PIXEL).floor() as i32,
@@ -192,9 +198,6 @@ impl Bitmap {
             ((y - r) / PIXEL).floor() as i32,
             ((y + r) / PIXEL).floor() as i32,
         );
-        if !self.any_cell(i0, i1, j0, j1) {
-            return false;
-        }
         let mut any = false;
         for j in j0..=j1 {
             for i in i0..=i1 {
@@ -515,22 +518,24 @@ mod tests {
     }
 
     #[test]
-    fn clearance_is_the_chebyshev_distance_to_the_nearest_wall() {
+    fn clearance_is_a_tight_lower_bound_on_the_distance_to_the_nearest_wall() {
         let w = World::new(&WorldParams::default()).unwrap();
         let b = w.bitmap();
+        let distance = |i: i32, j: i32| {
+            (0..=i32::from(CLEARANCE_CAP))
+                .find(|&r| (j - r..=j + r).any(|y| (i - r..=i + r).any(|x| b.occupied(x, y))))
+                .unwrap_or(i32::from(CLEARANCE_CAP))
+        };
         // Brute force on a sample of pixels across the corridor and the walls.
         for j in (0..PIXELS).step_by(7) {
             for i in (150..350).step_by(3) {
-                let want = (0..=i32::from(CLEARANCE_CAP))
-                    .find(|&r| (j - r..=j + r).any(|y| (i - r..=i + r).any(|x| b.occupied(x, y))))
-                    .unwrap_or(i32::from(CLEARANCE_CAP));
-                assert_eq!(i32::from(b.clearance(i, j)), want, "pixel ({i}, {j})");
+                let (c, d) = (i32::from(b.clearance(i, j)), distance(i, j));
+                assert!(c <= d && d < c + BLOCK, "pixel ({i}, {j}): {c} for {d}");
             }
         }
-        assert_eq!(b.clearance(190, 250), 1);
         assert_eq!(b.clearance(189, 250), 0);
         assert_eq!(b.clearance(-1, 250), 0);
-        assert_eq!(b.clearance(0, 250), 1);
+        assert!(b.clearance(250, 250) > 50);
     }
 
     #[test]
