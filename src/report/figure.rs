@@ -1,6 +1,7 @@
 //! The corridor and trajectories of robot and box, drawn as SVG in the layout of the paper's
 //! Figure 3: one panel per starting position, three to a row.
 
+use super::escape;
 use crate::khepera::{Outcome, ROBOT_RADIUS, StartPosition, Trace, World};
 use std::fmt::Write;
 
@@ -134,12 +135,6 @@ fn box_circle(s: &mut String, (x, y): (f64, f64), r: f64, start: bool) {
         s,
         r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r}" fill="none" stroke="#d2691e" stroke-width="3"{dash}/>"##
     );
-}
-
-fn escape(text: &str) -> String {
-    text.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
 }
 
 #[cfg(test)]

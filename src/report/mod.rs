@@ -1,3 +1,11 @@
-//! Reports: figures (SVG) drawn from traces and records.
+//! Reports: figures (SVG) drawn from traces and fitness histories.
 
+pub mod chart;
 pub mod figure;
+
+/// Text made safe inside SVG (XML) markup.
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
