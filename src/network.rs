@@ -542,25 +542,19 @@ fn from_order_key(key: i64) -> f64 {
 
 /// The sum of `terms` as a function of their multiset alone, with `sum(-t) = -sum(t)` exactly
 /// (up to the sign of a zero result; see the module docs). Sorts `terms` in place.
-#[inline]
-fn symmetric_sum(terms: &mut [f64]) -> f64 {
-    let n = terms.len();
-    if n == 4 {
+#[inline(always)]
+fn symmetric_sum<const N: usize>(terms: &mut [f64; N]) -> f64 {
+    if N == 4 {
         // The paper's 4 hidden nodes: the optimal sorting network on integer keys, free of
         // data-dependent branches.
-        let mut k = [0i64; 4];
-        for (k, &t) in k.iter_mut().zip(terms.iter()) {
-            *k = order_key(t);
-        }
+        let mut k = terms.map(order_key);
         for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
             (k[i], k[j]) = (k[i].min(k[j]), k[i].max(k[j]));
         }
-        for (t, &k) in terms.iter_mut().zip(&k) {
-            *t = from_order_key(k);
-        }
+        *terms = k.map(from_order_key);
     } else {
-        // Insertion sort: the slices are a few hidden nodes long.
-        for i in 1..n {
+        // Insertion sort: a network has few hidden nodes.
+        for i in 1..N {
             let mut j = i;
             while j > 0 && order_key(terms[j - 1]) > order_key(terms[j]) {
                 terms.swap(j - 1, j);
@@ -569,28 +563,13 @@ fn symmetric_sum(terms: &mut [f64]) -> f64 {
         }
     }
     let mut sum = 0.0;
-    for i in 0..n / 2 {
-        sum += terms[i] + terms[n - 1 - i];
+    for i in 0..N / 2 {
+        sum += terms[i] + terms[N - 1 - i];
     }
-    if n % 2 == 1 {
-        sum += terms[n / 2];
+    if N % 2 == 1 {
+        sum += terms[N / 2];
     }
     sum
-}
-
-/// Adds the weighted inputs into `H` hidden nodes' sums, input by input, keeping the sums in
-/// registers: `sums[k] += weights[i * stride + k] * inputs[i]` in input order.
-#[inline(always)]
-fn accumulate<const H: usize>(sums: &mut [f64], weights: &[f64], stride: usize, inputs: &[f64]) {
-    let mut acc = [0.0; H];
-    acc.copy_from_slice(sums);
-    for (i, &x) in inputs.iter().enumerate() {
-        let w = &weights[i * stride..i * stride + H];
-        for k in 0..H {
-            acc[k] += w[k] * x;
-        }
-    }
-    sums.copy_from_slice(&acc);
 }
 
 /// A hidden value made safe to use and store (see the module docs).
@@ -612,83 +591,67 @@ fn motor(activation: f64) -> i32 {
     }
 }
 
-/// The network's effective weights (absent genes as 0), dense and node-major.
+/// The effective weights (absent genes as 0) of a network with `H` hidden nodes, in fixed
+/// arrays so that a step runs in registers, without bounds checks or allocation.
 #[derive(Clone, Debug)]
-struct Weights {
-    hidden: usize,
+struct Weights<const H: usize> {
     inputs: usize,
     recurrent: bool,
-    bias: Vec<f64>,
-    /// `input[i * hidden + k]`: input `i` into hidden node `k`. Input-major, so that a step
-    /// accumulates all hidden nodes side by side (independent chains of additions, each in
-    /// input order as before, so the same sums to the bit, and several times faster).
-    input: Vec<f64>,
-    /// `recurrent[to * hidden + from]`.
-    recurrent_weights: Vec<f64>,
+    bias: [f64; H],
+    /// `input[i][k]`: input `i` into hidden node `k`. Input-major, so that a step accumulates
+    /// all hidden nodes side by side: independent chains of additions, each in input order.
+    input: [[f64; H]; MAX_INPUTS],
+    /// `recurrent_weights[to][from]`.
+    recurrent_weights: [[f64; H]; H],
     output_bias: f64,
-    output: Vec<f64>,
+    output: [f64; H],
 }
 
-impl Weights {
+impl<const H: usize> Weights<H> {
     fn new(genome: &Genome) -> Self {
         let t = genome.topology;
-        let (h, n) = (t.hidden, t.inputs());
         let get = |c| genome.effective(c);
+        let n = t.inputs();
         Weights {
-            hidden: h,
             inputs: n,
             recurrent: t.recurrent,
-            bias: (0..h).map(|k| get(Connection::HiddenBias(k))).collect(),
-            input: (0..h * n)
-                .map(|g| {
-                    get(Connection::InputToHidden {
-                        input: g / h,
-                        hidden: g % h,
-                    })
+            bias: std::array::from_fn(|k| get(Connection::HiddenBias(k))),
+            input: std::array::from_fn(|input| {
+                std::array::from_fn(|hidden| {
+                    if input < n {
+                        get(Connection::InputToHidden { input, hidden })
+                    } else {
+                        0.0
+                    }
                 })
-                .collect(),
-            recurrent_weights: (0..h * h)
-                .map(|g| {
-                    get(Connection::Recurrent {
-                        from: g % h,
-                        to: g / h,
-                    })
-                })
-                .collect(),
+            }),
+            recurrent_weights: std::array::from_fn(|to| {
+                std::array::from_fn(|from| get(Connection::Recurrent { from, to }))
+            }),
             output_bias: get(Connection::OutputBias),
-            output: (0..h).map(|k| get(Connection::HiddenToOutput(k))).collect(),
+            output: std::array::from_fn(|k| get(Connection::HiddenToOutput(k))),
         }
     }
 
     /// One step: updates the hidden `state` (the previous step's values) from `inputs` and
-    /// returns the output activation. `next` and `terms` are scratch space of the state's
-    /// length, kept by the caller so that a step allocates and clears nothing.
-    fn step(&self, inputs: &[f64], state: &mut [f64], next: &mut [f64], terms: &mut [f64]) -> f64 {
-        let h = self.hidden;
-        next.copy_from_slice(&self.bias);
-        // Four hidden nodes at a time, then one at a time.
-        let blocks = h / 4 * 4;
-        for k in (0..blocks).step_by(4) {
-            accumulate::<4>(&mut next[k..k + 4], &self.input[k..], h, inputs);
-        }
-        for k in blocks..h {
-            accumulate::<1>(&mut next[k..=k], &self.input[k..], h, inputs);
-        }
-        for (k, value) in next.iter_mut().enumerate() {
-            if self.recurrent {
-                let weights = &self.recurrent_weights[k * h..(k + 1) * h];
-                for ((t, w), s) in terms.iter_mut().zip(weights).zip(&*state) {
-                    *t = w * s;
-                }
-                *value += symmetric_sum(terms);
+    /// returns the output activation.
+    #[inline(always)]
+    fn step(&self, inputs: &[f64; MAX_INPUTS], state: &mut [f64; H]) -> f64 {
+        let mut next = self.bias;
+        for (row, &x) in self.input[..self.inputs].iter().zip(inputs) {
+            for k in 0..H {
+                next[k] += row[k] * x;
             }
-            *value = sanitise(*value);
         }
-        state.copy_from_slice(next);
-        for ((t, w), s) in terms.iter_mut().zip(&self.output).zip(&*state) {
-            *t = w * s;
+        if self.recurrent {
+            for (value, weights) in next.iter_mut().zip(&self.recurrent_weights) {
+                let mut terms: [f64; H] = std::array::from_fn(|j| weights[j] * state[j]);
+                *value += symmetric_sum(&mut terms);
+            }
         }
-        self.output_bias + symmetric_sum(terms)
+        *state = next.map(sanitise);
+        let mut terms: [f64; H] = std::array::from_fn(|j| self.output[j] * state[j]);
+        self.output_bias + symmetric_sum(&mut terms)
     }
 }
 
@@ -708,36 +671,95 @@ fn fill_inputs(scaled: &[f64; SENSORS], view: &[usize; SENSORS], inputs: &mut [f
 
 const IDENTITY: [usize; SENSORS] = [0, 1, 2, 3, 4, 5, 6, 7];
 
+/// The two copies of a network with `H` hidden nodes and their recurrent states.
+#[derive(Clone, Debug)]
+struct Mirrored<const H: usize> {
+    weights: Weights<H>,
+    left: [f64; H],
+    right: [f64; H],
+}
+
+/// What [`MirroredController`] needs of a [`Mirrored`] network of any size.
+trait Copies: std::fmt::Debug + Send + Sync {
+    fn reset(&mut self);
+    fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64);
+    #[cfg(test)]
+    fn state(&self) -> (&[f64], &[f64]);
+    fn boxed_clone(&self) -> Box<dyn Copies>;
+}
+
+impl<const H: usize> Copies for Mirrored<H> {
+    fn reset(&mut self) {
+        self.left = [0.0; H];
+        self.right = [0.0; H];
+    }
+
+    fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64) {
+        let mut inputs = [0.0; MAX_INPUTS];
+        let scaled = scale(sensors);
+        fill_inputs(&scaled, &IDENTITY, &mut inputs);
+        let left = self.weights.step(&inputs, &mut self.left);
+        fill_inputs(&scaled, &MIRROR, &mut inputs);
+        let right = self.weights.step(&inputs, &mut self.right);
+        (left, right)
+    }
+
+    #[cfg(test)]
+    fn state(&self) -> (&[f64], &[f64]) {
+        (&self.left, &self.right)
+    }
+
+    fn boxed_clone(&self) -> Box<dyn Copies> {
+        Box::new(self.clone())
+    }
+}
+
+/// A [`Mirrored`] network for `genome`, of the size its topology says.
+fn mirrored(genome: &Genome) -> Box<dyn Copies> {
+    fn build<const H: usize>(genome: &Genome) -> Box<dyn Copies> {
+        Box::new(Mirrored::<H> {
+            weights: Weights::new(genome),
+            left: [0.0; H],
+            right: [0.0; H],
+        })
+    }
+    macro_rules! by_size {
+        ($($h:literal)+) => {
+            match genome.topology.hidden {
+                $($h => build::<$h>(genome),)+
+                h => unreachable!("hidden = {h}: Topology::validate keeps it in 1..={MAX_HIDDEN}"),
+            }
+        };
+    }
+    by_size!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32)
+}
+
 /// The two-wheel controller \[paper\]: one genome; the left motor is the network fed the
 /// sensors as they are, the right motor the same network fed the mirrored sensors. Each copy
 /// keeps its own recurrent state, zero at construction and after [`MirroredController::reset`].
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct MirroredController {
-    weights: Weights,
-    left: Vec<f64>,
-    right: Vec<f64>,
-    /// Scratch space for a step, one value per hidden node each.
-    next: Vec<f64>,
-    terms: Vec<f64>,
+    copies: Box<dyn Copies>,
+}
+
+impl Clone for MirroredController {
+    fn clone(&self) -> Self {
+        MirroredController {
+            copies: self.copies.boxed_clone(),
+        }
+    }
 }
 
 impl MirroredController {
     pub fn new(genome: &Genome) -> Self {
-        let weights = Weights::new(genome);
-        let h = weights.hidden;
         MirroredController {
-            weights,
-            left: vec![0.0; h],
-            right: vec![0.0; h],
-            next: vec![0.0; h],
-            terms: vec![0.0; h],
+            copies: mirrored(genome),
         }
     }
 
     /// Zeroes the recurrent state of both copies, as at the start of a trial.
     pub fn reset(&mut self) {
-        self.left.fill(0.0);
-        self.right.fill(0.0);
+        self.copies.reset();
     }
 
     /// One step: sensor readings (0..=1023) to motor commands `(left, right)`, each in
@@ -749,24 +771,13 @@ impl MirroredController {
 
     /// The output activations before the sigmoid, `(left, right)`.
     fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64) {
-        let n = self.weights.inputs;
-        let mut inputs = [0.0; MAX_INPUTS];
-        let scaled = scale(sensors);
-        fill_inputs(&scaled, &IDENTITY, &mut inputs);
-        let left = self.weights.step(
-            &inputs[..n],
-            &mut self.left,
-            &mut self.next,
-            &mut self.terms,
-        );
-        fill_inputs(&scaled, &MIRROR, &mut inputs);
-        let right = self.weights.step(
-            &inputs[..n],
-            &mut self.right,
-            &mut self.next,
-            &mut self.terms,
-        );
-        (left, right)
+        self.copies.activations(sensors)
+    }
+
+    /// The recurrent states of the left and right copies.
+    #[cfg(test)]
+    fn state(&self) -> (&[f64], &[f64]) {
+        self.copies.state()
     }
 }
 
@@ -1057,7 +1068,7 @@ mod tests {
             let (l, r) = c.step(&[0; 8]);
             assert!((-10..=10).contains(&l) && (-10..=10).contains(&r));
         }
-        assert_eq!(c.left[0], HIDDEN_LIMIT);
+        assert_eq!(c.state().0[0], HIDDEN_LIMIT);
         assert_eq!(c.activations(&[0; 8]).0, -1.0);
         assert_eq!(c.step(&[0; 8]), (-5, -5));
     }
@@ -1088,11 +1099,11 @@ mod tests {
         let sensors = [1023, 0, 0, 0, 0, 0, 0, 0];
         let (a, _) = c.activations(&sensors);
         assert_eq!(
-            (c.left[0], c.left[1], a),
+            (c.state().0[0], c.state().0[1], a),
             (HIDDEN_LIMIT, -HIDDEN_LIMIT, 1e12 + 0.5)
         );
         let (a, _) = c.activations(&sensors);
-        assert_eq!((c.left[0], a), (0.0, 0.5));
+        assert_eq!((c.state().0[0], a), (0.0, 0.5));
         // Two hidden nodes at the limit, weighted to overflow in opposite directions.
         let g = genome_with(
             t,
@@ -1106,7 +1117,7 @@ mod tests {
         let mut c = MirroredController::new(&g);
         assert!(c.activations(&[0; 8]).0.is_nan());
         assert_eq!(c.step(&[0; 8]), (0, 0));
-        assert!(c.left.iter().all(|h| h.is_finite()));
+        assert!(c.state().0.iter().all(|h| h.is_finite()));
     }
 
     #[test]
@@ -1286,7 +1297,7 @@ mod tests {
                 let (l, r) = c.step(s);
                 prop_assert!((-MOTOR_MAX..=MOTOR_MAX).contains(&l));
                 prop_assert!((-MOTOR_MAX..=MOTOR_MAX).contains(&r));
-                prop_assert!(c.left.iter().chain(&c.right).all(|h| h.is_finite()));
+                prop_assert!(c.state().0.iter().chain(c.state().1).all(|h| h.is_finite()));
             }
         }
     }
