@@ -321,6 +321,8 @@ pub enum GenomeError {
     GeneCount { expected: usize, found: usize },
     #[error("genes[{gene}].weight = {weight}: must be finite")]
     NonFiniteWeight { gene: usize, weight: f64 },
+    #[error("{connection:?}: the topology has no such connection")]
+    NoSuchConnection { connection: Connection },
 }
 
 impl Genome {
@@ -343,6 +345,31 @@ impl Genome {
             });
         }
         Ok(Genome { topology, genes })
+    }
+
+    /// A genome with just these connections present, at these weights; every other gene
+    /// absent, at weight 0. For controllers built by hand.
+    pub fn from_connections(
+        topology: Topology,
+        connections: &[(Connection, f64)],
+    ) -> Result<Self, GenomeError> {
+        let mut genes = vec![
+            Gene {
+                present: false,
+                weight: 0.0
+            };
+            topology.gene_count()
+        ];
+        for &(connection, weight) in connections {
+            let g = topology
+                .gene(connection)
+                .ok_or(GenomeError::NoSuchConnection { connection })?;
+            genes[g] = Gene {
+                present: true,
+                weight,
+            };
+        }
+        Genome::new(topology, genes)
     }
 
     pub fn topology(&self) -> &Topology {
@@ -826,6 +853,17 @@ mod tests {
             }
         }
         all
+    }
+
+    #[test]
+    fn a_genome_from_connections_has_just_those() {
+        let t = paper();
+        let c = Connection::Recurrent { from: 1, to: 3 };
+        let g = Genome::from_connections(t, &[(c, 0.5)]).unwrap();
+        assert_eq!(g.effective(c), 0.5);
+        assert_eq!(g.genes().iter().filter(|g| g.present).count(), 1);
+        let e = Genome::from_connections(t, &[(Connection::HiddenBias(4), 1.0)]).unwrap_err();
+        assert!(e.to_string().contains("HiddenBias(4)"), "{e}");
     }
 
     #[test]

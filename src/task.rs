@@ -51,23 +51,11 @@ impl Task for BoxPushing {
 mod tests {
     use super::*;
     use crate::khepera::WorldParams;
-    use crate::network::{Connection, Gene, Topology};
+    use crate::network::{Connection, Topology};
 
     /// A network with only the output bias: both motors at round(20 / (1 + e^-b) - 10).
     fn bias_only(bias: f64) -> Genome {
-        let t = Topology::default();
-        let mut genes = vec![
-            Gene {
-                present: false,
-                weight: 0.0
-            };
-            t.gene_count()
-        ];
-        genes[t.gene(Connection::OutputBias).unwrap()] = Gene {
-            present: true,
-            weight: bias,
-        };
-        Genome::new(t, genes).unwrap()
+        Genome::from_connections(Topology::default(), &[(Connection::OutputBias, bias)]).unwrap()
     }
 
     #[test]

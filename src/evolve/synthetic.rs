@@ -68,24 +68,10 @@ impl Task for Synthetic {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::network::{Connection, Gene, Topology};
+    use crate::network::{Connection, Topology};
 
     fn genome(set: &[(Connection, f64)]) -> Genome {
-        let t = Topology::default();
-        let mut genes = vec![
-            Gene {
-                present: false,
-                weight: 0.0
-            };
-            t.gene_count()
-        ];
-        for &(c, w) in set {
-            genes[t.gene(c).unwrap()] = Gene {
-                present: true,
-                weight: w,
-            };
-        }
-        Genome::new(t, genes).unwrap()
+        Genome::from_connections(Topology::default(), set).unwrap()
     }
 
     #[test]

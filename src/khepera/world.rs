@@ -99,20 +99,18 @@ impl Bitmap {
                 d[at(i, j)]
             }
         };
-        for j in 0..n {
-            for i in 0..n {
-                let m = [(-1, -1), (0, -1), (1, -1), (-1, 0)]
-                    .iter()
-                    .map(|&(di, dj)| get(&d, i + di, j + dj))
-                    .min()
-                    .unwrap_or(CLEARANCE_CAP);
-                let k = at(i, j);
-                d[k] = d[k].min(m.saturating_add(1));
-            }
-        }
-        for j in (0..n).rev() {
-            for i in (0..n).rev() {
-                let m = [(1, 1), (0, 1), (-1, 1), (1, 0)]
+        // Forward over the pixels with the neighbours already visited, then backward.
+        let forward: Vec<(i32, i32)> = (0..n).flat_map(|j| (0..n).map(move |i| (i, j))).collect();
+        let passes = [
+            (forward.clone(), [(-1, -1), (0, -1), (1, -1), (-1, 0)]),
+            (
+                forward.into_iter().rev().collect(),
+                [(1, 1), (0, 1), (-1, 1), (1, 0)],
+            ),
+        ];
+        for (order, neighbours) in passes {
+            for (i, j) in order {
+                let m = neighbours
                     .iter()
                     .map(|&(di, dj)| get(&d, i + di, j + dj))
                     .min()
