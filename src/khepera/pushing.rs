@@ -5,6 +5,14 @@
 use super::robot::{Pose, probes_clear};
 use super::world::World;
 
+/// A box sliding along a wall may be lifted off it, along the wall's normal, by up to
+/// `DEPENETRATION_STEPS` steps of this many mm, to follow the wall past pixel steps and
+/// gentle slopes; a wall that rises more steeply than that (the jutting end of a turned
+/// brick) stops it. [default] 8 x 0.25 = 2 mm a step: a 15 degree slope rises 1.3 mm over a
+/// full-speed step of 5 mm.
+const DEPENETRATION_STEP: f64 = 0.25;
+const DEPENETRATION_STEPS: u8 = 8;
+
 /// How far the robot may overlap the box after a step, mm. Pushing leaves them exactly
 /// touching; the tolerance only covers the rare fall-back to the robot's old position.
 pub const OVERLAP_TOLERANCE: f64 = 1.0;
@@ -13,7 +21,8 @@ pub const OVERLAP_TOLERANCE: f64 = 1.0;
 ///
 /// If the robot now overlaps the box, the box is pushed along the line of centres just far
 /// enough to touch. If that would put it into a wall, it moves only by the tangential part of
-/// the push, reduced by the wall's friction; if that too is blocked it stays. Then a robot
+/// the push, reduced by the wall's friction, lifted off the wall by up to 2 mm where the wall
+/// bends; if that too is blocked it stays. Then a robot
 /// still overlapping the box is set back along the line of centres to touching distance, and
 /// if that would put the robot into a wall, it keeps its old position (and the box too, if
 /// the two would overlap). The robot's own wall collisions ignore the box.
@@ -73,11 +82,15 @@ fn slide(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64, f64) {
         from.0 + (px - into * nx) * keep,
         from.1 + (py - into * ny) * keep,
     );
-    if bitmap.disc_hits_wall(moved.0, moved.1, r) {
-        from
-    } else {
-        moved
-    }
+    // The slide follows the wall as the normal sees it; where the wall bends away from
+    // that (a gentle slope, the pixel steps of a straight face), lift the box off it a little.
+    (0..=DEPENETRATION_STEPS)
+        .map(|k| {
+            let lift = f64::from(k) * DEPENETRATION_STEP;
+            (moved.0 + lift * nx, moved.1 + lift * ny)
+        })
+        .find(|&(x, y)| !bitmap.disc_hits_wall(x, y, r))
+        .unwrap_or(from)
 }
 
 #[cfg(test)]
