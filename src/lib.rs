@@ -17,6 +17,7 @@ pub mod evolve;
 pub mod files;
 pub mod khepera;
 pub mod network;
+pub mod protocol;
 pub mod report;
 pub mod seed;
 pub mod stats;

@@ -1,0 +1,1395 @@
+//! The paper's protocols (SPEC 10): standard, islands (phase 1, merge, phase 2), island
+//! hopping, and seeded ("start from the hard instance").
+//!
+//! A protocol is plain data: [`Protocol`], checked once by [`Protocol::validate`]. After that,
+//! [`run`] cannot fail: it does no I/O, reads no clock and prints nothing; it reports progress
+//! through a callback and returns everything a record needs as an [`Outcome`]. A run is a
+//! pure function of (task, setup, protocol, seed), for any number of threads.
+//!
+//! # Seeds
+//!
+//! From a run's seed `R`, by position:
+//! - `R/0`: the standard population (also the seeded protocol's main population);
+//! - `R/1/i`: island `i`;
+//! - `R/2/i/c`: whether island `i`'s `c`-th newborn hops, and where to;
+//! - `R/3`: the merged population of phase 2;
+//! - `R/4`: the seeded protocol's seed population;
+//! - `R/5/j`: the `j`-th random member of the seeded protocol's main population;
+//! - `R/6`: the final fresh evaluation of the run's best.
+//!
+//! # Island tags
+//!
+//! Every gene carries the source it came from, through crossovers: island `i` is tag `i`; the
+//! seeded protocol tags the seed's genes 0 and the random members' genes 1; the standard
+//! protocol has the one source 0.
+
+use crate::evolve::{
+    Chromosome, EaParams, Evaluation, Individual, InstanceFitness, IslandTag, Population, Task,
+    Termination, fitness::evaluate_fresh,
+};
+use crate::network::Topology;
+use crate::seed::Seed;
+use rand::RngExt;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+const STANDARD: u64 = 0;
+const ISLAND: u64 = 1;
+const HOP: u64 = 2;
+const MERGED: u64 = 3;
+const SEED_PHASE: u64 = 4;
+const RANDOM: u64 = 5;
+const FINAL: u64 = 6;
+
+/// The standard protocol's population. \[paper: 90\]
+pub const STANDARD_POPULATION: usize = 90;
+/// The standard protocol's birth budget. \[paper: 4,410, "a total of 4410 new individuals"\]
+pub const STANDARD_BIRTHS: u64 = 4410;
+/// Islands of phase 1: one per starting position. \[paper: 9\]
+pub const ISLANDS: usize = 9;
+/// Individuals per island. \[paper: 25\]
+pub const ISLAND_SIZE: usize = 25;
+/// An island stops after generating this many new individuals. \[paper: 475\]
+pub const ISLAND_BIRTHS: u64 = 475;
+/// The best of each island taken into the merged population. \[paper: 10\]
+pub const MERGE_BEST: usize = 10;
+/// Phase 2's birth budget. \[paper: 1,800\]
+pub const PHASE2_BIRTHS: u64 = 1800;
+/// Island hopping: the chance that a phase-1 newborn moves to another island. \[paper: 5%\]
+pub const HOP_PROBABILITY: f64 = 0.05;
+/// The seeded protocol's hard instance. \[paper: position 5, "the hardest"\]
+pub const SEED_POSITION: usize = 5;
+/// Runs of each protocol in Table 1. \[paper: 8\]
+pub const PAPER_RUNS: u32 = 8;
+/// Runs of the seeded protocol. \[paper: "five repetitions"\]
+pub const SEEDED_RUNS: u32 = 5;
+/// Fresh trials per position of a run's final best, for the reported figures.
+/// \[paper: the fittest controller "is averaged over 100 trials"\]
+pub const FINAL_TRIALS: u32 = 100;
+
+/// What every arm of an experiment shares: the EA, the network, the final evaluation. Its
+/// fields are named as the experiment file's top-level keys.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Setup {
+    pub ea: EaParams,
+    pub network: Topology,
+    /// Fresh trials per position of a run's final best (see [`FINAL_TRIALS`]).
+    pub final_trials: u32,
+}
+
+/// One population evolving on a set of positions until an individual exceeds `target` or
+/// `max_births` births have been made.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Evolution {
+    pub population: usize,
+    pub positions: Vec<usize>,
+    pub max_births: u64,
+    pub target: f64,
+}
+
+/// Phase 2 of the island protocol: the merged population's positions and stop rules.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Phase2 {
+    pub positions: Vec<usize>,
+    pub max_births: u64,
+    pub target: f64,
+}
+
+/// The island protocol, with or without hopping.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Islands {
+    /// Each island's positions: any non-empty set, one position each in the paper.
+    pub islands: Vec<Vec<usize>>,
+    /// Individuals per island.
+    pub size: usize,
+    /// An island stops once it has generated this many new individuals.
+    pub max_births: u64,
+    /// An island stops once one of its individuals exceeds this fitness.
+    pub target: f64,
+    /// The chance that a newborn moves to another island still evolving (0: no hopping).
+    pub hop_probability: f64,
+    /// The best of each island taken into the merged population.
+    pub merge_best: usize,
+    pub phase2: Phase2,
+}
+
+/// The seeded protocol: a population evolved on `seed.positions` alone, whose best joins
+/// `standard.population - 1` random individuals; then the standard protocol.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Seeded {
+    pub seed: Evolution,
+    pub standard: Evolution,
+}
+
+/// A protocol, as an experiment file names it (`protocol = "islands"`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "protocol", rename_all = "snake_case")]
+pub enum Protocol {
+    Standard(Evolution),
+    Islands(Islands),
+    Seeded(Seeded),
+}
+
+/// A parameter out of range: its full key, its value and what it must be.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{key} = {value}: {expected}")]
+pub struct ParamError {
+    pub key: String,
+    pub value: String,
+    pub expected: String,
+}
+
+fn refuse(key: impl Into<String>, value: impl ToString, expected: impl Into<String>) -> ParamError {
+    ParamError {
+        key: key.into(),
+        value: value.to_string(),
+        expected: expected.into(),
+    }
+}
+
+fn list(values: &[usize]) -> String {
+    let items: Vec<String> = values.iter().map(usize::to_string).collect();
+    format!("[{}]", items.join(", "))
+}
+
+impl Setup {
+    /// The paper's setup: its EA, its network, 100 final trials.
+    pub fn paper() -> Self {
+        Setup {
+            ea: EaParams::default(),
+            network: Topology::default(),
+            final_trials: FINAL_TRIALS,
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.ea
+            .validate()
+            .map_err(|e| refuse(format!("ea.{}", e.key), e.value, e.expected))?;
+        self.network
+            .validate()
+            .map_err(|_| refuse("network.hidden", self.network.hidden, "must be 1 to 32"))?;
+        if self.final_trials == 0 {
+            return Err(refuse("final_trials", 0, "must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
+/// Checks of one protocol's keys, written under `prefix` (`arms.islands.` in an experiment).
+struct Checker<'a> {
+    prefix: &'a str,
+    setup: &'a Setup,
+    instances: usize,
+}
+
+impl Checker<'_> {
+    fn key(&self, key: &str) -> String {
+        format!("{}{key}", self.prefix)
+    }
+
+    fn positions(&self, key: &str, positions: &[usize]) -> Result<(), ParamError> {
+        let bad = |expected: String| Err(refuse(self.key(key), list(positions), expected));
+        if positions.is_empty() {
+            return bad("must name at least one position".into());
+        }
+        if let Some(p) = positions.iter().find(|&&p| p >= self.instances) {
+            return bad(format!(
+                "position {p}: positions are 0 to {}",
+                self.instances - 1
+            ));
+        }
+        let mut sorted = positions.to_vec();
+        sorted.sort_unstable();
+        if let Some(w) = sorted.windows(2).find(|w| w[0] == w[1]) {
+            return bad(format!("position {} appears twice", w[0]));
+        }
+        Ok(())
+    }
+
+    /// A population of `size`: at least 2, and large enough for the EA.
+    fn population(&self, key: &str, size: usize) -> Result<(), ParamError> {
+        if size < 2 {
+            return Err(refuse(self.key(key), size, "must be at least 2"));
+        }
+        self.fits(&format!("{} = {size}", self.key(key)), size)
+    }
+
+    /// A population of `size`, `what` in messages, large enough for a tournament and for
+    /// crowding, which never draws the best.
+    fn fits(&self, what: &str, size: usize) -> Result<(), ParamError> {
+        let ea = &self.setup.ea;
+        if ea.tournament_size > size {
+            return Err(refuse(
+                "ea.tournament_size",
+                ea.tournament_size,
+                format!("must not exceed the population, {what}"),
+            ));
+        }
+        if ea.crowding_factor >= size {
+            return Err(refuse(
+                "ea.crowding_factor",
+                ea.crowding_factor,
+                format!("must be less than the population, {what}, whose best is never drawn"),
+            ));
+        }
+        Ok(())
+    }
+
+    fn target(&self, key: &str, target: f64) -> Result<(), ParamError> {
+        if target.is_nan() {
+            return Err(refuse(self.key(key), target, "must be a number"));
+        }
+        Ok(())
+    }
+
+    fn evolution(&self, at: &str, e: &Evolution) -> Result<(), ParamError> {
+        self.population(&format!("{at}population"), e.population)?;
+        self.positions(&format!("{at}positions"), &e.positions)?;
+        self.target(&format!("{at}target"), e.target)
+    }
+
+    fn islands(&self, p: &Islands) -> Result<(), ParamError> {
+        let count = p.islands.len();
+        if count == 0 || count > usize::from(IslandTag::MAX) + 1 {
+            return Err(refuse(
+                self.key("islands"),
+                format!("{count} islands"),
+                format!("must hold 1 to {} islands", usize::from(IslandTag::MAX) + 1),
+            ));
+        }
+        for (i, positions) in p.islands.iter().enumerate() {
+            self.positions(&format!("islands[{i}]"), positions)?;
+        }
+        self.population("size", p.size)?;
+        self.target("target", p.target)?;
+        if !(0.0..=1.0).contains(&p.hop_probability) {
+            return Err(refuse(
+                self.key("hop_probability"),
+                p.hop_probability,
+                "must be a probability in [0, 1]",
+            ));
+        }
+        if p.hop_probability > 0.0 && count < 2 {
+            return Err(refuse(
+                self.key("hop_probability"),
+                p.hop_probability,
+                "must be 0 with a single island: there is nowhere to hop to",
+            ));
+        }
+        if !(1..=p.size).contains(&p.merge_best) {
+            return Err(refuse(
+                self.key("merge_best"),
+                p.merge_best,
+                format!("must be 1 to the island size, {}", p.size),
+            ));
+        }
+        let merged = count * p.merge_best;
+        if merged < 2 {
+            return Err(refuse(
+                self.key("merge_best"),
+                p.merge_best,
+                "must be at least 2 with a single island: a population needs 2 members",
+            ));
+        }
+        self.fits(
+            &format!("{merged} after the merge ({count} islands x merge_best)"),
+            merged,
+        )?;
+        self.positions("phase2.positions", &p.phase2.positions)?;
+        self.target("phase2.target", p.phase2.target)
+    }
+}
+
+impl Protocol {
+    /// The paper's standard protocol: 90 individuals on all 9 positions, until 4,410 births
+    /// or an individual above 325.
+    pub fn paper_standard() -> Self {
+        Protocol::Standard(Evolution {
+            population: STANDARD_POPULATION,
+            positions: (0..ISLANDS).collect(),
+            max_births: STANDARD_BIRTHS,
+            target: crate::evolve::PAPER_TARGET_FITNESS,
+        })
+    }
+
+    /// The paper's island protocol, with hopping at `hop_probability` (0 for none).
+    pub fn paper_islands(hop_probability: f64) -> Self {
+        Protocol::Islands(Islands {
+            islands: (0..ISLANDS).map(|k| vec![k]).collect(),
+            size: ISLAND_SIZE,
+            max_births: ISLAND_BIRTHS,
+            target: crate::evolve::PAPER_TARGET_FITNESS,
+            hop_probability,
+            merge_best: MERGE_BEST,
+            phase2: Phase2 {
+                positions: (0..ISLANDS).collect(),
+                max_births: PHASE2_BIRTHS,
+                target: crate::evolve::PAPER_TARGET_FITNESS,
+            },
+        })
+    }
+
+    /// The seeded protocol: a population of 90 evolved on position 5 alone for the standard
+    /// budget, with no target \[inferred: the paper "permitted a very large number of runs"\],
+    /// then the standard protocol.
+    pub fn paper_seeded() -> Self {
+        let Protocol::Standard(standard) = Protocol::paper_standard() else {
+            unreachable!("paper_standard is the standard protocol")
+        };
+        Protocol::Seeded(Seeded {
+            seed: Evolution {
+                positions: vec![SEED_POSITION],
+                target: f64::INFINITY,
+                ..standard.clone()
+            },
+            standard,
+        })
+    }
+
+    /// Checks every parameter against the setup and a task of `instances` positions, so that
+    /// [`run`] cannot fail. Keys are written under `prefix`; the setup's as they are.
+    pub fn validate(
+        &self,
+        setup: &Setup,
+        instances: usize,
+        prefix: &str,
+    ) -> Result<(), ParamError> {
+        let check = Checker {
+            prefix,
+            setup,
+            instances,
+        };
+        match self {
+            Protocol::Standard(e) => check.evolution("", e),
+            Protocol::Islands(p) => check.islands(p),
+            Protocol::Seeded(s) => {
+                check.evolution("seed.", &s.seed)?;
+                check.evolution("standard.", &s.standard)
+            }
+        }
+    }
+
+    /// The most births a run can make: the sum of its budgets.
+    pub fn max_births(&self) -> u64 {
+        match self {
+            Protocol::Standard(e) => e.max_births,
+            Protocol::Islands(p) => p
+                .max_births
+                .saturating_mul(p.islands.len() as u64)
+                .saturating_add(p.phase2.max_births),
+            Protocol::Seeded(s) => s.seed.max_births.saturating_add(s.standard.max_births),
+        }
+    }
+
+    /// The sources a run's genes are tagged with (see the module docs).
+    pub fn sources(&self) -> usize {
+        match self {
+            Protocol::Standard(_) => 1,
+            Protocol::Islands(p) => p.islands.len(),
+            Protocol::Seeded(_) => 2,
+        }
+    }
+}
+
+/// A run's progress so far: births and episodes, every phase and island included.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    pub births: u64,
+    pub episodes: u64,
+}
+
+/// The phase a population evolves in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Phase {
+    /// The standard protocol, or the seeded protocol after its seed phase.
+    Standard,
+    /// The seeded protocol's population on the hard position.
+    Seed,
+    /// The islands.
+    Phase1,
+    /// The merged population.
+    Phase2,
+}
+
+impl Phase {
+    pub fn name(self) -> &'static str {
+        match self {
+            Phase::Standard => "standard",
+            Phase::Seed => "seed",
+            Phase::Phase1 => "phase1",
+            Phase::Phase2 => "phase2",
+        }
+    }
+}
+
+/// One point of a run's fitness history: a population after a birth (or at its start).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HistoryRow {
+    pub phase: Phase,
+    /// The island in phase 1; 0 otherwise.
+    pub population: usize,
+    /// Births into this population so far.
+    pub births: u64,
+    /// Episodes of the whole run so far.
+    pub episodes: u64,
+    /// The population's best fitness (a mean over its `best_trials`).
+    pub best_fitness: f64,
+    /// The mean fitness of its members.
+    pub mean_fitness: f64,
+}
+
+/// One island at the end of phase 1.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IslandOutcome {
+    pub positions: Vec<usize>,
+    pub termination: Termination,
+    /// New individuals it generated (its budget counts these).
+    pub children: u64,
+    /// Individuals that entered it: its own newborns that stayed, and immigrants.
+    pub births: u64,
+    pub emigrants: u64,
+    pub immigrants: u64,
+    pub episodes: u64,
+    /// Its best individual on its own positions (a mean over `best_trials`).
+    pub best: Vec<InstanceFitness>,
+    pub best_fitness: f64,
+}
+
+/// An individual of the merged population: where it came from, and how it fared when the
+/// merge re-evaluated it on phase 2's positions.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MergedMember {
+    /// The island it was taken from.
+    pub island: usize,
+    /// Its rank on that island, 0 the best.
+    pub island_rank: usize,
+    /// Its fitness there, on the island's positions.
+    pub island_fitness: f64,
+    /// Its fitness after the merge's re-evaluation.
+    pub fitness: f64,
+    /// Trials per position of that re-evaluation.
+    pub trials: u32,
+    /// Its rank in the merged population after re-evaluation, 0 the best.
+    pub rank: usize,
+}
+
+/// What the island protocol adds to an outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct IslandsOutcome {
+    pub islands: Vec<IslandOutcome>,
+    /// The merged population in member order: each island's best first, island by island.
+    pub merged: Vec<MergedMember>,
+    pub phase2_births: u64,
+}
+
+/// What the seeded protocol adds to an outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SeededOutcome {
+    pub seed_termination: Termination,
+    pub seed_births: u64,
+    pub seed_episodes: u64,
+    /// The seed population's best on its own positions.
+    pub seed_fitness: f64,
+    /// The same individual re-evaluated in the main population, and its rank there.
+    pub seed_merged_fitness: f64,
+    pub seed_rank: usize,
+}
+
+/// The protocol-specific part of an outcome.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Detail {
+    Standard,
+    Islands(IslandsOutcome),
+    Seeded(SeededOutcome),
+}
+
+/// Everything a run produced.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Outcome {
+    /// Why the last phase stopped.
+    pub termination: Termination,
+    /// Births of every phase and island.
+    pub births: u64,
+    /// Episodes of evolution, every phase and island, every trial included.
+    pub episodes: u64,
+    /// The final population's best, with the EA's evaluation of it.
+    pub best: Individual,
+    /// The positions the final population evolved on.
+    pub evolved_on: Vec<usize>,
+    /// The best's fresh evaluation on every position of the task, `final_trials` each.
+    pub final_evaluation: Evaluation,
+    /// The share of the final population's genes from each source, by tag.
+    pub gene_share: Vec<f64>,
+    /// The share of the final best's genes from each source.
+    pub best_gene_share: Vec<f64>,
+    pub history: Vec<HistoryRow>,
+    pub detail: Detail,
+}
+
+/// The share of each of `sources` tags among the genes of `chromosomes`.
+fn gene_share<'c>(sources: usize, chromosomes: impl Iterator<Item = &'c Chromosome>) -> Vec<f64> {
+    let mut counts = vec![0u64; sources];
+    let mut total = 0u64;
+    for c in chromosomes {
+        for &t in c.tags() {
+            counts[usize::from(t)] += 1;
+            total += 1;
+        }
+    }
+    counts
+        .into_iter()
+        .map(|n| n as f64 / total.max(1) as f64)
+        .collect()
+}
+
+/// Each member's rank by fitness, 0 the fittest, member order on ties (as
+/// [`Population::ranked`]).
+fn ranks(members: &[Individual]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..members.len()).collect();
+    order.sort_by(|&a, &b| members[b].fitness().total_cmp(&members[a].fitness()));
+    let mut rank = vec![0; members.len()];
+    for (r, i) in order.into_iter().enumerate() {
+        rank[i] = r;
+    }
+    rank
+}
+
+fn mean_fitness<T: Task + ?Sized>(p: &Population<T>) -> f64 {
+    p.members().iter().map(Individual::fitness).sum::<f64>() / p.members().len() as f64
+}
+
+const VALIDATED: &str = "the protocol was validated";
+
+/// A run in progress: its totals so far, its history and its progress callback.
+struct Runner<'p> {
+    births: u64,
+    episodes: u64,
+    history: Vec<HistoryRow>,
+    progress: &'p mut dyn FnMut(Progress),
+}
+
+impl Runner<'_> {
+    fn row<T: Task + ?Sized>(&mut self, phase: Phase, index: usize, p: &Population<T>) {
+        self.history.push(HistoryRow {
+            phase,
+            population: index,
+            births: p.births(),
+            episodes: self.episodes,
+            best_fitness: p.best().fitness(),
+            mean_fitness: mean_fitness(p),
+        });
+    }
+
+    fn report(&mut self) {
+        (self.progress)(Progress {
+            births: self.births,
+            episodes: self.episodes,
+        });
+    }
+
+    /// A population made (its initial evaluation spent) and about to evolve.
+    fn start<T: Task + ?Sized>(&mut self, phase: Phase, index: usize, p: &Population<T>) {
+        self.episodes += p.episodes();
+        self.row(phase, index, p);
+        self.report();
+    }
+
+    /// Evolves `p` until an individual exceeds `target` or `max_births` births.
+    fn evolve<T: Task + ?Sized>(
+        &mut self,
+        phase: Phase,
+        p: &mut Population<T>,
+        max_births: u64,
+        target: f64,
+    ) -> Termination {
+        let (births, episodes) = (self.births, self.episodes - p.episodes());
+        p.run(max_births, target, |p| {
+            self.births = births + p.births();
+            self.episodes = episodes + p.episodes();
+            self.row(phase, 0, p);
+            self.report();
+        })
+    }
+}
+
+/// Runs `protocol` with `seed` on `task`. `setup` and `protocol` must have been validated
+/// against the task ([`Setup::validate`], [`Protocol::validate`]). `progress` sees the run's
+/// totals after every birth (after every round of births in phase 1).
+pub fn run<T: Task + ?Sized>(
+    task: &T,
+    setup: &Setup,
+    protocol: &Protocol,
+    seed: Seed,
+    progress: &mut dyn FnMut(Progress),
+) -> Outcome {
+    let mut runner = Runner {
+        births: 0,
+        episodes: 0,
+        history: Vec::new(),
+        progress,
+    };
+    let (population, termination, detail) = match protocol {
+        Protocol::Standard(e) => {
+            let mut p = Population::random(
+                task,
+                &setup.ea,
+                setup.network,
+                &e.positions,
+                e.population,
+                0,
+                seed.child(STANDARD),
+            )
+            .expect(VALIDATED);
+            runner.start(Phase::Standard, 0, &p);
+            let t = runner.evolve(Phase::Standard, &mut p, e.max_births, e.target);
+            (p, t, Detail::Standard)
+        }
+        Protocol::Islands(islands) => {
+            let archipelago = phase1(task, setup, islands, seed, &mut runner);
+            let (mut p, detail) = merge(task, setup, islands, seed, archipelago);
+            runner.start(Phase::Phase2, 0, &p);
+            let t = runner.evolve(
+                Phase::Phase2,
+                &mut p,
+                islands.phase2.max_births,
+                islands.phase2.target,
+            );
+            let detail = IslandsOutcome {
+                phase2_births: p.births(),
+                ..detail
+            };
+            (p, t, Detail::Islands(detail))
+        }
+        Protocol::Seeded(s) => {
+            let (mut p, detail) = seed_phase(task, setup, s, seed, &mut runner);
+            let t = runner.evolve(
+                Phase::Standard,
+                &mut p,
+                s.standard.max_births,
+                s.standard.target,
+            );
+            (p, t, Detail::Seeded(detail))
+        }
+    };
+    let best = population.best().clone();
+    let all: Vec<usize> = (0..task.instances()).collect();
+    let final_evaluation = evaluate_fresh(
+        task,
+        best.genome(),
+        &all,
+        setup.final_trials,
+        seed.child(FINAL),
+    );
+    let sources = protocol.sources();
+    Outcome {
+        termination,
+        births: runner.births,
+        episodes: runner.episodes,
+        gene_share: gene_share(
+            sources,
+            population.members().iter().map(Individual::chromosome),
+        ),
+        best_gene_share: gene_share(sources, std::iter::once(best.chromosome())),
+        best,
+        evolved_on: population.instances().to_vec(),
+        final_evaluation,
+        history: runner.history,
+        detail,
+    }
+}
+
+/// The islands at the end of phase 1, with their bookkeeping.
+struct Archipelago<'a, T: Task + ?Sized> {
+    islands: Vec<Population<'a, T>>,
+    stopped: Vec<Termination>,
+    emigrants: Vec<u64>,
+    immigrants: Vec<u64>,
+}
+
+/// Phase 1: the islands evolve in rounds, one newborn per island still evolving per round,
+/// until each stops on its own.
+///
+/// In a round every island still evolving makes a child (in parallel); the ones that stay
+/// enter their own island (in parallel); then the hoppers enter their new islands in the
+/// order of the islands they left. A hopper goes to one of the other islands still evolving,
+/// chosen uniformly, and is evaluated afresh there before it enters; with none left, it
+/// stays. Without hopping the islands never meet and this is each island evolving alone.
+fn phase1<'a, T: Task + ?Sized>(
+    task: &'a T,
+    setup: &'a Setup,
+    p: &Islands,
+    seed: Seed,
+    runner: &mut Runner,
+) -> Archipelago<'a, T> {
+    let n = p.islands.len();
+    let mut islands: Vec<Population<T>> = p
+        .islands
+        .par_iter()
+        .enumerate()
+        .map(|(i, positions)| {
+            Population::random(
+                task,
+                &setup.ea,
+                setup.network,
+                positions,
+                p.size,
+                i as IslandTag,
+                seed.path(&[ISLAND, i as u64]),
+            )
+            .expect(VALIDATED)
+        })
+        .collect();
+    for (i, island) in islands.iter().enumerate() {
+        runner.start(Phase::Phase1, i, island);
+    }
+    let mut stopped: Vec<Option<Termination>> = vec![None; n];
+    let (mut emigrants, mut immigrants) = (vec![0u64; n], vec![0u64; n]);
+    loop {
+        for (island, stop) in islands.iter().zip(stopped.iter_mut()) {
+            if stop.is_none() {
+                if island.best().fitness() > p.target {
+                    *stop = Some(Termination::TargetReached);
+                } else if island.children() >= p.max_births {
+                    *stop = Some(Termination::BirthBudget);
+                }
+            }
+        }
+        let running: Vec<usize> = (0..n).filter(|&i| stopped[i].is_none()).collect();
+        if running.is_empty() {
+            break;
+        }
+        let before: u64 = islands.iter().map(Population::episodes).sum();
+        // Each running island's newborn, and the island it goes to.
+        let newborns: Vec<Option<(Individual, usize)>> = islands
+            .par_iter_mut()
+            .enumerate()
+            .map(|(i, island)| {
+                if stopped[i].is_some() {
+                    return None;
+                }
+                let mut rng = seed.path(&[HOP, i as u64, island.children()]).rng();
+                let child = island.make_child().individual;
+                let mut to = i;
+                if rng.random_bool(p.hop_probability) {
+                    let others: Vec<usize> = running.iter().copied().filter(|&j| j != i).collect();
+                    if !others.is_empty() {
+                        to = others[rng.random_range(0..others.len())];
+                    }
+                }
+                Some((child, to))
+            })
+            .collect();
+        let mut hoppers = Vec::new();
+        let mut stayers: Vec<Option<Individual>> = Vec::with_capacity(n);
+        for (i, newborn) in newborns.into_iter().enumerate() {
+            match newborn {
+                Some((child, to)) if to != i => {
+                    emigrants[i] += 1;
+                    immigrants[to] += 1;
+                    hoppers.push((child, to));
+                    stayers.push(None);
+                }
+                Some((child, _)) => stayers.push(Some(child)),
+                None => stayers.push(None),
+            }
+        }
+        islands
+            .par_iter_mut()
+            .zip(stayers)
+            .for_each(|(island, stayer)| {
+                if let Some(child) = stayer {
+                    island.insert(child).expect(VALIDATED);
+                }
+            });
+        for (hopper, to) in hoppers {
+            islands[to].insert(hopper).expect(VALIDATED);
+        }
+        let after: u64 = islands.iter().map(Population::episodes).sum();
+        runner.episodes += after - before;
+        runner.births += running.len() as u64;
+        for &i in &running {
+            runner.row(Phase::Phase1, i, &islands[i]);
+        }
+        runner.report();
+    }
+    Archipelago {
+        islands,
+        stopped: stopped
+            .into_iter()
+            .map(|s| s.expect("phase 1 ends when every island has stopped"))
+            .collect(),
+        emigrants,
+        immigrants,
+    }
+}
+
+/// The merge: the best `merge_best` of each island, island by island, re-evaluated afresh
+/// on phase 2's positions.
+fn merge<'a, T: Task + ?Sized>(
+    task: &'a T,
+    setup: &'a Setup,
+    p: &Islands,
+    seed: Seed,
+    archipelago: Archipelago<'a, T>,
+) -> (Population<'a, T>, IslandsOutcome) {
+    let mut origins = Vec::with_capacity(p.islands.len() * p.merge_best);
+    let mut members = Vec::with_capacity(p.islands.len() * p.merge_best);
+    for (i, island) in archipelago.islands.iter().enumerate() {
+        for (rank, m) in island.ranked().into_iter().take(p.merge_best).enumerate() {
+            origins.push((i, rank, m.fitness()));
+            members.push(m.clone());
+        }
+    }
+    let population = Population::from_individuals(
+        task,
+        &setup.ea,
+        &p.phase2.positions,
+        members,
+        seed.child(MERGED),
+    )
+    .expect(VALIDATED);
+    let merged = origins
+        .into_iter()
+        .zip(population.members())
+        .zip(ranks(population.members()))
+        .map(
+            |(((island, island_rank, island_fitness), m), rank)| MergedMember {
+                island,
+                island_rank,
+                island_fitness,
+                fitness: m.fitness(),
+                trials: m.evaluation().min_trials(),
+                rank,
+            },
+        )
+        .collect();
+    let Archipelago {
+        islands,
+        stopped,
+        emigrants,
+        immigrants,
+    } = archipelago;
+    let islands = islands
+        .iter()
+        .enumerate()
+        .map(|(i, island)| IslandOutcome {
+            positions: island.instances().to_vec(),
+            termination: stopped[i],
+            children: island.children(),
+            births: island.births(),
+            emigrants: emigrants[i],
+            immigrants: immigrants[i],
+            episodes: island.episodes(),
+            best: island.best().evaluation().per_instance().collect(),
+            best_fitness: island.best().fitness(),
+        })
+        .collect();
+    let detail = IslandsOutcome {
+        islands,
+        merged,
+        phase2_births: 0,
+    };
+    (population, detail)
+}
+
+/// The seeded protocol's first part: the seed population evolved alone, and the main
+/// population of its best and random individuals, evaluated and ready to evolve.
+fn seed_phase<'a, T: Task + ?Sized>(
+    task: &'a T,
+    setup: &'a Setup,
+    s: &Seeded,
+    seed: Seed,
+    runner: &mut Runner,
+) -> (Population<'a, T>, SeededOutcome) {
+    let mut seeds = Population::random(
+        task,
+        &setup.ea,
+        setup.network,
+        &s.seed.positions,
+        s.seed.population,
+        0,
+        seed.child(SEED_PHASE),
+    )
+    .expect(VALIDATED);
+    runner.start(Phase::Seed, 0, &seeds);
+    let seed_termination = runner.evolve(Phase::Seed, &mut seeds, s.seed.max_births, s.seed.target);
+    let best = seeds.best().clone();
+    let mut members = vec![best.clone()];
+    members.extend((0..s.standard.population as u64 - 1).map(|j| {
+        let mut rng = seed.path(&[RANDOM, j]).rng();
+        Individual::new(Chromosome::random(setup.network, &setup.ea, 1, &mut rng).expect(VALIDATED))
+    }));
+    let main = Population::from_individuals(
+        task,
+        &setup.ea,
+        &s.standard.positions,
+        members,
+        seed.child(STANDARD),
+    )
+    .expect(VALIDATED);
+    runner.start(Phase::Standard, 0, &main);
+    let detail = SeededOutcome {
+        seed_termination,
+        seed_births: seeds.births(),
+        seed_episodes: seeds.episodes(),
+        seed_fitness: best.fitness(),
+        seed_merged_fitness: main.members()[0].fitness(),
+        seed_rank: ranks(main.members())[0],
+    };
+    (main, detail)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::evolve::synthetic::Synthetic;
+
+    const ALL: [usize; 4] = [0, 1, 2, 3];
+
+    /// The paper's EA and network, with few final trials to keep tests quick.
+    fn setup() -> Setup {
+        Setup {
+            final_trials: 5,
+            ..Setup::paper()
+        }
+    }
+
+    fn standard(population: usize, max_births: u64, target: f64) -> Protocol {
+        Protocol::Standard(Evolution {
+            population,
+            positions: ALL.to_vec(),
+            max_births,
+            target,
+        })
+    }
+
+    /// One island per synthetic instance.
+    fn islands(size: usize, max_births: u64, target: f64, hop_probability: f64) -> Islands {
+        Islands {
+            islands: ALL.iter().map(|&k| vec![k]).collect(),
+            size,
+            max_births,
+            target,
+            hop_probability,
+            merge_best: 4,
+            phase2: Phase2 {
+                positions: ALL.to_vec(),
+                max_births: 30,
+                target: f64::INFINITY,
+            },
+        }
+    }
+
+    fn run_quietly(protocol: &Protocol, seed: u64) -> Outcome {
+        let setup = setup();
+        protocol.validate(&setup, 4, "").unwrap();
+        run(&Synthetic, &setup, protocol, Seed::new(seed), &mut |_| {})
+    }
+
+    /// A runner that reports to no one (the closure is zero-sized: leaking it allocates nothing).
+    fn quiet() -> Runner<'static> {
+        Runner {
+            births: 0,
+            episodes: 0,
+            history: Vec::new(),
+            progress: Box::leak(Box::new(|_| {})),
+        }
+    }
+
+    #[test]
+    fn the_papers_protocols_are_valid() {
+        let setup = Setup::paper();
+        assert_eq!(setup.validate(), Ok(()));
+        for p in [
+            Protocol::paper_standard(),
+            Protocol::paper_islands(0.0),
+            Protocol::paper_islands(HOP_PROBABILITY),
+            Protocol::paper_seeded(),
+        ] {
+            assert_eq!(p.validate(&setup, 9, ""), Ok(()), "{p:?}");
+        }
+        assert_eq!(Protocol::paper_islands(0.0).max_births(), 9 * 475 + 1800);
+    }
+
+    #[test]
+    fn standard_stops_at_its_budget_or_its_target() {
+        let o = run_quietly(&standard(10, 30, f64::INFINITY), 1);
+        assert_eq!((o.termination, o.births), (Termination::BirthBudget, 30));
+        assert_eq!(o.history.len(), 31);
+        assert!(o.history.iter().all(|r| r.phase == Phase::Standard));
+        assert_eq!(o.history.last().unwrap().episodes, o.episodes);
+        assert_eq!(o.best_gene_share, [1.0]);
+        assert_eq!(o.gene_share, [1.0]);
+        let finals: Vec<(usize, u32)> = o
+            .final_evaluation
+            .per_instance()
+            .map(|f| (f.instance, f.trials))
+            .collect();
+        assert_eq!(finals, [(0, 5), (1, 5), (2, 5), (3, 5)]);
+
+        // A target above the initial best, reached before the budget runs out.
+        let target = o.history[0].best_fitness + 10.0;
+        let o = run_quietly(&standard(10, 1000, target), 1);
+        assert_eq!(o.termination, Termination::TargetReached);
+        assert!(o.births < 1000 && o.best.fitness() > target);
+        let before_last = o.history[o.history.len() - 2].best_fitness;
+        assert!(before_last <= target, "it stopped at the first birth above");
+    }
+
+    #[test]
+    fn each_island_stops_at_its_own_target_or_budget_and_phase_2_at_its_budget() {
+        // Full speed ahead scores 400 on instances 0 and 1 but 250 on 2 and 3.
+        let p = islands(8, 40, 325.0, 0.0);
+        let o = run_quietly(&Protocol::Islands(p.clone()), 3);
+        let Detail::Islands(d) = &o.detail else {
+            panic!("an island outcome")
+        };
+        let mut kinds = Vec::new();
+        for (i, island) in d.islands.iter().enumerate() {
+            assert_eq!(island.positions, [i]);
+            assert_eq!(island.children, island.births, "no hopping");
+            match island.termination {
+                Termination::TargetReached => {
+                    assert!(island.best_fitness > 325.0 && island.children <= 40)
+                }
+                Termination::BirthBudget => {
+                    assert!(island.best_fitness <= 325.0 && island.children == 40)
+                }
+            }
+            kinds.push(island.termination);
+        }
+        assert!(kinds.contains(&Termination::TargetReached), "{kinds:?}");
+        assert!(kinds.contains(&Termination::BirthBudget), "{kinds:?}");
+        assert_eq!(
+            (o.termination, d.phase2_births),
+            (Termination::BirthBudget, 30)
+        );
+        let phase1: u64 = d.islands.iter().map(|i| i.births).sum();
+        assert_eq!(o.births, phase1 + 30);
+        let episodes: u64 = d.islands.iter().map(|i| i.episodes).sum::<u64>();
+        assert!(o.episodes > episodes);
+        assert_eq!(o.history.last().unwrap().episodes, o.episodes);
+
+        // Phase 2 stops as soon as an individual exceeds its target.
+        let mut p = p;
+        p.phase2 = Phase2 {
+            max_births: 5000,
+            target: 330.0,
+            ..p.phase2
+        };
+        let o = run_quietly(&Protocol::Islands(p), 3);
+        let Detail::Islands(d) = &o.detail else {
+            panic!("an island outcome")
+        };
+        assert_eq!(o.termination, Termination::TargetReached);
+        assert!(o.best.fitness() > 330.0 && d.phase2_births < 5000);
+    }
+
+    #[test]
+    fn without_hopping_each_island_evolves_as_if_alone() {
+        let setup = setup();
+        let p = islands(8, 25, 325.0, 0.0);
+        let seed = Seed::new(4);
+        let archipelago = phase1(&Synthetic, &setup, &p, seed, &mut quiet());
+        for (i, island) in archipelago.islands.iter().enumerate() {
+            let mut alone = Population::random(
+                &Synthetic,
+                &setup.ea,
+                setup.network,
+                &[i],
+                8,
+                i as IslandTag,
+                seed.path(&[ISLAND, i as u64]),
+            )
+            .unwrap();
+            let t = alone.run(25, 325.0, |_| {});
+            assert_eq!(alone.members(), island.members(), "island {i}");
+            assert_eq!(t, archipelago.stopped[i]);
+            assert_eq!(archipelago.emigrants[i] + archipelago.immigrants[i], 0);
+        }
+    }
+
+    #[test]
+    fn the_merge_takes_each_islands_best_and_re_evaluates_them_on_all_positions() {
+        let setup = setup();
+        let p = islands(8, 20, f64::INFINITY, 0.0);
+        let seed = Seed::new(5);
+        let archipelago = phase1(&Synthetic, &setup, &p, seed, &mut quiet());
+        let best: Vec<Vec<Chromosome>> = archipelago
+            .islands
+            .iter()
+            .map(|island| {
+                let ranked = island.ranked().into_iter().take(4);
+                ranked.map(|m| m.chromosome().clone()).collect()
+            })
+            .collect();
+        let island_best: Vec<f64> = archipelago
+            .islands
+            .iter()
+            .map(|i| i.best().fitness())
+            .collect();
+        let (merged, d) = merge(&Synthetic, &setup, &p, seed, archipelago);
+        assert_eq!(merged.members().len(), 16);
+        for (j, (m, entry)) in merged.members().iter().zip(&d.merged).enumerate() {
+            let (i, r) = (j / 4, j % 4);
+            assert_eq!((entry.island, entry.island_rank), (i, r));
+            assert_eq!(m.chromosome(), &best[i][r]);
+            assert!(m.chromosome().tags().iter().all(|&t| usize::from(t) == i));
+            assert_eq!(m.evaluation().instances().collect::<Vec<_>>(), ALL);
+            assert_eq!(
+                (entry.fitness, entry.trials),
+                (m.fitness(), m.evaluation().min_trials())
+            );
+            if r == 0 {
+                assert_eq!(entry.island_fitness, island_best[i]);
+            }
+        }
+        // Ranks after the re-evaluation: a permutation, in order of fitness.
+        let mut by_rank = d.merged.clone();
+        by_rank.sort_by_key(|m| m.rank);
+        assert!(by_rank.iter().enumerate().all(|(r, m)| m.rank == r));
+        assert!(by_rank.windows(2).all(|w| w[0].fitness >= w[1].fitness));
+        assert_eq!(by_rank[0].trials, setup.ea.best_trials);
+        assert_eq!(merged.best().fitness(), by_rank[0].fitness);
+    }
+
+    #[test]
+    fn hopping_moves_about_5_percent_of_newborns_and_evaluates_them_where_they_land() {
+        let setup = setup();
+        let p = islands(10, 300, f64::INFINITY, 0.05);
+        let a = phase1(&Synthetic, &setup, &p, Seed::new(6), &mut quiet());
+        let newborns: u64 = a.islands.iter().map(Population::children).sum();
+        let hops: u64 = a.emigrants.iter().sum();
+        assert_eq!(newborns, 4 * 300);
+        assert_eq!(hops, a.immigrants.iter().sum::<u64>());
+        // 60 expected; 3 standard deviations either side.
+        assert!((37..=83).contains(&hops), "{hops} hops");
+        let mut foreign = 0;
+        for (i, island) in a.islands.iter().enumerate() {
+            assert_eq!(island.births(), 300 - a.emigrants[i] + a.immigrants[i]);
+            for m in island.members() {
+                assert_eq!(m.evaluation().instances().collect::<Vec<_>>(), [i]);
+                foreign += m
+                    .chromosome()
+                    .tags()
+                    .iter()
+                    .filter(|&&t| usize::from(t) != i)
+                    .count();
+            }
+        }
+        assert!(foreign > 0, "hoppers brought their genes");
+        // With every newborn hopping, each island's members are all evaluated at home.
+        let p = islands(6, 30, f64::INFINITY, 1.0);
+        let a = phase1(&Synthetic, &setup, &p, Seed::new(7), &mut quiet());
+        assert_eq!(a.emigrants, [30; 4]);
+        for (i, island) in a.islands.iter().enumerate() {
+            for m in island.members() {
+                assert_eq!(m.evaluation().instances().collect::<Vec<_>>(), [i]);
+            }
+        }
+    }
+
+    #[test]
+    fn the_seeded_protocol_inserts_the_seeds_best_into_a_random_population() {
+        let setup = setup();
+        let s = Seeded {
+            seed: Evolution {
+                population: 10,
+                positions: vec![2],
+                max_births: 40,
+                target: f64::INFINITY,
+            },
+            standard: Evolution {
+                population: 12,
+                positions: ALL.to_vec(),
+                max_births: 20,
+                target: f64::INFINITY,
+            },
+        };
+        let seed = Seed::new(8);
+        let mut alone = Population::random(
+            &Synthetic,
+            &setup.ea,
+            setup.network,
+            &[2],
+            10,
+            0,
+            seed.child(SEED_PHASE),
+        )
+        .unwrap();
+        alone.run(40, f64::INFINITY, |_| {});
+        let (main, d) = seed_phase(&Synthetic, &setup, &s, seed, &mut quiet());
+        assert_eq!(main.members().len(), 12);
+        assert_eq!(main.members()[0].chromosome(), alone.best().chromosome());
+        assert_eq!(
+            main.members()[0]
+                .evaluation()
+                .instances()
+                .collect::<Vec<_>>(),
+            ALL
+        );
+        assert!(
+            main.members()[1..]
+                .iter()
+                .all(|m| m.chromosome().tags().iter().all(|&t| t == 1))
+        );
+        assert_eq!(d.seed_fitness, alone.best().fitness());
+        assert_eq!(d.seed_merged_fitness, main.members()[0].fitness());
+        assert_eq!(
+            (d.seed_births, d.seed_termination),
+            (40, Termination::BirthBudget)
+        );
+        let o = run_quietly(&Protocol::Seeded(s), 8);
+        assert_eq!(o.births, 40 + 20);
+        assert_eq!(o.gene_share.len(), 2);
+        assert!((o.gene_share.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn gene_shares_count_tags_over_all_genes() {
+        let setup = setup();
+        let genome = |tag| {
+            let mut rng = Seed::new(u64::from(tag)).rng();
+            Chromosome::random(setup.network, &setup.ea, tag, &mut rng).unwrap()
+        };
+        let (a, b) = (genome(0), genome(2));
+        let [child, _] =
+            crate::evolve::operators::Crossover::Uniform.apply(&a, &b, &mut Seed::new(1).rng());
+        let from_b = child.tags().iter().filter(|&&t| t == 2).count() as f64 / 81.0;
+        assert!(from_b > 0.0 && from_b < 1.0);
+        let share = gene_share(3, [&a, &a, &child].into_iter());
+        assert_eq!(share, [(2.0 + 1.0 - from_b) / 3.0, 0.0, from_b / 3.0]);
+        let o = run_quietly(&Protocol::Islands(islands(6, 10, f64::INFINITY, 0.0)), 9);
+        assert_eq!(o.gene_share.len(), 4);
+        assert!((o.gene_share.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+        assert!((o.best_gene_share.iter().sum::<f64>() - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_run_is_a_function_of_its_seed_for_any_thread_count() {
+        let p = Protocol::Islands(islands(6, 15, 325.0, 0.2));
+        let run = |threads, seed| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| run_quietly(&p, seed))
+        };
+        let one = run(1, 10);
+        assert_eq!(one, run(4, 10));
+        assert_ne!(one, run(1, 11));
+    }
+
+    #[test]
+    fn progress_counts_every_birth_and_episode() {
+        let setup = setup();
+        let p = Protocol::Islands(islands(6, 12, f64::INFINITY, 0.1));
+        let mut seen = Vec::new();
+        let o = run(&Synthetic, &setup, &p, Seed::new(12), &mut |g| seen.push(g));
+        assert!(seen.windows(2).all(|w| w[0].births <= w[1].births));
+        assert!(seen.windows(2).all(|w| w[0].episodes <= w[1].episodes));
+        let last = seen.last().unwrap();
+        assert_eq!((last.births, last.episodes), (o.births, o.episodes));
+        assert_eq!(o.births, 4 * 12 + 30);
+    }
+
+    #[test]
+    fn bad_protocols_are_refused_by_key_and_value() {
+        let setup = setup();
+        let refused = |p: Protocol| p.validate(&setup, 4, "arms.x.").unwrap_err().to_string();
+        let with = |edit: fn(&mut Islands)| {
+            let mut p = islands(8, 10, 325.0, 0.0);
+            edit(&mut p);
+            refused(Protocol::Islands(p))
+        };
+        assert_eq!(with(|p| p.size = 1), "arms.x.size = 1: must be at least 2");
+        assert_eq!(
+            with(|p| p.hop_probability = 1.5),
+            "arms.x.hop_probability = 1.5: must be a probability in [0, 1]"
+        );
+        assert_eq!(
+            with(|p| p.islands[2] = vec![1, 4]),
+            "arms.x.islands[2] = [1, 4]: position 4: positions are 0 to 3"
+        );
+        assert_eq!(
+            with(|p| p.phase2.positions = vec![0, 0]),
+            "arms.x.phase2.positions = [0, 0]: position 0 appears twice"
+        );
+        assert_eq!(
+            with(|p| p.merge_best = 9),
+            "arms.x.merge_best = 9: must be 1 to the island size, 8"
+        );
+        assert_eq!(
+            with(|p| p.islands.clear()),
+            "arms.x.islands = 0 islands: must hold 1 to 65536 islands"
+        );
+        assert_eq!(
+            with(|p| p.target = f64::NAN),
+            "arms.x.target = NaN: must be a number"
+        );
+        assert_eq!(
+            refused(standard(1, 10, 325.0)),
+            "arms.x.population = 1: must be at least 2"
+        );
+        let big_tournament = Setup {
+            ea: EaParams {
+                tournament_size: 30,
+                ..EaParams::default()
+            },
+            ..setup.clone()
+        };
+        let e = Protocol::Islands(islands(25, 10, 325.0, 0.0))
+            .validate(&big_tournament, 4, "arms.x.")
+            .unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "ea.tournament_size = 30: must not exceed the population, arms.x.size = 25"
+        );
+        let e = standard(3, 10, 325.0).validate(&setup, 4, "").unwrap_err();
+        assert_eq!(e.key, "ea.crowding_factor");
+        let seeded = Protocol::Seeded(Seeded {
+            seed: Evolution {
+                population: 10,
+                positions: vec![],
+                max_births: 1,
+                target: 1.0,
+            },
+            standard: Evolution {
+                population: 10,
+                positions: ALL.to_vec(),
+                max_births: 1,
+                target: 1.0,
+            },
+        });
+        assert_eq!(
+            refused(seeded),
+            "arms.x.seed.positions = []: must name at least one position"
+        );
+        let bad_setup = Setup {
+            final_trials: 0,
+            ..setup.clone()
+        };
+        assert_eq!(
+            bad_setup.validate().unwrap_err().to_string(),
+            "final_trials = 0: must be at least 1"
+        );
+        let bad_ea = Setup {
+            ea: EaParams {
+                connectivity_flip_probability: 1.5,
+                ..EaParams::default()
+            },
+            ..setup
+        };
+        assert_eq!(
+            bad_ea.validate().unwrap_err().to_string(),
+            "ea.connectivity_flip_probability = 1.5: must be a probability in [0, 1]"
+        );
+    }
+}
