@@ -14,6 +14,7 @@
 
 pub mod controller;
 pub mod evolve;
+pub mod experiment;
 pub mod files;
 pub mod khepera;
 pub mod network;

@@ -375,6 +375,15 @@ impl Protocol {
         }
     }
 
+    /// The protocol's name as an experiment file writes it (`protocol = "islands"`).
+    pub fn name(&self) -> &'static str {
+        match self {
+            Protocol::Standard(_) => "standard",
+            Protocol::Islands(_) => "islands",
+            Protocol::Seeded(_) => "seeded",
+        }
+    }
+
     /// The most births a run can make: the sum of its budgets.
     pub fn max_births(&self) -> u64 {
         match self {

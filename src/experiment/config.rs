@@ -1,0 +1,386 @@
+//! An experiment file: TOML in, a validated [`Experiment`] out, refused whole (file, key and
+//! value named) before anything runs.
+
+use super::ExperimentError;
+use crate::evolve::EaParams;
+use crate::khepera::{StartPosition, World, WorldParams};
+use crate::network::Topology;
+use crate::protocol::{ParamError, Protocol, Setup};
+use crate::seed::Seed;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+/// The paper's two protocols, 8 runs each: the settings of Table 1, built in so that
+/// `islands reproduce` needs no file.
+pub const TABLE1: &str = include_str!("../../experiments/table1.toml");
+
+/// An experiment file as written. Every scientific parameter must be stated; only the world
+/// may be partial (its missing keys keep [`WorldParams::default`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ExperimentFile {
+    seed: u64,
+    final_trials: u32,
+    ea: EaParams,
+    network: Topology,
+    #[serde(default)]
+    world: WorldParams,
+    arms: BTreeMap<String, Arm>,
+}
+
+/// One arm of an experiment: a protocol and how many runs of it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Arm {
+    pub runs: u32,
+    #[serde(flatten)]
+    pub protocol: Protocol,
+}
+
+/// A validated experiment: its arms can run, and nothing in a run can fail.
+#[derive(Clone)]
+pub struct Experiment {
+    /// Where it came from, for messages.
+    origin: String,
+    file: ExperimentFile,
+    setup: Setup,
+    world: World,
+}
+
+/// Its origin and parameters; not the built world, whose bitmap is 31 KB.
+impl std::fmt::Debug for Experiment {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Experiment")
+            .field("origin", &self.origin)
+            .field("file", &self.file)
+            .finish_non_exhaustive()
+    }
+}
+
+/// An arm's key in the seed tree: FNV-1a of its name, so that adding or renaming one arm
+/// leaves the others' runs as they were.
+fn arm_key(name: &str) -> u64 {
+    name.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
+impl Experiment {
+    /// Parses and validates an experiment file's text; `origin` (its path) names it in errors.
+    pub fn parse(origin: &str, text: &str) -> Result<Self, ExperimentError> {
+        let file: ExperimentFile = toml::from_str(text).map_err(|e| {
+            let line = e
+                .span()
+                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
+            ExperimentError::Syntax {
+                file: origin.to_owned(),
+                line,
+                message: e.message().trim().replace('\n', " "),
+            }
+        })?;
+        Experiment::validated(origin, file)
+    }
+
+    /// Reads and validates an experiment file.
+    pub fn load(path: &Path) -> Result<Self, ExperimentError> {
+        let text = crate::files::read_text(path)?;
+        Experiment::parse(&path.display().to_string(), &text)
+    }
+
+    /// The committed `experiments/table1.toml`: the paper's standard and island protocols,
+    /// 8 runs each.
+    pub fn table1() -> Self {
+        Experiment::parse("experiments/table1.toml", TABLE1)
+            .expect("the committed table1.toml is valid (a test checks it)")
+    }
+
+    fn validated(origin: &str, file: ExperimentFile) -> Result<Self, ExperimentError> {
+        let invalid = |source: ParamError| ExperimentError::Invalid {
+            file: origin.to_owned(),
+            source,
+        };
+        let setup = Setup {
+            ea: file.ea.clone(),
+            network: file.network,
+            final_trials: file.final_trials,
+        };
+        setup.validate().map_err(invalid)?;
+        let world = World::new(&file.world).map_err(|e| {
+            invalid(ParamError {
+                key: format!("world.{}", e.key),
+                value: e.value,
+                expected: e.reason,
+            })
+        })?;
+        if file.arms.is_empty() {
+            return Err(invalid(ParamError {
+                key: "arms".into(),
+                value: "{}".into(),
+                expected: "must hold at least one arm, as [arms.NAME]".into(),
+            }));
+        }
+        for (name, arm) in &file.arms {
+            let named = !name.is_empty()
+                && name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
+            if !named {
+                return Err(invalid(ParamError {
+                    key: format!("arms.{name:?}"),
+                    value: format!("{name:?}"),
+                    expected:
+                        "an arm's name must be letters, digits, '_' or '-': it names a directory"
+                            .into(),
+                }));
+            }
+            if arm.runs == 0 {
+                return Err(invalid(ParamError {
+                    key: format!("arms.{name}.runs"),
+                    value: "0".into(),
+                    expected: "must be at least 1".into(),
+                }));
+            }
+            arm.protocol
+                .validate(&setup, StartPosition::COUNT, &format!("arms.{name}."))
+                .map_err(invalid)?;
+        }
+        Ok(Experiment {
+            origin: origin.to_owned(),
+            file,
+            setup,
+            world,
+        })
+    }
+
+    /// The same experiment with `runs` runs of every arm.
+    pub fn with_runs(mut self, runs: u32) -> Result<Self, ExperimentError> {
+        if runs == 0 {
+            return Err(ExperimentError::Invalid {
+                file: self.origin,
+                source: ParamError {
+                    key: "runs".into(),
+                    value: "0".into(),
+                    expected: "must be at least 1".into(),
+                },
+            });
+        }
+        for arm in self.file.arms.values_mut() {
+            arm.runs = runs;
+        }
+        Ok(self)
+    }
+
+    /// The same experiment with another seed.
+    pub fn with_seed(mut self, seed: u64) -> Self {
+        self.file.seed = seed;
+        self
+    }
+
+    /// Where it came from: the path it was read from.
+    pub fn origin(&self) -> &str {
+        &self.origin
+    }
+
+    pub fn seed(&self) -> u64 {
+        self.file.seed
+    }
+
+    pub fn setup(&self) -> &Setup {
+        &self.setup
+    }
+
+    pub fn world(&self) -> &World {
+        &self.world
+    }
+
+    /// The arms, by name.
+    pub fn arms(&self) -> impl ExactSizeIterator<Item = (&str, &Arm)> {
+        self.file.arms.iter().map(|(n, a)| (n.as_str(), a))
+    }
+
+    pub fn arm(&self, name: &str) -> Option<&Arm> {
+        self.file.arms.get(name)
+    }
+
+    /// Runs of every arm together.
+    pub fn total_runs(&self) -> u64 {
+        self.file.arms.values().map(|a| u64::from(a.runs)).sum()
+    }
+
+    /// The seed of run `run` of arm `arm`: a function of the experiment's seed, the arm's name
+    /// and the run's index alone.
+    pub fn run_seed(&self, arm: &str, run: u32) -> Seed {
+        Seed::new(self.file.seed)
+            .child(arm_key(arm))
+            .child(u64::from(run))
+    }
+
+    /// The experiment with every parameter stated, world included: the copy kept beside its
+    /// results, which reads back as the same experiment.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(&self.file).expect("an experiment always serialises")
+    }
+
+    /// Whether `other` runs exactly the same runs; where it comes from does not matter.
+    pub fn same_as(&self, other: &Experiment) -> bool {
+        self.file == other.file
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::protocol::{HOP_PROBABILITY, PAPER_RUNS, SEEDED_RUNS};
+
+    const HOPPING: &str = include_str!("../../experiments/hopping.toml");
+    const SEEDED: &str = include_str!("../../experiments/seeded.toml");
+
+    #[test]
+    fn the_committed_experiments_state_the_papers_settings() {
+        let t = Experiment::table1();
+        assert_eq!(t.setup(), &Setup::paper());
+        assert_eq!(t.world().params(), &WorldParams::default());
+        let arms: Vec<(&str, u32)> = t.arms().map(|(n, a)| (n, a.runs)).collect();
+        assert_eq!(arms, [("islands", PAPER_RUNS), ("standard", PAPER_RUNS)]);
+        assert_eq!(
+            t.arm("standard").unwrap().protocol,
+            Protocol::paper_standard()
+        );
+        assert_eq!(
+            t.arm("islands").unwrap().protocol,
+            Protocol::paper_islands(0.0)
+        );
+
+        let h = Experiment::parse("hopping.toml", HOPPING).unwrap();
+        assert_eq!(h.setup(), &Setup::paper());
+        assert_eq!(
+            h.arm("islands").unwrap().protocol,
+            Protocol::paper_islands(0.0)
+        );
+        assert_eq!(
+            h.arm("hopping").unwrap().protocol,
+            Protocol::paper_islands(HOP_PROBABILITY)
+        );
+
+        let s = Experiment::parse("seeded.toml", SEEDED).unwrap();
+        assert_eq!(s.setup(), &Setup::paper());
+        let arm = s.arm("seeded").unwrap();
+        assert_eq!(
+            (arm.runs, &arm.protocol),
+            (SEEDED_RUNS, &Protocol::paper_seeded())
+        );
+    }
+
+    #[test]
+    fn the_copy_reads_back_as_the_same_experiment() {
+        let t = Experiment::table1();
+        let copy = Experiment::parse("copy.toml", &t.to_toml()).unwrap();
+        assert!(copy.same_as(&t));
+        assert!(!copy.same_as(&t.clone().with_seed(99)));
+        assert!(!copy.same_as(&t.clone().with_runs(2).unwrap()));
+        assert!(
+            t.to_toml().contains("[world.right_wall]"),
+            "the world is stated in full"
+        );
+    }
+
+    #[test]
+    fn run_seeds_depend_on_the_experiment_seed_the_arm_and_the_run_only() {
+        let t = Experiment::table1();
+        let s = t.run_seed("standard", 3);
+        assert_eq!(s, t.clone().with_runs(1).unwrap().run_seed("standard", 3));
+        assert_ne!(s, t.run_seed("standard", 4));
+        assert_ne!(s, t.run_seed("islands", 3));
+        assert_ne!(s, t.clone().with_seed(2).run_seed("standard", 3));
+    }
+
+    fn refused(text: &str) -> String {
+        Experiment::parse("table1.toml", text)
+            .unwrap_err()
+            .to_string()
+    }
+
+    /// `TABLE1` with the line of `key` in table `[section]` (`""` for the top level)
+    /// replaced by `line`.
+    fn edit(section: &str, key: &str, line: &str) -> String {
+        let mut current = String::new();
+        let mut done = false;
+        let lines: Vec<String> = TABLE1
+            .lines()
+            .map(|l| {
+                if let Some(name) = l.strip_prefix('[') {
+                    current = name.trim_end_matches(']').to_owned();
+                }
+                let is_key = l.split('=').next().map(str::trim) == Some(key);
+                if !done && current == section && is_key {
+                    done = true;
+                    line.to_owned()
+                } else {
+                    l.to_owned()
+                }
+            })
+            .collect();
+        assert!(done, "table1.toml has no {key} in [{section}]");
+        lines.join("\n")
+    }
+
+    #[test]
+    fn bad_files_are_refused_naming_file_key_and_value() {
+        let islands = "arms.islands";
+        let e = refused(&edit(islands, "size", "size = 1"));
+        assert_eq!(e, "table1.toml: arms.islands.size = 1: must be at least 2");
+        let e = refused(&edit(islands, "hop_probability", "hop_probability = 1.5"));
+        assert_eq!(
+            e,
+            "table1.toml: arms.islands.hop_probability = 1.5: must be a probability in [0, 1]"
+        );
+        let e = refused(&edit("ea", "tournament_size", "tournament_size = 30"));
+        assert_eq!(
+            e,
+            "table1.toml: ea.tournament_size = 30: must not exceed the population, arms.islands.size = 25"
+        );
+        let e = refused(&edit("arms.standard", "max_births", "max_birth = 4410"));
+        assert!(e.starts_with("table1.toml: line "), "{e}");
+        assert!(e.contains("unknown field `max_birth`"), "{e}");
+        let e = refused(&edit("ea", "crowding_factor", "crowding_factr = 3"));
+        assert!(e.contains("unknown field `crowding_factr`"), "{e}");
+        let e = refused(&edit(islands, "merge_best", ""));
+        assert!(e.contains("missing field `merge_best`"), "{e}");
+        let e = refused(&edit(islands, "protocol", "protocol = \"island\""));
+        assert!(e.contains("unknown variant `island`"), "{e}");
+        let e = refused(&edit("arms.standard", "runs", "runs = 0"));
+        assert_eq!(e, "table1.toml: arms.standard.runs = 0: must be at least 1");
+        let e = refused(&edit("arms.standard", "population", "population = 1"));
+        assert_eq!(
+            e,
+            "table1.toml: arms.standard.population = 1: must be at least 2"
+        );
+        let e = refused(&edit("arms.islands.phase2", "target", "target = nan"));
+        assert_eq!(
+            e,
+            "table1.toml: arms.islands.phase2.target = NaN: must be a number"
+        );
+        let e = refused(&format!("{TABLE1}\n[world]\nbox_radius = -1.0\n"));
+        assert_eq!(
+            e,
+            "table1.toml: world.box_radius = -1: must be more than 2 and at most 100 mm"
+        );
+        let e = refused(&TABLE1.replace("[arms.standard]", "[arms.\"a b\"]"));
+        assert!(e.starts_with("table1.toml: arms.\"a b\""), "{e}");
+        let e = refused(&edit("", "final_trials", "final_trials = 0"));
+        assert_eq!(e, "table1.toml: final_trials = 0: must be at least 1");
+        let e = Experiment::table1().with_runs(0).unwrap_err().to_string();
+        assert_eq!(e, "experiments/table1.toml: runs = 0: must be at least 1");
+    }
+
+    #[test]
+    fn a_partial_world_keeps_the_world_defaults() {
+        let e = Experiment::parse("t.toml", &format!("{TABLE1}\n[world]\nbox_radius = 25.0\n"))
+            .unwrap();
+        assert_eq!(e.world().params().box_radius, 25.0);
+        assert_eq!(
+            e.world().params().slot_offset,
+            WorldParams::default().slot_offset
+        );
+    }
+}

@@ -1,0 +1,52 @@
+//! Experiments: a TOML file in, runs in parallel, records on disk.
+//!
+//! - [`config`]: the experiment file, validated whole before anything runs.
+//! - [`record`]: what a run leaves on disk.
+//! - [`runner`]: every run of an experiment into a directory, resuming what is missing.
+//!
+//! # A results directory
+//!
+//! ```text
+//! DIR/experiment.toml             the experiment, every parameter stated
+//! DIR/ARM/run-000.json            a run's record, written last: its presence means done
+//! DIR/ARM/run-000.history.csv     its fitness history
+//! DIR/ARM/run-000.controller.json its best controller
+//! ```
+//!
+//! Every file is written atomically. A run is a pure function of (experiment, arm, run
+//! index), so an interrupted experiment resumes to the same files as an uninterrupted one,
+//! for any number of threads.
+
+pub mod config;
+pub mod record;
+pub mod runner;
+
+pub use config::{Arm, Experiment};
+pub use record::RunRecord;
+pub use runner::{ArmResults, Progress, Results, Summary, read_results, run};
+
+use crate::files::FileError;
+use crate::protocol::ParamError;
+
+/// An experiment that cannot be read, run or resumed. Every message names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error("{file}: {}{message}", .line.map(|l| format!("line {l}: ")).unwrap_or_default())]
+    Syntax {
+        file: String,
+        line: Option<usize>,
+        message: String,
+    },
+    #[error("{file}: {source}")]
+    Invalid { file: String, source: ParamError },
+    #[error("{dir}: not empty and holds no experiment.toml: give a new or empty directory")]
+    NotAnExperimentDir { dir: String },
+    #[error(
+        "{path}: holds a different experiment ({difference}): give another directory, or the same experiment to resume it"
+    )]
+    DifferentExperiment { path: String, difference: String },
+    #[error("{path}: corrupt record: {message}; move it away to run that run again")]
+    CorruptRecord { path: String, message: String },
+}

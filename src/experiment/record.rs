@@ -1,0 +1,324 @@
+//! What a run leaves on disk: its record (JSON), its fitness history (CSV) and its best
+//! controller, made from the protocol's [`Outcome`].
+
+use crate::controller::{ControllerFile, Origin, PositionFitness};
+use crate::evolve::{Evaluation, InstanceFitness, Termination};
+use crate::protocol::{Detail, Outcome, Protocol};
+use serde::{Deserialize, Serialize};
+
+/// The `format` field of every run record.
+pub const FORMAT: &str = "islands-run";
+/// The version of the record format this build writes and reads.
+pub const VERSION: u32 = 1;
+
+/// The header of every history file.
+pub const HISTORY_HEADER: &str = "phase,population,births,episodes,best_fitness,mean_fitness";
+
+/// One finished run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunRecord {
+    /// Always [`FORMAT`].
+    pub format: String,
+    /// Always [`VERSION`].
+    pub version: u32,
+    pub arm: String,
+    /// `standard`, `islands` or `seeded`.
+    pub protocol: String,
+    /// The run's index in its arm, from 0.
+    pub run: u32,
+    /// The experiment's seed, and the run's own (derived from it, the arm and the run).
+    pub experiment_seed: u64,
+    pub seed: u64,
+    /// Why the last phase stopped.
+    pub termination: Termination,
+    /// Births of every phase and island.
+    pub births: u64,
+    /// Episodes of evolution, every trial included.
+    pub episodes: u64,
+    /// Episodes of the final fresh evaluation, on top of those.
+    pub final_episodes: u64,
+    /// The positions the final population evolved on, and its best's fitness there as the
+    /// EA measured it.
+    pub evolved_on: Vec<usize>,
+    pub best_fitness: f64,
+    /// The final best's fresh evaluation: the mean over all positions, and each position's.
+    pub final_fitness: f64,
+    pub final_per_position: Vec<PositionFitness>,
+    /// Where the final population's genes came from, source by source.
+    pub gene_sources: Vec<GeneSource>,
+    /// The island protocol's phase 1 and merge.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub islands: Option<IslandsRecord>,
+    /// The seeded protocol's seed.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub seeded: Option<SeededRecord>,
+}
+
+/// The share of a source's genes (by their island tags).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GeneSource {
+    /// `all` (standard), `island 3`, or `seed` and `random` (seeded).
+    pub source: String,
+    /// Its share of all the final population's genes.
+    pub population: f64,
+    /// Its share of the final best's genes.
+    pub best: f64,
+}
+
+/// Phase 1 and the merge of an island run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IslandsRecord {
+    pub islands: Vec<IslandRecord>,
+    /// The merged population in member order (each island's best, island by island).
+    pub merged: Vec<MergedRecord>,
+    pub phase2_births: u64,
+}
+
+/// One island at the end of phase 1.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct IslandRecord {
+    pub island: usize,
+    pub positions: Vec<usize>,
+    pub termination: Termination,
+    /// New individuals it generated; its budget counts these.
+    pub children: u64,
+    /// Individuals that entered it (its own newborns that stayed, and immigrants).
+    pub births: u64,
+    pub emigrants: u64,
+    pub immigrants: u64,
+    pub episodes: u64,
+    /// Its best at the end of phase 1, on its own positions (Table 1, column C).
+    pub best_fitness: f64,
+    pub best_per_position: Vec<PositionFitness>,
+    /// That same individual after the merge's re-evaluation on phase 2's positions.
+    pub best_after_merge: f64,
+    /// The best, after the merge's re-evaluation, of the individuals it contributed (column D).
+    pub contributed_best: f64,
+    /// The best rank, after the merge's re-evaluation, of the individuals it contributed.
+    pub contributed_top_rank: usize,
+}
+
+/// A member of the merged population.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MergedRecord {
+    /// The island it was taken from, and its rank and fitness there.
+    pub island: usize,
+    pub island_rank: usize,
+    pub island_fitness: f64,
+    /// Its fitness after the merge's re-evaluation, over `trials` trials per position, and
+    /// its rank then (0 the best).
+    pub fitness: f64,
+    pub trials: u32,
+    pub rank: usize,
+}
+
+/// The seed of a seeded run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SeededRecord {
+    pub seed_positions: Vec<usize>,
+    pub seed_termination: Termination,
+    pub seed_births: u64,
+    pub seed_episodes: u64,
+    /// The seed population's best on its own positions.
+    pub seed_fitness: f64,
+    /// The same individual re-evaluated in the main population, and its rank there.
+    pub seed_fitness_after_insertion: f64,
+    pub seed_rank_after_insertion: usize,
+}
+
+const CONTRIBUTES: &str = "every island contributes at least its best to the merge";
+
+fn positions(fitness: impl Iterator<Item = InstanceFitness>) -> Vec<PositionFitness> {
+    fitness
+        .map(|f| PositionFitness {
+            position: f.instance,
+            fitness: f.mean,
+            trials: f.trials,
+        })
+        .collect()
+}
+
+fn episodes(e: &Evaluation) -> u64 {
+    e.per_instance().map(|f| u64::from(f.trials)).sum()
+}
+
+/// Which run a record belongs to.
+#[derive(Clone, Copy, Debug)]
+pub struct RunId<'a> {
+    pub arm: &'a str,
+    pub run: u32,
+    pub experiment_seed: u64,
+    pub seed: u64,
+}
+
+impl RunRecord {
+    pub fn new(id: RunId, protocol: &Protocol, o: &Outcome) -> Self {
+        let sources: Vec<String> = match protocol {
+            Protocol::Standard(_) => vec!["all".into()],
+            Protocol::Islands(p) => (0..p.islands.len())
+                .map(|i| format!("island {i}"))
+                .collect(),
+            Protocol::Seeded(_) => vec!["seed".into(), "random".into()],
+        };
+        let gene_sources = sources
+            .into_iter()
+            .zip(o.gene_share.iter().zip(&o.best_gene_share))
+            .map(|(source, (&population, &best))| GeneSource {
+                source,
+                population,
+                best,
+            })
+            .collect();
+        let (islands, seeded) = match (&o.detail, protocol) {
+            (Detail::Islands(d), _) => {
+                let islands = d
+                    .islands
+                    .iter()
+                    .enumerate()
+                    .map(|(i, island)| {
+                        let mine = || d.merged.iter().filter(move |m| m.island == i);
+                        IslandRecord {
+                            island: i,
+                            positions: island.positions.clone(),
+                            termination: island.termination,
+                            children: island.children,
+                            births: island.births,
+                            emigrants: island.emigrants,
+                            immigrants: island.immigrants,
+                            episodes: island.episodes,
+                            best_fitness: island.best_fitness,
+                            best_per_position: positions(island.best.iter().copied()),
+                            best_after_merge: mine()
+                                .find(|m| m.island_rank == 0)
+                                .expect(CONTRIBUTES)
+                                .fitness,
+                            contributed_best: mine()
+                                .map(|m| m.fitness)
+                                .reduce(f64::max)
+                                .expect(CONTRIBUTES),
+                            contributed_top_rank: mine().map(|m| m.rank).min().expect(CONTRIBUTES),
+                        }
+                    })
+                    .collect();
+                let merged = d
+                    .merged
+                    .iter()
+                    .map(|m| MergedRecord {
+                        island: m.island,
+                        island_rank: m.island_rank,
+                        island_fitness: m.island_fitness,
+                        fitness: m.fitness,
+                        trials: m.trials,
+                        rank: m.rank,
+                    })
+                    .collect();
+                let record = IslandsRecord {
+                    islands,
+                    merged,
+                    phase2_births: d.phase2_births,
+                };
+                (Some(record), None)
+            }
+            (Detail::Seeded(d), Protocol::Seeded(s)) => {
+                let record = SeededRecord {
+                    seed_positions: s.seed.positions.clone(),
+                    seed_termination: d.seed_termination,
+                    seed_births: d.seed_births,
+                    seed_episodes: d.seed_episodes,
+                    seed_fitness: d.seed_fitness,
+                    seed_fitness_after_insertion: d.seed_merged_fitness,
+                    seed_rank_after_insertion: d.seed_rank,
+                };
+                (None, Some(record))
+            }
+            _ => (None, None),
+        };
+        RunRecord {
+            format: FORMAT.into(),
+            version: VERSION,
+            arm: id.arm.into(),
+            protocol: protocol.name().into(),
+            run: id.run,
+            experiment_seed: id.experiment_seed,
+            seed: id.seed,
+            termination: o.termination,
+            births: o.births,
+            episodes: o.episodes,
+            final_episodes: episodes(&o.final_evaluation),
+            evolved_on: o.evolved_on.clone(),
+            best_fitness: o.best.fitness(),
+            final_fitness: o.final_evaluation.fitness(),
+            final_per_position: positions(o.final_evaluation.per_instance()),
+            gene_sources,
+            islands,
+            seeded,
+        }
+    }
+
+    /// The record as pretty JSON.
+    pub fn to_json(&self) -> String {
+        let mut s = serde_json::to_string_pretty(self).expect("a record always serialises");
+        s.push('\n');
+        s
+    }
+
+    /// Parses a record and checks that it is the record of run `id`; the error says what
+    /// is wrong.
+    pub fn parse(text: &str, id: RunId) -> Result<Self, String> {
+        let r: RunRecord = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        if r.format != FORMAT || r.version != VERSION {
+            return Err(format!(
+                "format {:?} version {}: this build reads {FORMAT:?} version {VERSION}",
+                r.format, r.version
+            ));
+        }
+        let found = (r.arm.as_str(), r.run, r.experiment_seed, r.seed);
+        let expected = (id.arm, id.run, id.experiment_seed, id.seed);
+        if found != expected {
+            return Err(format!(
+                "it is the record of arm {} run {} (seeds {}, {}), not of arm {} run {} (seeds {}, {})",
+                found.0, found.1, found.2, found.3, expected.0, expected.1, expected.2, expected.3
+            ));
+        }
+        Ok(r)
+    }
+}
+
+/// The run's fitness history as CSV: [`HISTORY_HEADER`], then a row per population at its
+/// start and after each birth (after each round of births on the islands).
+pub fn history_csv(o: &Outcome) -> String {
+    let mut s = String::with_capacity(48 * (o.history.len() + 1));
+    s.push_str(HISTORY_HEADER);
+    s.push('\n');
+    for r in &o.history {
+        s.push_str(&format!(
+            "{},{},{},{},{},{}\n",
+            r.phase.name(),
+            r.population,
+            r.births,
+            r.episodes,
+            r.best_fitness,
+            r.mean_fitness
+        ));
+    }
+    s
+}
+
+/// The run's best as a controller file.
+pub fn controller(id: RunId, o: &Outcome) -> ControllerFile {
+    let origin = Origin {
+        source: format!("experiment arm {} run {}", id.arm, id.run),
+        seed: id.seed,
+        positions: o.evolved_on.clone(),
+        births: o.births,
+        fitness: o.best.fitness(),
+        per_position: positions(o.best.evaluation().per_instance()),
+    };
+    ControllerFile::new(origin, o.best.genome().clone())
+}

@@ -1,0 +1,260 @@
+//! Every run of an experiment, in parallel, into a results directory; and reading them back.
+
+use super::record::{self, RunId, RunRecord};
+use super::{Arm, Experiment, ExperimentError};
+use crate::files::{FileError, read_text, write_atomic};
+use crate::protocol;
+use crate::task::BoxPushing;
+use rayon::prelude::*;
+use std::fs;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// The copy of the experiment in a results directory.
+pub const EXPERIMENT_COPY: &str = "experiment.toml";
+
+/// The runner's progress: what it has done of what it set out to do.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Progress {
+    /// Runs finished, of the runs this call runs.
+    pub runs_done: u64,
+    pub runs_to_run: u64,
+    /// Runs found finished in the directory, not run again.
+    pub runs_reused: u64,
+    /// Births so far, of the most the runs can make (a run that stops early at its target
+    /// counts its whole budget as done).
+    pub births: u64,
+    pub max_births: u64,
+    /// Episodes so far.
+    pub episodes: u64,
+}
+
+/// What a call of [`run`] did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Summary {
+    pub runs_run: u64,
+    pub runs_reused: u64,
+    /// Episodes of the runs run, their final evaluations included.
+    pub episodes: u64,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> FileError + '_ {
+    move |source| FileError::Io {
+        path: path.to_owned(),
+        source,
+    }
+}
+
+/// The record of run `run` of arm `arm`, and beside it `run-000.history.csv` and
+/// `run-000.controller.json`.
+pub fn record_path(dir: &Path, arm: &str, run: u32) -> PathBuf {
+    dir.join(arm).join(format!("run-{run:03}.json"))
+}
+
+fn sibling(record: &Path, suffix: &str) -> PathBuf {
+    record.with_extension(suffix)
+}
+
+fn run_id<'a>(experiment: &Experiment, arm: &'a str, run: u32) -> RunId<'a> {
+    RunId {
+        arm,
+        run,
+        experiment_seed: experiment.seed(),
+        seed: experiment.run_seed(arm, run).value(),
+    }
+}
+
+/// The finished record at `path`, `None` if there is none yet, or an error naming a
+/// corrupt one.
+fn finished(path: &Path, id: RunId) -> Result<Option<RunRecord>, ExperimentError> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = read_text(path)?;
+    RunRecord::parse(&text, id)
+        .map(Some)
+        .map_err(|message| ExperimentError::CorruptRecord {
+            path: path.display().to_string(),
+            message,
+        })
+}
+
+/// The first line where two experiments' copies differ.
+fn first_difference(theirs: &str, ours: &str) -> String {
+    let (mut a, mut b) = (theirs.lines(), ours.lines());
+    for line in 1.. {
+        match (a.next(), b.next()) {
+            (Some(x), Some(y)) if x == y => continue,
+            (x, y) => {
+                return format!(
+                    "line {line}: `{}` there, `{}` here",
+                    x.unwrap_or("end of file"),
+                    y.unwrap_or("end of file")
+                );
+            }
+        }
+    }
+    unreachable!("the copies differ")
+}
+
+/// Whether `dir` holds a copy of `experiment` (true), or can take one (false): a new or
+/// empty directory. A different experiment, or anything else in it, is refused.
+fn check_dir(experiment: &Experiment, dir: &Path) -> Result<bool, ExperimentError> {
+    let copy = dir.join(EXPERIMENT_COPY);
+    if copy.exists() {
+        let theirs = Experiment::load(&copy)?;
+        if !theirs.same_as(experiment) {
+            return Err(ExperimentError::DifferentExperiment {
+                path: copy.display().to_string(),
+                difference: first_difference(&theirs.to_toml(), &experiment.to_toml()),
+            });
+        }
+        return Ok(true);
+    }
+    if dir.exists() && fs::read_dir(dir).map_err(io(dir))?.next().is_some() {
+        return Err(ExperimentError::NotAnExperimentDir {
+            dir: dir.display().to_string(),
+        });
+    }
+    Ok(false)
+}
+
+/// Runs every run of `experiment` that `dir` does not hold yet, in parallel on the current
+/// rayon pool, and writes each one's files as soon as it ends. Before anything runs or is
+/// written, it refuses a directory holding a different experiment (or other files), and a
+/// corrupt record, by name; nothing already there is changed. `progress` is called from
+/// the worker threads after every birth of every run.
+pub fn run(
+    experiment: &Experiment,
+    dir: &Path,
+    progress: &(dyn Fn(&Progress) + Sync),
+) -> Result<Summary, ExperimentError> {
+    let has_copy = check_dir(experiment, dir)?;
+    let mut jobs: Vec<(&str, &Arm, u32)> = Vec::new();
+    let mut reused = 0;
+    for (name, arm) in experiment.arms() {
+        for run in 0..arm.runs {
+            let path = record_path(dir, name, run);
+            match finished(&path, run_id(experiment, name, run))? {
+                Some(_) => reused += 1,
+                None => jobs.push((name, arm, run)),
+            }
+        }
+    }
+    if !has_copy {
+        fs::create_dir_all(dir).map_err(io(dir))?;
+        let text = format!(
+            "# The experiment run into this directory (from {}), every parameter stated.\n\
+             # Resuming into it takes the same experiment; keep this file as it is.\n\n{}",
+            experiment.origin(),
+            experiment.to_toml()
+        );
+        write_atomic(&dir.join(EXPERIMENT_COPY), text.as_bytes())?;
+    }
+    for (name, _) in experiment.arms() {
+        let arm_dir = dir.join(name);
+        fs::create_dir_all(&arm_dir).map_err(io(&arm_dir))?;
+    }
+
+    let task = BoxPushing::new(experiment.world().clone());
+    let max_births = jobs.iter().map(|(_, a, _)| a.protocol.max_births()).sum();
+    let (runs_done, births, episodes) = (AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0));
+    let report = || {
+        progress(&Progress {
+            runs_done: runs_done.load(Ordering::Relaxed),
+            runs_to_run: jobs.len() as u64,
+            runs_reused: reused,
+            births: births.load(Ordering::Relaxed),
+            max_births,
+            episodes: episodes.load(Ordering::Relaxed),
+        })
+    };
+    report();
+    let spent = jobs
+        .par_iter()
+        .map(|&(name, arm, run)| {
+            let id = run_id(experiment, name, run);
+            let mut last = protocol::Progress {
+                births: 0,
+                episodes: 0,
+            };
+            let outcome = protocol::run(
+                &task,
+                experiment.setup(),
+                &arm.protocol,
+                experiment.run_seed(name, run),
+                &mut |p| {
+                    births.fetch_add(p.births - last.births, Ordering::Relaxed);
+                    episodes.fetch_add(p.episodes - last.episodes, Ordering::Relaxed);
+                    last = p;
+                    report();
+                },
+            );
+            let record = RunRecord::new(id, &arm.protocol, &outcome);
+            let path = record_path(dir, name, run);
+            write_atomic(
+                &sibling(&path, "history.csv"),
+                record::history_csv(&outcome).as_bytes(),
+            )?;
+            record::controller(id, &outcome).save(&sibling(&path, "controller.json"))?;
+            // Last: a record on disk means the run is done.
+            write_atomic(&path, record.to_json().as_bytes())?;
+            births.fetch_add(
+                arm.protocol.max_births() - outcome.births,
+                Ordering::Relaxed,
+            );
+            episodes.fetch_add(record.final_episodes, Ordering::Relaxed);
+            runs_done.fetch_add(1, Ordering::Relaxed);
+            report();
+            Ok::<u64, ExperimentError>(record.episodes + record.final_episodes)
+        })
+        .try_reduce(|| 0, |a, b| Ok(a + b))?;
+    Ok(Summary {
+        runs_run: jobs.len() as u64,
+        runs_reused: reused,
+        episodes: spent,
+    })
+}
+
+/// The finished runs of one arm of a results directory.
+#[derive(Clone, Debug)]
+pub struct ArmResults {
+    pub name: String,
+    pub arm: Arm,
+    /// The records found, in run order.
+    pub records: Vec<RunRecord>,
+    /// The runs with no record yet.
+    pub missing: Vec<u32>,
+}
+
+/// What a results directory holds: its experiment and the records of its finished runs.
+#[derive(Clone, Debug)]
+pub struct Results {
+    pub experiment: Experiment,
+    pub arms: Vec<ArmResults>,
+}
+
+/// Reads a results directory: its experiment copy and every record there is; a corrupt
+/// record is an error naming it.
+pub fn read_results(dir: &Path) -> Result<Results, ExperimentError> {
+    let experiment = Experiment::load(&dir.join(EXPERIMENT_COPY))?;
+    let mut arms = Vec::new();
+    for (name, arm) in experiment.arms() {
+        let mut records = Vec::new();
+        let mut missing = Vec::new();
+        for run in 0..arm.runs {
+            let path = record_path(dir, name, run);
+            match finished(&path, run_id(&experiment, name, run))? {
+                Some(r) => records.push(r),
+                None => missing.push(run),
+            }
+        }
+        arms.push(ArmResults {
+            name: name.to_owned(),
+            arm: arm.clone(),
+            records,
+            missing,
+        });
+    }
+    Ok(Results { experiment, arms })
+}

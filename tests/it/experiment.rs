@@ -1,0 +1,321 @@
+//! Experiments end to end on the box-pushing task, with tiny budgets: records on disk,
+//! resuming, refusals, and thread-count independence.
+
+use islands::controller::ControllerFile;
+use islands::experiment::{self, Experiment, ExperimentError, Progress, record};
+use std::collections::BTreeMap;
+use std::path::Path;
+use std::sync::Mutex;
+
+/// Three tiny arms, one per protocol; the EA's trial counts cut down to keep debug builds
+/// quick.
+pub const TINY: &str = r#"
+seed = 7
+final_trials = 2
+
+[ea]
+operator_weights = { uniform_crossover = 2, biased_weight_mutation = 2, biased_nodes_mutation = 1, nodes_crossover = 1, node_existence_mutation = 1, connectivity_mutation = 1 }
+weight_mutation_probability = 0.1
+weight_mutation_range = 0.3
+node_removal_probability = 0.95
+connectivity_flip_probability = 0.1
+initial_presence_probability = 0.5
+initial_weight_range = 1.0
+tournament_size = 2
+crowding_factor = 3
+retrial_threshold = 250.0
+retrials = 2
+best_trials = 3
+
+[network]
+hidden = 4
+recurrent = true
+edge_inputs = true
+
+[arms.standard]
+protocol = "standard"
+runs = 2
+population = 5
+positions = [0, 4, 5]
+max_births = 6
+target = 325.0
+
+[arms.islands]
+protocol = "islands"
+runs = 2
+islands = [[0], [5], [2, 6]]
+size = 4
+max_births = 4
+target = 325.0
+hop_probability = 0.5
+merge_best = 2
+
+[arms.islands.phase2]
+positions = [0, 1, 2, 3, 4, 5, 6, 7, 8]
+max_births = 3
+target = 325.0
+
+[arms.seeded]
+protocol = "seeded"
+runs = 1
+
+[arms.seeded.seed]
+population = 4
+positions = [5]
+max_births = 3
+target = inf
+
+[arms.seeded.standard]
+population = 5
+positions = [0, 5]
+max_births = 3
+target = 325.0
+"#;
+
+pub fn tiny() -> Experiment {
+    Experiment::parse("tiny.toml", TINY).unwrap()
+}
+
+fn quiet(_: &Progress) {}
+
+/// Every file under `dir`, by relative path, with its bytes.
+pub fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut files = BTreeMap::new();
+    let mut stack = vec![dir.to_owned()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else {
+                let name = path.strip_prefix(dir).unwrap().display().to_string();
+                files.insert(name, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    files
+}
+
+fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+        .install(f)
+}
+
+/// The files of the tiny experiment, run once on 4 threads, shared by the tests.
+pub fn tiny_results() -> &'static BTreeMap<String, Vec<u8>> {
+    static RESULTS: std::sync::OnceLock<BTreeMap<String, Vec<u8>>> = std::sync::OnceLock::new();
+    RESULTS.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        in_pool(4, || experiment::run(&tiny(), dir.path(), &quiet)).unwrap();
+        snapshot(dir.path())
+    })
+}
+
+/// A results directory holding the files of `results` that `keep` accepts.
+pub fn restore(
+    results: &BTreeMap<String, Vec<u8>>,
+    keep: impl Fn(&str) -> bool,
+) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    for (name, bytes) in results {
+        if keep(name) {
+            let path = dir.path().join(name);
+            std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+            std::fs::write(path, bytes).unwrap();
+        }
+    }
+    dir
+}
+
+#[test]
+fn a_run_writes_a_copy_and_each_runs_record_history_and_controller() {
+    let dir = tempfile::tempdir().unwrap();
+    let seen = Mutex::new(Vec::new());
+    let summary = experiment::run(&tiny(), dir.path(), &|p: &Progress| {
+        seen.lock().unwrap().push(*p)
+    })
+    .unwrap();
+    assert_eq!((summary.runs_run, summary.runs_reused), (5, 0));
+    let files = snapshot(dir.path());
+    assert_eq!(
+        &files,
+        tiny_results(),
+        "the default pool writes what 4 threads write"
+    );
+    assert_eq!(files.len(), 1 + 5 * 3, "{:?}", files.keys());
+    let copy = Experiment::load(&dir.path().join("experiment.toml")).unwrap();
+    assert!(copy.same_as(&tiny()));
+
+    let seen = seen.into_inner().unwrap();
+    let last = seen.last().unwrap();
+    assert_eq!((last.runs_done, last.runs_to_run), (5, 5));
+    assert_eq!(last.births, last.max_births);
+    assert_eq!(last.max_births, 2 * 6 + 2 * (3 * 4 + 3) + (3 + 3));
+    assert!(seen.iter().all(|p| p.births <= p.max_births));
+
+    let mut episodes = 0;
+    for (arm, runs) in [("islands", 2), ("seeded", 1), ("standard", 2)] {
+        for run in 0..runs {
+            let path = experiment::runner::record_path(dir.path(), arm, run);
+            let id = record::RunId {
+                arm,
+                run,
+                experiment_seed: 7,
+                seed: tiny().run_seed(arm, run).value(),
+            };
+            let r = record::RunRecord::parse(&std::fs::read_to_string(&path).unwrap(), id).unwrap();
+            episodes += r.episodes + r.final_episodes;
+            assert_eq!(r.protocol, arm);
+            assert_eq!(r.final_per_position.len(), 9);
+            assert!(r.final_per_position.iter().all(|p| p.trials == 2));
+            assert_eq!(r.final_episodes, 18);
+            let shares: f64 = r.gene_sources.iter().map(|g| g.population).sum();
+            assert!((shares - 1.0).abs() < 1e-12);
+            let history = std::fs::read_to_string(path.with_extension("history.csv")).unwrap();
+            let mut lines = history.lines();
+            assert_eq!(lines.next(), Some(record::HISTORY_HEADER));
+            assert!(lines.count() as u64 > r.births / 3);
+            let c = ControllerFile::load(&path.with_extension("controller.json")).unwrap();
+            assert_eq!(c.origin.seed, r.seed);
+            assert_eq!(c.origin.fitness, r.best_fitness);
+            match arm {
+                "islands" => {
+                    let i = r.islands.as_ref().unwrap();
+                    assert_eq!(i.islands.len(), 3);
+                    assert_eq!(i.merged.len(), 6);
+                    assert_eq!(i.islands[2].positions, [2, 6]);
+                    assert_eq!(r.gene_sources.len(), 3);
+                    let hops: u64 = i.islands.iter().map(|i| i.emigrants).sum();
+                    assert_eq!(hops, i.islands.iter().map(|i| i.immigrants).sum::<u64>());
+                    for island in &i.islands {
+                        assert!(island.contributed_best >= island.best_after_merge);
+                    }
+                }
+                "seeded" => {
+                    let s = r.seeded.as_ref().unwrap();
+                    assert_eq!((s.seed_positions.as_slice(), s.seed_births), (&[5][..], 3));
+                    assert_eq!(r.births, 6);
+                }
+                _ => assert_eq!(r.gene_sources[0].source, "all"),
+            }
+        }
+    }
+    assert_eq!(summary.episodes, episodes);
+}
+
+#[test]
+fn one_and_four_threads_write_identical_files() {
+    let dir = tempfile::tempdir().unwrap();
+    in_pool(1, || experiment::run(&tiny(), dir.path(), &quiet)).unwrap();
+    assert_eq!(&snapshot(dir.path()), tiny_results());
+}
+
+#[test]
+fn an_interrupted_experiment_resumes_to_identical_files() {
+    let whole = tiny_results();
+    // As if interrupted: two runs never finished, one of them after writing its history.
+    let dir = restore(whole, |name| {
+        !(name.starts_with("islands/run-001") && !name.ends_with("history.csv")
+            || name.starts_with("standard/run-000"))
+    });
+    let summary = experiment::run(&tiny(), dir.path(), &quiet).unwrap();
+    assert_eq!((summary.runs_run, summary.runs_reused), (2, 3));
+    assert_eq!(&snapshot(dir.path()), whole);
+    let again = experiment::run(&tiny(), dir.path(), &quiet).unwrap();
+    assert_eq!(
+        (again.runs_run, again.runs_reused, again.episodes),
+        (0, 5, 0)
+    );
+}
+
+#[test]
+fn a_corrupt_record_is_reported_by_name_and_left_in_place() {
+    let dir = restore(tiny_results(), |name| !name.starts_with("seeded/"));
+    let record = dir.path().join("standard/run-001.json");
+    let text = std::fs::read_to_string(&record).unwrap();
+    std::fs::write(&record, &text[..text.len() / 2]).unwrap();
+    let before = snapshot(dir.path());
+    let e = experiment::run(&tiny(), dir.path(), &quiet).unwrap_err();
+    assert!(matches!(e, ExperimentError::CorruptRecord { .. }), "{e}");
+    let message = e.to_string();
+    assert!(
+        message.starts_with(&format!("{}: corrupt record", record.display())),
+        "{message}"
+    );
+    assert_eq!(snapshot(dir.path()), before, "nothing ran, nothing changed");
+
+    // A record of another run, put in this one's place, is corrupt too.
+    std::fs::write(&record, &tiny_results()["standard/run-000.json"]).unwrap();
+    let message = experiment::run(&tiny(), dir.path(), &quiet)
+        .unwrap_err()
+        .to_string();
+    assert!(message.contains("not of arm standard run 1"), "{message}");
+    let message = experiment::read_results(dir.path())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("run-001.json: corrupt record"),
+        "{message}"
+    );
+}
+
+#[test]
+fn a_directory_of_another_experiment_or_other_files_is_refused_untouched() {
+    let dir = restore(tiny_results(), |_| true);
+    let before = snapshot(dir.path());
+    let other = tiny().with_seed(8);
+    let e = experiment::run(&other, dir.path(), &quiet).unwrap_err();
+    assert!(
+        matches!(e, ExperimentError::DifferentExperiment { .. }),
+        "{e}"
+    );
+    let message = e.to_string();
+    assert!(
+        message.contains("experiment.toml: holds a different experiment"),
+        "{message}"
+    );
+    assert!(
+        message.contains("`seed = 7` there, `seed = 8` here"),
+        "{message}"
+    );
+    let e = experiment::run(&tiny().with_runs(3).unwrap(), dir.path(), &quiet).unwrap_err();
+    assert!(
+        matches!(e, ExperimentError::DifferentExperiment { .. }),
+        "{e}"
+    );
+    assert_eq!(snapshot(dir.path()), before);
+
+    let stranger = tempfile::tempdir().unwrap();
+    std::fs::write(stranger.path().join("notes.txt"), "mine").unwrap();
+    let e = experiment::run(&tiny(), stranger.path(), &quiet).unwrap_err();
+    assert!(
+        matches!(e, ExperimentError::NotAnExperimentDir { .. }),
+        "{e}"
+    );
+    assert_eq!(snapshot(stranger.path()).len(), 1);
+}
+
+#[test]
+fn a_bad_experiment_file_is_refused_with_its_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.toml");
+    std::fs::write(&path, TINY.replace("size = 4", "size = 1")).unwrap();
+    let e = Experiment::load(&path).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}: arms.islands.size = 1: must be at least 2",
+            path.display()
+        )
+    );
+    std::fs::write(&path, TINY.replace("hop_probability", "hop_probabilty")).unwrap();
+    let e = Experiment::load(&path).unwrap_err().to_string();
+    assert!(e.contains("unknown field `hop_probabilty`"), "{e}");
+    let e = Experiment::load(&dir.path().join("missing.toml"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("missing.toml"), "{e}");
+}
