@@ -1,3 +1,4 @@
 //! Reports: figures (SVG) drawn from traces and records.
 
 pub mod figure;
+pub mod table;

@@ -319,3 +319,49 @@ fn a_bad_experiment_file_is_refused_with_its_path() {
         .to_string();
     assert!(e.contains("missing.toml"), "{e}");
 }
+
+#[test]
+fn the_report_of_a_results_directory_is_written_beside_it() {
+    use islands::report::table::{CSV_HEADER, write_report};
+    let dir = restore(tiny_results(), |name| !name.starts_with("standard/run-001"));
+    let markdown = write_report(dir.path()).unwrap();
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("table.md")).unwrap(),
+        markdown
+    );
+    let csv = std::fs::read_to_string(dir.path().join("table.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().map(|l| l.split(',').collect()).collect();
+    assert_eq!(csv.lines().next(), Some(CSV_HEADER));
+    assert_eq!(rows.len(), 11);
+    assert_eq!(rows[10][0], "overall");
+    // One standard run left: A but no B. Islands on [0] and [5] fill C and D there only;
+    // the island on [2, 6] fills no row.
+    for (k, row) in rows[1..10].iter().enumerate() {
+        assert!(!row[1].is_empty() && row[2].is_empty(), "{row:?}");
+        let home = k == 0 || k == 5;
+        assert_eq!(!row[3].is_empty(), home, "{row:?}");
+        assert_eq!(!row[4].is_empty(), home, "{row:?}");
+        assert!(!row[5].is_empty() && !row[6].is_empty(), "{row:?}");
+    }
+    assert!(
+        markdown.contains("Columns A and B: arm `standard`, 1 run; C to F: arm `islands`, 2 runs"),
+        "{markdown}"
+    );
+    assert!(
+        markdown.contains("## Island of origin: arm `islands` (2 runs)"),
+        "{markdown}"
+    );
+    assert!(
+        markdown.contains("## Seeded: arm `seeded` (1 run)"),
+        "{markdown}"
+    );
+    assert!(
+        markdown.contains("| standard | standard | 1 of 2 |"),
+        "{markdown}"
+    );
+
+    let empty = restore(tiny_results(), |name| name == "experiment.toml");
+    let e = write_report(empty.path()).unwrap_err().to_string();
+    assert!(e.ends_with("no finished runs to report"), "{e}");
+    assert_eq!(snapshot(empty.path()).len(), 1);
+}
