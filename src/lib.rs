@@ -14,9 +14,11 @@
 
 pub mod controller;
 pub mod evolve;
+pub mod experiment;
 pub mod files;
 pub mod khepera;
 pub mod network;
+pub mod protocol;
 pub mod report;
 pub mod seed;
 pub mod stats;

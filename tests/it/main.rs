@@ -1,4 +1,5 @@
 //! The integration tests: one binary, a module per area.
 
 mod cli;
+mod experiment;
 mod sim;
