@@ -5,17 +5,21 @@ use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use islands::controller::{ControllerFile, Origin, PositionFitness};
 use islands::evolve::{EaParams, PAPER_TARGET_FITNESS, Population};
+use islands::experiment::{self, Experiment};
 use islands::files::{read_text, write_atomic};
 use islands::khepera::{
     Constant, Controller, Motors, SENSORS, StartPosition, World, WorldParams, traced_trial, trial,
 };
 use islands::network::{MirroredController, Topology};
 use islands::report::figure::{Panel, trajectories_svg};
+use islands::report::figures::write_figures;
+use islands::report::table::write_report;
 use islands::seed::Seed;
 use islands::stats::Summary;
 use islands::task::BoxPushing;
 use rayon::prelude::*;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 #[derive(Parser)]
 #[command(
@@ -36,6 +40,56 @@ enum Command {
     Draw(DrawArgs),
     /// Evolve a controller on starting positions with the paper's algorithm.
     Evolve(EvolveArgs),
+    /// Run every run of an experiment file into a results directory, then report.
+    Run(RunArgs),
+    /// Report a results directory: Table 1 beside the paper's, and the figures.
+    Report(ReportArgs),
+    /// Run the paper's two protocols (standard and islands) and report Table 1.
+    Reproduce(ReproduceArgs),
+}
+
+/// How an experiment runs.
+#[derive(Args)]
+struct RunOptions {
+    /// Runs of each arm, in place of the file's.
+    #[arg(long, value_name = "N")]
+    runs: Option<u32>,
+    /// The experiment's seed, in place of the file's.
+    #[arg(long, value_name = "S")]
+    seed: Option<u64>,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+}
+
+#[derive(Args)]
+struct RunArgs {
+    /// The experiment file (TOML), such as experiments/table1.toml.
+    file: PathBuf,
+    /// The results directory (default: results/ and the file's name). Finished runs in it
+    /// are kept, and only the missing ones run.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    #[command(flatten)]
+    options: RunOptions,
+}
+
+#[derive(Args)]
+struct ReportArgs {
+    /// A results directory written by `run` or `reproduce`.
+    dir: PathBuf,
+}
+
+#[derive(Args)]
+struct ReproduceArgs {
+    /// The results directory.
+    #[arg(long, value_name = "DIR", default_value = "results/table1")]
+    out: PathBuf,
+    #[command(flatten)]
+    options: RunOptions,
 }
 
 #[derive(Args)]
@@ -254,6 +308,16 @@ impl Cli {
             Command::Simulate(a) => simulate(a),
             Command::Draw(a) => draw(a),
             Command::Evolve(a) => evolve(a),
+            Command::Run(a) => {
+                let experiment = Experiment::load(&a.file)?;
+                let out = match a.out {
+                    Some(dir) => dir,
+                    None => Path::new("results").join(a.file.file_stem().unwrap_or_default()),
+                };
+                run_experiment(experiment, &out, &a.options)
+            }
+            Command::Report(a) => report(&a.dir),
+            Command::Reproduce(a) => run_experiment(Experiment::table1(), &a.out, &a.options),
         }
     }
 }
@@ -459,4 +523,62 @@ fn progress_bar(quiet: bool, length: u64) -> ProgressBar {
         .progress_chars("=> "),
     );
     bar
+}
+
+/// Run an experiment into `out`, with the command line's overrides, then report it.
+fn run_experiment(experiment: Experiment, out: &Path, o: &RunOptions) -> Result<()> {
+    let mut experiment = experiment;
+    if let Some(runs) = o.runs {
+        experiment = experiment.with_runs(runs)?;
+    }
+    if let Some(seed) = o.seed {
+        experiment = experiment.with_seed(seed);
+    }
+    std::fs::create_dir_all(out)
+        .with_context(|| format!("{}: cannot create the results directory", out.display()))?;
+    let bar = if o.quiet {
+        ProgressBar::hidden()
+    } else {
+        let bar = ProgressBar::new(1);
+        bar.set_style(
+            ProgressStyle::with_template(
+                "{elapsed_precise} [{bar:40}] {percent}% of births, eta {eta} {msg}",
+            )
+            .expect("the template is valid")
+            .progress_chars("=> "),
+        );
+        bar
+    };
+    let started = Instant::now();
+    let summary = with_threads(o.threads, || {
+        experiment::run(&experiment, out, &|p: &experiment::Progress| {
+            bar.set_length(p.max_births.max(1));
+            bar.set_position(p.births);
+            bar.set_message(format!(
+                "runs {}/{} ({} reused), {} episodes",
+                p.runs_done, p.runs_to_run, p.runs_reused, p.episodes
+            ));
+        })
+    })??;
+    bar.finish_and_clear();
+    let seconds = started.elapsed().as_secs_f64();
+    eprintln!(
+        "{} runs run, {} reused: {} episodes in {seconds:.1} s, {:.0} episodes/s",
+        summary.runs_run,
+        summary.runs_reused,
+        summary.episodes,
+        summary.episodes as f64 / seconds.max(1e-9)
+    );
+    report(out)
+}
+
+/// Table 1 and the figures of a results directory: files in it, the table on stdout.
+fn report(dir: &Path) -> Result<()> {
+    let markdown = write_report(dir)?;
+    let results = experiment::read_results(dir)?;
+    for path in write_figures(dir, &results)? {
+        eprintln!("wrote {}", path.display());
+    }
+    print!("{markdown}");
+    Ok(())
 }

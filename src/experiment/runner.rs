@@ -55,6 +55,16 @@ fn sibling(record: &Path, suffix: &str) -> PathBuf {
     record.with_extension(suffix)
 }
 
+/// The fitness history of run `run` of arm `arm` (CSV).
+pub fn history_path(dir: &Path, arm: &str, run: u32) -> PathBuf {
+    sibling(&record_path(dir, arm, run), "history.csv")
+}
+
+/// The best controller of run `run` of arm `arm`.
+pub fn controller_path(dir: &Path, arm: &str, run: u32) -> PathBuf {
+    sibling(&record_path(dir, arm, run), "controller.json")
+}
+
 fn run_id<'a>(experiment: &Experiment, arm: &'a str, run: u32) -> RunId<'a> {
     RunId {
         arm,
@@ -193,10 +203,10 @@ pub fn run(
             let record = RunRecord::new(id, &arm.protocol, &outcome);
             let path = record_path(dir, name, run);
             write_atomic(
-                &sibling(&path, "history.csv"),
+                &history_path(dir, name, run),
                 record::history_csv(&outcome).as_bytes(),
             )?;
-            record::controller(id, &outcome).save(&sibling(&path, "controller.json"))?;
+            record::controller(id, &outcome).save(&controller_path(dir, name, run))?;
             // Last: a record on disk means the run is done.
             write_atomic(&path, record.to_json().as_bytes())?;
             births.fetch_add(

@@ -3,6 +3,7 @@
 
 pub mod chart;
 pub mod figure;
+pub mod figures;
 pub mod table;
 
 /// Text made safe inside SVG (XML) markup.

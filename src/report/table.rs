@@ -84,6 +84,14 @@ pub enum ReportError {
     File(#[from] FileError),
     #[error("{dir}: no finished runs to report")]
     NoRuns { dir: String },
+    #[error(transparent)]
+    Controller(#[from] crate::controller::ControllerFileError),
+    #[error("{path}: line {line}: {message}")]
+    Malformed {
+        path: String,
+        line: usize,
+        message: String,
+    },
 }
 
 fn mean(values: &[f64]) -> Option<f64> {
