@@ -255,3 +255,71 @@ fn evolve_saves_a_controller_that_simulate_and_draw_accept_and_threads_do_not_ma
     let draw = islands(&["draw", "--controller", "a.json", "--out", "c.svg"], d);
     assert!(draw.status.success(), "{}", stderr(&draw));
 }
+
+#[test]
+fn run_writes_results_resumes_and_reports_and_bad_input_is_refused_untouched() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("tiny.toml"), crate::experiment::TINY).unwrap();
+    let first = islands(&["run", "tiny.toml", "--out", "res", "--quiet"], d);
+    assert!(first.status.success(), "{}", stderr(&first));
+    let table = stdout(&first);
+    assert!(table.starts_with("# Table 1"), "{table}");
+    for f in [
+        "table.md",
+        "table.csv",
+        "figure3.svg",
+        "fitness.svg",
+        "experiment.toml",
+    ] {
+        assert!(d.join("res").join(f).is_file(), "{f}");
+    }
+    let csv = std::fs::read_to_string(d.join("res/table.csv")).unwrap();
+    let lines: Vec<&str> = csv.lines().collect();
+    assert_eq!(
+        lines[0],
+        "position,A,B,C,D,E,F,paper_A,paper_B,paper_C,paper_D,paper_E,paper_F"
+    );
+    assert_eq!(lines.len(), 11);
+    assert!(lines[10].starts_with("overall,"));
+    let record = std::fs::read(d.join("res/standard/run-001.json")).unwrap();
+
+    // Again: everything is reused, nothing changes.
+    let again = islands(&["run", "tiny.toml", "--out", "res", "--quiet"], d);
+    assert!(again.status.success(), "{}", stderr(&again));
+    assert!(
+        stderr(&again).contains("0 runs run, 5 reused"),
+        "{}",
+        stderr(&again)
+    );
+    assert_eq!(
+        std::fs::read(d.join("res/standard/run-001.json")).unwrap(),
+        record
+    );
+    assert_eq!(stdout(&again), table);
+
+    // The report alone prints the same table.
+    let report = islands(&["report", "res"], d);
+    assert_eq!(stdout(&report), table);
+
+    // Bad input: one line, exit code 2, the results untouched.
+    std::fs::write(
+        d.join("bad.toml"),
+        crate::experiment::TINY.replace("size = 4", "size = 1"),
+    )
+    .unwrap();
+    assert_refused(
+        &islands(&["run", "bad.toml", "--out", "res"], d),
+        "size = 1",
+    );
+    assert_refused(&islands(&["run", "none.toml"], d), "none.toml");
+    assert_refused(&islands(&["report", "nowhere"], d), "nowhere");
+    assert_refused(
+        &islands(&["run", "tiny.toml", "--out", "res", "--runs", "3"], d),
+        "different experiment",
+    );
+    assert_eq!(
+        std::fs::read(d.join("res/standard/run-001.json")).unwrap(),
+        record
+    );
+}
