@@ -181,11 +181,7 @@ impl Bitmap {
     /// The wall pixels whose centres lie strictly inside the disc, through `f`; returns
     /// whether there were any. Pixels outside the world count, at their would-be centres.
     fn disc_pixels(&self, x: f64, y: f64, r: f64, mut f: impl FnMut(f64, f64)) -> bool {
-        // Every pixel of the disc lies within r / 2 + 1 pixels of the centre's pixel along
-        // either axis: if no wall is that near, there is nothing to find. (Truncation finds
-        // the centre's pixel wherever the test can pass: inside the world, x and y > 0.)
-        let (ci, cj) = ((x / PIXEL) as i32, (y / PIXEL) as i32);
-        if f64::from(self.clearance(ci, cj)) > r / PIXEL + 1.0 {
+        if self.clear_of(x, y, r) {
             return false;
         }
         let (i0, i1) = (
@@ -210,8 +206,68 @@ impl Bitmap {
     }
 
     /// Whether a disc overlaps wall: some wall pixel's centre lies strictly inside it.
+    ///
+    /// Row by row: the two pixels at each end of a row's span are tested one by one, as
+    /// [`Bitmap::wall_normal`] tests every pixel; the pixels between them lie inside the disc
+    /// by a pixel's width or more, and are tested 64 at a time.
     pub fn disc_hits_wall(&self, x: f64, y: f64, r: f64) -> bool {
-        self.disc_pixels(x, y, r, |_, _| {})
+        if self.clear_of(x, y, r) {
+            return false;
+        }
+        let inside = |i: i32, j: i32| {
+            let (cx, cy) = pixel_centre(i, j);
+            (cx - x).powi(2) + (cy - y).powi(2) < r * r
+        };
+        let (j0, j1) = (
+            ((y - r) / PIXEL).floor() as i32,
+            ((y + r) / PIXEL).floor() as i32,
+        );
+        for j in j0..=j1 {
+            let dy = pixel_centre(0, j).1 - y;
+            let half = (r * r - dy * dy).max(0.0).sqrt();
+            // Every pixel whose centre may lie within `half` of x along this row.
+            let lo = ((x - half) / PIXEL - 0.5).floor() as i32;
+            let hi = ((x + half) / PIXEL - 0.5).ceil() as i32;
+            let ends = [lo, lo + 1, hi - 1, hi];
+            if ends
+                .iter()
+                .any(|&i| i >= lo && i <= hi && inside(i, j) && self.occupied(i, j))
+            {
+                return true;
+            }
+            if self.any_in_row(j, lo + 2, hi - 2) {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// Whether a disc is provably clear of wall: every pixel it can touch lies within
+    /// r / 2 + 1 pixels of its centre's pixel along either axis, nearer than the nearest
+    /// wall. (Truncation finds the centre's pixel wherever this can pass: inside the world,
+    /// x and y > 0.)
+    fn clear_of(&self, x: f64, y: f64, r: f64) -> bool {
+        let (ci, cj) = ((x / PIXEL) as i32, (y / PIXEL) as i32);
+        f64::from(self.clearance(ci, cj)) > r / PIXEL + 1.0
+    }
+
+    /// Whether any pixel of row `j` from `i0` to `i1` (inclusive) is wall; none if the range
+    /// is empty. Outside the world everything is wall.
+    fn any_in_row(&self, j: i32, i0: i32, i1: i32) -> bool {
+        if i0 > i1 {
+            return false;
+        }
+        if i0 < 0 || i1 >= PIXELS || j < 0 || j >= PIXELS {
+            return true;
+        }
+        let row = &self.bits[j as usize * WORDS_PER_ROW..(j as usize + 1) * WORDS_PER_ROW];
+        let (w0, w1) = (i0 as usize >> 6, i1 as usize >> 6);
+        (w0..=w1).any(|w| {
+            let from = if w == w0 { i0 as u32 & 63 } else { 0 };
+            let to = if w == w1 { i1 as u32 & 63 } else { 63 };
+            let mask = (u64::MAX >> (63 - to)) & (u64::MAX << from);
+            row[w] & mask != 0
+        })
     }
 
     /// The unit normal pointing from the wall pixels inside a disc to its centre (the
@@ -534,6 +590,35 @@ mod tests {
         assert_eq!(b.clearance(189, 250), 0);
         assert_eq!(b.clearance(-1, 250), 0);
         assert!(b.clearance(250, 250) > 50);
+    }
+
+    #[test]
+    fn the_fast_disc_test_agrees_with_the_pixel_by_pixel_one() {
+        let w = World::new(&WorldParams::default()).unwrap();
+        let b = w.bitmap();
+        let mut rng = crate::seed::Seed::new(4).rng();
+        let mut hits = 0;
+        for _ in 0..20_000 {
+            use rand::RngExt;
+            let (x, y) = (
+                rng.random_range(330.0..670.0),
+                rng.random_range(10.0..990.0),
+            );
+            let r = rng.random_range(3.0..40.0);
+            let slow = b.disc_pixels(x, y, r, |_, _| {});
+            assert_eq!(b.disc_hits_wall(x, y, r), slow, "({x}, {y}), r = {r}");
+            hits += usize::from(slow);
+        }
+        // Exact cases on pixel boundaries too.
+        for x in [398.0, 398.5, 399.0, 401.0, 600.0, 601.0, 601.5, 602.0] {
+            for y in [61.0, 80.0, 500.0, 919.0, 920.0] {
+                assert_eq!(
+                    b.disc_hits_wall(x, y, 20.0),
+                    b.disc_pixels(x, y, 20.0, |_, _| {})
+                );
+            }
+        }
+        assert!(hits > 2_000 && hits < 18_000, "{hits}");
     }
 
     #[test]
