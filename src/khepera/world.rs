@@ -257,7 +257,7 @@ impl Bitmap {
         if i0 > i1 {
             return false;
         }
-        if i0 < 0 || i1 >= PIXELS || j < 0 || j >= PIXELS {
+        if i0 < 0 || i1 >= PIXELS || !(0..PIXELS).contains(&j) {
             return true;
         }
         let row = &self.bits[j as usize * WORDS_PER_ROW..(j as usize + 1) * WORDS_PER_ROW];
