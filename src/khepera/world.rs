@@ -54,6 +54,16 @@ impl Brick {
 const BLOCK: i32 = 4;
 const BLOCKS: i32 = (PIXELS + BLOCK - 1) / BLOCK;
 
+/// Masks of the bits of a 64-bit word whose position has binary digit k set, k = 0 to 5.
+const INDEX_BITS: [u64; 6] = [
+    0xaaaa_aaaa_aaaa_aaaa,
+    0xcccc_cccc_cccc_cccc,
+    0xf0f0_f0f0_f0f0_f0f0,
+    0xff00_ff00_ff00_ff00,
+    0xffff_0000_ffff_0000,
+    0xffff_ffff_0000_0000,
+];
+
 /// Clearances are counted up to this many pixels; anything farther is "far".
 const CLEARANCE_CAP: u8 = 64;
 
@@ -178,68 +188,67 @@ impl Bitmap {
         (word >> (i & 63)) & 1 == 1
     }
 
-    /// The wall pixels whose centres lie strictly inside the disc, through `f`; returns
-    /// whether there were any. Pixels outside the world count, at their would-be centres.
-    fn disc_pixels(&self, x: f64, y: f64, r: f64, mut f: impl FnMut(f64, f64)) -> bool {
-        if self.clear_of(x, y, r) {
-            return false;
-        }
-        let (i0, i1) = (
-            ((x - r) / PIXEL).floor() as i32,
-            ((x + r) / PIXEL).floor() as i32,
-        );
+    /// The rows of pixels a disc may cover, each with the first and last pixel whose centre
+    /// may lie inside it: (row, first, last).
+    fn disc_rows(x: f64, y: f64, r: f64) -> impl Iterator<Item = (i32, i32, i32)> {
         let (j0, j1) = (
             ((y - r) / PIXEL).floor() as i32,
             ((y + r) / PIXEL).floor() as i32,
         );
-        let mut any = false;
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                let (cx, cy) = pixel_centre(i, j);
-                if (cx - x).powi(2) + (cy - y).powi(2) < r * r && self.occupied(i, j) {
-                    any = true;
-                    f(cx, cy);
-                }
-            }
+        (j0..=j1).map(move |j| {
+            let dy = pixel_centre(0, j).1 - y;
+            let half = (r * r - dy * dy).max(0.0).sqrt();
+            let lo = ((x - half) / PIXEL - 0.5).floor() as i32;
+            let hi = ((x + half) / PIXEL - 0.5).ceil() as i32;
+            (j, lo, hi)
+        })
+    }
+
+    /// The wall pixels of row `j`, from `lo` to `hi`, whose centres lie strictly inside the
+    /// disc: their count and the sum of their column indices. Pixels outside the world count
+    /// as wall, at their would-be indices.
+    ///
+    /// The two pixels at each end are tested one by one; those between them lie inside the
+    /// disc by a pixel's width or more, and are counted 64 at a time.
+    fn row_hits(&self, (x, y, r): (f64, f64, f64), j: i32, lo: i32, hi: i32) -> (u32, i64) {
+        let hit = |i: i32| {
+            let (cx, cy) = pixel_centre(i, j);
+            (cx - x).powi(2) + (cy - y).powi(2) < r * r && self.occupied(i, j)
+        };
+        let tally = |range: &mut dyn Iterator<Item = i32>| {
+            range
+                .filter(|&i| hit(i))
+                .fold((0, 0), |(n, sum), i| (n + 1, sum + i64::from(i)))
+        };
+        let in_world = lo >= 0 && hi < PIXELS && (0..PIXELS).contains(&j);
+        if hi - lo < 4 || !in_world {
+            return tally(&mut (lo..=hi));
         }
-        any
+        let (mut n, mut sum) = tally(&mut [lo, lo + 1, hi - 1, hi].into_iter());
+        let (i0, i1) = (lo + 2, hi - 2);
+        let row = &self.bits[j as usize * WORDS_PER_ROW..(j as usize + 1) * WORDS_PER_ROW];
+        let (w0, w1) = (i0 as usize >> 6, i1 as usize >> 6);
+        for (w, &word) in row.iter().enumerate().take(w1 + 1).skip(w0) {
+            let from = if w == w0 { i0 as u32 & 63 } else { 0 };
+            let to = if w == w1 { i1 as u32 & 63 } else { 63 };
+            let bits = word & (u64::MAX >> (63 - to)) & (u64::MAX << from);
+            let count = bits.count_ones();
+            // The sum of the set bits' positions, one binary digit of the position at a time.
+            let positions: u32 = INDEX_BITS
+                .iter()
+                .enumerate()
+                .map(|(k, m)| (bits & m).count_ones() << k)
+                .sum();
+            n += count;
+            sum += i64::from(count) * (w as i64 * 64) + i64::from(positions);
+        }
+        (n, sum)
     }
 
     /// Whether a disc overlaps wall: some wall pixel's centre lies strictly inside it.
-    ///
-    /// Row by row: the two pixels at each end of a row's span are tested one by one, as
-    /// [`Bitmap::wall_normal`] tests every pixel; the pixels between them lie inside the disc
-    /// by a pixel's width or more, and are tested 64 at a time.
     pub fn disc_hits_wall(&self, x: f64, y: f64, r: f64) -> bool {
-        if self.clear_of(x, y, r) {
-            return false;
-        }
-        let inside = |i: i32, j: i32| {
-            let (cx, cy) = pixel_centre(i, j);
-            (cx - x).powi(2) + (cy - y).powi(2) < r * r
-        };
-        let (j0, j1) = (
-            ((y - r) / PIXEL).floor() as i32,
-            ((y + r) / PIXEL).floor() as i32,
-        );
-        for j in j0..=j1 {
-            let dy = pixel_centre(0, j).1 - y;
-            let half = (r * r - dy * dy).max(0.0).sqrt();
-            // Every pixel whose centre may lie within `half` of x along this row.
-            let lo = ((x - half) / PIXEL - 0.5).floor() as i32;
-            let hi = ((x + half) / PIXEL - 0.5).ceil() as i32;
-            let ends = [lo, lo + 1, hi - 1, hi];
-            if ends
-                .iter()
-                .any(|&i| i >= lo && i <= hi && inside(i, j) && self.occupied(i, j))
-            {
-                return true;
-            }
-            if self.any_in_row(j, lo + 2, hi - 2) {
-                return true;
-            }
-        }
-        false
+        !self.clear_of(x, y, r)
+            && Self::disc_rows(x, y, r).any(|(j, lo, hi)| self.row_hits((x, y, r), j, lo, hi).0 > 0)
     }
 
     /// Whether a disc is provably clear of wall: every pixel it can touch lies within
@@ -251,37 +260,25 @@ impl Bitmap {
         f64::from(self.clearance(ci, cj)) > r / PIXEL + 1.0
     }
 
-    /// Whether any pixel of row `j` from `i0` to `i1` (inclusive) is wall; none if the range
-    /// is empty. Outside the world everything is wall.
-    fn any_in_row(&self, j: i32, i0: i32, i1: i32) -> bool {
-        if i0 > i1 {
-            return false;
-        }
-        if i0 < 0 || i1 >= PIXELS || !(0..PIXELS).contains(&j) {
-            return true;
-        }
-        let row = &self.bits[j as usize * WORDS_PER_ROW..(j as usize + 1) * WORDS_PER_ROW];
-        let (w0, w1) = (i0 as usize >> 6, i1 as usize >> 6);
-        (w0..=w1).any(|w| {
-            let from = if w == w0 { i0 as u32 & 63 } else { 0 };
-            let to = if w == w1 { i1 as u32 & 63 } else { 63 };
-            let mask = (u64::MAX >> (63 - to)) & (u64::MAX << from);
-            row[w] & mask != 0
-        })
-    }
-
     /// The unit normal pointing from the wall pixels inside a disc to its centre (the
     /// direction away from the wall), or `None` if the disc is clear or the normal is undefined.
     pub fn wall_normal(&self, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
-        let (mut sx, mut sy, mut n) = (0.0, 0.0, 0.0);
-        self.disc_pixels(x, y, r, |cx, cy| {
-            sx += cx;
-            sy += cy;
-            n += 1.0;
-        });
-        if n == 0.0 {
+        if self.clear_of(x, y, r) {
             return None;
         }
+        let (mut n, mut sum_i, mut sum_j) = (0i64, 0i64, 0i64);
+        for (j, lo, hi) in Self::disc_rows(x, y, r) {
+            let (count, sum) = self.row_hits((x, y, r), j, lo, hi);
+            n += i64::from(count);
+            sum_i += sum;
+            sum_j += i64::from(count) * i64::from(j);
+        }
+        if n == 0 {
+            return None;
+        }
+        // Pixel centres are at 2i + 1 and 2j + 1 mm: their sums are exact in integers.
+        let n = n as f64;
+        let (sx, sy) = ((2 * sum_i) as f64 + n, (2 * sum_j) as f64 + n);
         let (dx, dy) = (x - sx / n, y - sy / n);
         let len = dx.hypot(dy);
         (len > 1e-9).then(|| (dx / len, dy / len))
@@ -592,8 +589,31 @@ mod tests {
         assert!(b.clearance(250, 250) > 50);
     }
 
+    /// The plain rule, pixel by pixel: the count of wall pixels whose centres lie strictly
+    /// inside the disc, and the sums of those centres.
+    fn reference(b: &Bitmap, x: f64, y: f64, r: f64) -> (u32, f64, f64) {
+        let (i0, i1) = (
+            ((x - r) / PIXEL).floor() as i32,
+            ((x + r) / PIXEL).floor() as i32,
+        );
+        let (j0, j1) = (
+            ((y - r) / PIXEL).floor() as i32,
+            ((y + r) / PIXEL).floor() as i32,
+        );
+        let (mut n, mut sx, mut sy) = (0, 0.0, 0.0);
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let (cx, cy) = pixel_centre(i, j);
+                if (cx - x).powi(2) + (cy - y).powi(2) < r * r && b.occupied(i, j) {
+                    (n, sx, sy) = (n + 1, sx + cx, sy + cy);
+                }
+            }
+        }
+        (n, sx, sy)
+    }
+
     #[test]
-    fn the_fast_disc_test_agrees_with_the_pixel_by_pixel_one() {
+    fn the_fast_disc_tests_agree_with_the_pixel_by_pixel_rule() {
         let w = World::new(&WorldParams::default()).unwrap();
         let b = w.bitmap();
         let mut rng = crate::seed::Seed::new(4).rng();
@@ -605,17 +625,20 @@ mod tests {
                 rng.random_range(10.0..990.0),
             );
             let r = rng.random_range(3.0..40.0);
-            let slow = b.disc_pixels(x, y, r, |_, _| {});
-            assert_eq!(b.disc_hits_wall(x, y, r), slow, "({x}, {y}), r = {r}");
-            hits += usize::from(slow);
+            let (n, sx, sy) = reference(b, x, y, r);
+            assert_eq!(b.disc_hits_wall(x, y, r), n > 0, "({x}, {y}), r = {r}");
+            let normal = (n > 0).then(|| {
+                let (dx, dy) = (x - sx / f64::from(n), y - sy / f64::from(n));
+                let len = dx.hypot(dy);
+                (dx / len, dy / len)
+            });
+            assert_eq!(b.wall_normal(x, y, r), normal, "({x}, {y}), r = {r}");
+            hits += usize::from(n > 0);
         }
         // Exact cases on pixel boundaries too.
         for x in [398.0, 398.5, 399.0, 401.0, 600.0, 601.0, 601.5, 602.0] {
             for y in [61.0, 80.0, 500.0, 919.0, 920.0] {
-                assert_eq!(
-                    b.disc_hits_wall(x, y, 20.0),
-                    b.disc_pixels(x, y, 20.0, |_, _| {})
-                );
+                assert_eq!(b.disc_hits_wall(x, y, 20.0), reference(b, x, y, 20.0).0 > 0);
             }
         }
         assert!(hits > 2_000 && hits < 18_000, "{hits}");
