@@ -3,6 +3,7 @@
 use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
+use islands::calibrate::{self as calibration, Plan};
 use islands::controller::{ControllerFile, Origin, PositionFitness};
 use islands::evolve::{EaParams, PAPER_TARGET_FITNESS, Population};
 use islands::experiment::{self, Experiment};
@@ -46,6 +47,33 @@ enum Command {
     Report(ReportArgs),
     /// Run the paper's two protocols (standard and islands) and report Table 1.
     Reproduce(ReproduceArgs),
+    /// Search the world's unpublished parameters to fit the paper's column A.
+    Calibrate(CalibrateArgs),
+}
+
+#[derive(Args)]
+struct CalibrateArgs {
+    /// Standard runs per candidate world.
+    #[arg(long, value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..))]
+    runs: u32,
+    /// Candidates drawn from the whole ranges (the default world first).
+    #[arg(long, value_name = "N", default_value_t = 16)]
+    explore: u32,
+    /// Candidates drawn around the best so far.
+    #[arg(long, value_name = "N", default_value_t = 8)]
+    refine: u32,
+    /// The search's seed, and its runs'.
+    #[arg(long, value_name = "S", default_value_t = 1)]
+    seed: u64,
+    /// The search's directory; finished candidates in it are kept.
+    #[arg(long, value_name = "DIR", default_value = "results/calibration")]
+    out: PathBuf,
+    /// Worker threads (default: one per core). Results do not depend on it.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+    threads: Option<u16>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
 }
 
 /// How an experiment runs.
@@ -318,6 +346,7 @@ impl Cli {
             }
             Command::Report(a) => report(&a.dir),
             Command::Reproduce(a) => run_experiment(Experiment::table1(), &a.out, &a.options),
+            Command::Calibrate(a) => calibrate(a),
         }
     }
 }
@@ -516,13 +545,45 @@ fn progress_bar(quiet: bool, length: u64) -> ProgressBar {
     }
     let bar = ProgressBar::new(length);
     bar.set_style(
-        ProgressStyle::with_template(
-            "{elapsed_precise} [{bar:40}] {pos}/{len} births, eta {eta} {msg}",
-        )
-        .expect("the template is valid")
-        .progress_chars("=> "),
+        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len}, eta {eta} {msg}")
+            .expect("the template is valid")
+            .progress_chars("=> "),
     );
     bar
+}
+
+fn calibrate(a: CalibrateArgs) -> Result<()> {
+    std::fs::create_dir_all(&a.out)
+        .with_context(|| format!("{}: cannot create the directory", a.out.display()))?;
+    let plan = Plan {
+        runs: a.runs,
+        explore: a.explore,
+        refine: a.refine,
+        seed: a.seed,
+    };
+    let candidates = u64::from(a.explore + a.refine);
+    let bar = progress_bar(a.quiet, candidates);
+    let started = Instant::now();
+    let result = with_threads(a.threads, || {
+        calibration::calibrate(&plan, &a.out, &|candidate, p: &experiment::Progress| {
+            bar.set_position(u64::from(candidate));
+            bar.set_message(format!(
+                "candidate {candidate}: {}/{} births",
+                p.births, p.max_births
+            ));
+        })
+    })??;
+    bar.finish_and_clear();
+    let markdown = calibration::markdown(&result);
+    write_atomic(&a.out.join("calibration.md"), markdown.as_bytes())?;
+    eprintln!(
+        "{} candidates in {:.1} s; the best world is {}",
+        result.candidates.len(),
+        started.elapsed().as_secs_f64(),
+        a.out.join("best-world.toml").display()
+    );
+    print!("{markdown}");
+    Ok(())
 }
 
 /// Run an experiment into `out`, with the command line's overrides, then report it.

@@ -12,6 +12,7 @@
 //! - [`khepera::trial`]: one episode of 100 steps from a starting position, giving an
 //!   [`khepera::Outcome`] (its fitness) and, on request, a [`khepera::Trace`].
 
+pub mod calibrate;
 pub mod controller;
 pub mod evolve;
 pub mod experiment;

@@ -53,3 +53,211 @@ mod tests {
         assert_eq!(Summary::of(&[]), None);
     }
 }
+
+/// Ranks of `values`, 1-based, ties given the mean of the ranks they span.
+fn ranks(values: &[f64]) -> Vec<f64> {
+    let mut order: Vec<usize> = (0..values.len()).collect();
+    order.sort_by(|&a, &b| values[a].total_cmp(&values[b]));
+    let mut ranks = vec![0.0; values.len()];
+    let mut start = 0;
+    while start < order.len() {
+        let mut end = start + 1;
+        while end < order.len() && values[order[end]] == values[order[start]] {
+            end += 1;
+        }
+        // Positions start..end share the mean of ranks start + 1 ..= end.
+        let rank = (start + end + 1) as f64 / 2.0;
+        for &i in &order[start..end] {
+            ranks[i] = rank;
+        }
+        start = end;
+    }
+    ranks
+}
+
+/// Spearman's rank correlation of paired samples: Pearson's correlation of their ranks.
+/// `None` for fewer than two pairs, samples of different lengths, or a constant sample.
+pub fn spearman(x: &[f64], y: &[f64]) -> Option<f64> {
+    if x.len() != y.len() || x.len() < 2 {
+        return None;
+    }
+    let (rx, ry) = (ranks(x), ranks(y));
+    let mean = (x.len() as f64 + 1.0) / 2.0;
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (a, b) in rx.iter().zip(&ry) {
+        sxy += (a - mean) * (b - mean);
+        sxx += (a - mean).powi(2);
+        syy += (b - mean).powi(2);
+    }
+    (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
+}
+
+/// The Vargha-Delaney effect size A12: the probability that a value drawn from `x` exceeds
+/// one drawn from `y`, ties counting half. 0.5 is no effect. `None` for an empty sample.
+pub fn vargha_delaney(x: &[f64], y: &[f64]) -> Option<f64> {
+    if x.is_empty() || y.is_empty() {
+        return None;
+    }
+    let wins: f64 = x
+        .iter()
+        .flat_map(|a| y.iter().map(move |b| (a, b)))
+        .map(|(a, b)| match a.total_cmp(b) {
+            std::cmp::Ordering::Greater => 1.0,
+            std::cmp::Ordering::Equal => 0.5,
+            std::cmp::Ordering::Less => 0.0,
+        })
+        .sum();
+    Some(wins / (x.len() * y.len()) as f64)
+}
+
+/// A Mann-Whitney U test of two independent samples.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct MannWhitney {
+    /// U of the first sample: the pairs it wins, ties counting half.
+    pub u: f64,
+    /// The two-sided p-value.
+    pub p: f64,
+    /// Whether `p` is exact (no ties, and samples small enough to count every arrangement)
+    /// or from the normal approximation with tie and continuity corrections.
+    pub exact: bool,
+}
+
+/// Samples up to this size (each) get the exact distribution of U.
+const EXACT_LIMIT: usize = 50;
+
+/// The Mann-Whitney U test of `x` against `y`; `None` if either is empty.
+pub fn mann_whitney(x: &[f64], y: &[f64]) -> Option<MannWhitney> {
+    let (n, m) = (x.len(), y.len());
+    let a12 = vargha_delaney(x, y)?;
+    let u = a12 * (n * m) as f64;
+    let mut all: Vec<f64> = x.iter().chain(y).copied().collect();
+    all.sort_by(f64::total_cmp);
+    let ties = all.windows(2).any(|w| w[0] == w[1]);
+    if !ties && n <= EXACT_LIMIT && m <= EXACT_LIMIT {
+        // counts[k][u]: arrangements of k of the first sample among the smallest values
+        // giving U = u, built up one value at a time (the classic recursion).
+        let max = n * m;
+        let mut counts = vec![vec![0.0f64; max + 1]; n + 1];
+        counts[0][0] = 1.0;
+        for placed in 0..n + m {
+            let mut next = vec![vec![0.0f64; max + 1]; n + 1];
+            for k in 0..=n.min(placed) {
+                let others = placed - k;
+                if others > m {
+                    continue;
+                }
+                for (v, &c) in counts[k].iter().enumerate() {
+                    if c == 0.0 {
+                        continue;
+                    }
+                    // The next value is from the first sample: it beats the others so far.
+                    if k < n {
+                        next[k + 1][v + others] += c;
+                    }
+                    if others < m {
+                        next[k][v] += c;
+                    }
+                }
+            }
+            counts = next;
+        }
+        let total: f64 = counts[n].iter().sum();
+        let u_int = u.round() as usize;
+        let low: f64 = counts[n][..=u_int.min(max)].iter().sum::<f64>() / total;
+        let high: f64 = counts[n][u_int.min(max)..].iter().sum::<f64>() / total;
+        let p = (2.0 * low.min(high)).min(1.0);
+        return Some(MannWhitney { u, p, exact: true });
+    }
+    // Normal approximation, with the variance corrected for ties.
+    let (nf, mf) = (n as f64, m as f64);
+    let total = nf + mf;
+    let mut tie_term = 0.0;
+    let mut i = 0;
+    while i < all.len() {
+        let mut j = i + 1;
+        while j < all.len() && all[j] == all[i] {
+            j += 1;
+        }
+        let t = (j - i) as f64;
+        tie_term += t * t * t - t;
+        i = j;
+    }
+    let variance = nf * mf / 12.0 * ((total + 1.0) - tie_term / (total * (total - 1.0)));
+    let mean = nf * mf / 2.0;
+    let p = if variance <= 0.0 {
+        1.0
+    } else {
+        let z = ((u - mean).abs() - 0.5).max(0.0) / variance.sqrt();
+        (2.0 * normal_upper_tail(z)).min(1.0)
+    };
+    Some(MannWhitney { u, p, exact: false })
+}
+
+/// P(Z > z) for a standard normal Z, from the complementary error function by the
+/// Chebyshev approximation of Numerical Recipes' `erfcc` (fractional error under 1.2e-7).
+fn normal_upper_tail(z: f64) -> f64 {
+    let x = z / std::f64::consts::SQRT_2;
+    let t = 1.0 / (1.0 + 0.5 * x.abs());
+    let poly = -x * x - 1.265_512_23
+        + t * (1.000_023_68
+            + t * (0.374_091_96
+                + t * (0.096_784_18
+                    + t * (-0.186_288_06
+                        + t * (0.278_868_07
+                            + t * (-1.135_203_98
+                                + t * (1.488_515_87 + t * (-0.822_152_23 + t * 0.170_872_77))))))));
+    let erfc = t * poly.exp();
+    let erfc = if x >= 0.0 { erfc } else { 2.0 - erfc };
+    erfc / 2.0
+}
+
+#[cfg(test)]
+mod rank_tests {
+    use super::*;
+
+    #[test]
+    fn spearman_of_monotone_and_reversed_samples() {
+        let x = [1.0, 2.0, 3.0, 4.0, 5.0];
+        assert_eq!(spearman(&x, &[10.0, 20.0, 30.0, 40.0, 50.0]), Some(1.0));
+        assert_eq!(spearman(&x, &[5.0, 4.0, 3.0, 2.0, 1.0]), Some(-1.0));
+        // Ties get mean ranks: 1, 2.5, 2.5, 4 against 1, 2, 3, 4.
+        let r = spearman(&[1.0, 2.0, 2.0, 3.0], &[1.0, 2.0, 3.0, 4.0]).unwrap();
+        assert!((r - 0.948_683_298).abs() < 1e-6, "{r}");
+        assert_eq!(spearman(&[1.0, 1.0], &[1.0, 2.0]), None);
+        assert_eq!(ranks(&[3.0, 1.0, 3.0]), [2.5, 1.0, 2.5]);
+    }
+
+    #[test]
+    fn vargha_delaney_counts_wins_and_half_ties() {
+        assert_eq!(vargha_delaney(&[3.0, 4.0], &[1.0, 2.0]), Some(1.0));
+        assert_eq!(vargha_delaney(&[1.0], &[1.0]), Some(0.5));
+        assert_eq!(vargha_delaney(&[2.0, 0.0], &[1.0, 1.0]), Some(0.5));
+        assert_eq!(vargha_delaney(&[], &[1.0]), None);
+    }
+
+    #[test]
+    fn mann_whitney_matches_known_values() {
+        // Complete separation of 8 and 8: exact two-sided p = 2 / C(16, 8) = 2 / 12870.
+        let x: Vec<f64> = (0..8).map(f64::from).collect();
+        let y: Vec<f64> = (8..16).map(f64::from).collect();
+        let t = mann_whitney(&x, &y).unwrap();
+        assert!(t.exact);
+        assert_eq!(t.u, 0.0);
+        assert!((t.p - 2.0 / 12870.0).abs() < 1e-12, "{}", t.p);
+        // Interleaved samples: no evidence at all.
+        let a = [1.0, 3.0, 5.0, 7.0];
+        let b = [2.0, 4.0, 6.0, 8.0];
+        let t = mann_whitney(&a, &b).unwrap();
+        assert_eq!(t.u, 6.0);
+        // Exact P(U <= 6) for 4 and 4 is 0.3429; two-sided 0.6857.
+        assert!((t.p - 0.685_714).abs() < 1e-4, "{}", t.p);
+        // With ties, the normal approximation; symmetric in its two samples.
+        let c = [1.0, 2.0, 2.0, 3.0, 9.0];
+        let d = [2.0, 4.0, 5.0, 6.0, 7.0];
+        let (s, t) = (mann_whitney(&c, &d).unwrap(), mann_whitney(&d, &c).unwrap());
+        assert!(!s.exact && (s.p - t.p).abs() < 1e-12);
+        assert!((0.0..=1.0).contains(&s.p));
+        assert!((normal_upper_tail(1.959_964) - 0.025).abs() < 1e-6);
+        assert_eq!(mann_whitney(&[], &[1.0]), None);
+    }
+}

@@ -170,6 +170,25 @@ impl Experiment {
         Ok(self)
     }
 
+    /// The same experiment in another world, validated.
+    pub fn with_world(self, world: WorldParams) -> Result<Self, ExperimentError> {
+        let mut file = self.file;
+        file.world = world;
+        Experiment::validated(&self.origin, file)
+    }
+
+    /// The same experiment with only the arm `name`; `None` if it has no such arm.
+    pub fn only_arm(mut self, name: &str) -> Option<Self> {
+        let arm = self.file.arms.remove(name)?;
+        self.file.arms = BTreeMap::from([(name.to_owned(), arm)]);
+        Some(self)
+    }
+
+    /// The world's parameters as the experiment states them.
+    pub fn world_params(&self) -> &WorldParams {
+        &self.file.world
+    }
+
     /// The same experiment with another seed.
     pub fn with_seed(mut self, seed: u64) -> Self {
         self.file.seed = seed;
@@ -234,6 +253,28 @@ mod tests {
 
     const HOPPING: &str = include_str!("../../experiments/hopping.toml");
     const SEEDED: &str = include_str!("../../experiments/seeded.toml");
+
+    #[test]
+    fn an_experiment_can_move_to_another_world_and_keep_one_arm() {
+        let t = Experiment::table1();
+        let p = WorldParams {
+            slot_offset: 55.0,
+            ..WorldParams::default()
+        };
+        let moved = t.clone().with_world(p.clone()).unwrap();
+        assert_eq!(moved.world_params(), &p);
+        assert!(!moved.same_as(&t));
+        let bad = WorldParams {
+            box_radius: -1.0,
+            ..WorldParams::default()
+        };
+        let e = t.clone().with_world(bad).unwrap_err().to_string();
+        assert!(e.contains("world.box_radius = -1"), "{e}");
+        let standard = t.clone().only_arm("standard").unwrap();
+        assert_eq!(standard.arms().len(), 1);
+        assert_eq!(standard.run_seed("standard", 3), t.run_seed("standard", 3));
+        assert!(t.only_arm("nonesuch").is_none());
+    }
 
     #[test]
     fn the_committed_experiments_state_the_papers_settings() {
