@@ -21,7 +21,7 @@ use crate::experiment::runner::{ArmResults, Results};
 use crate::experiment::{ExperimentError, RunRecord, read_results};
 use crate::files::{FileError, write_atomic};
 use crate::protocol::Protocol;
-use crate::stats::Summary;
+use crate::stats::{Summary, mann_whitney, vargha_delaney};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -92,6 +92,11 @@ pub enum ReportError {
         line: usize,
         message: String,
     },
+}
+
+/// A value to `digits` decimals, or a dash for none.
+fn decimals(v: Option<f64>, digits: usize) -> String {
+    v.map_or_else(|| "–".to_owned(), |v| format!("{v:.digits$}"))
 }
 
 fn mean(values: &[f64]) -> Option<f64> {
@@ -204,7 +209,7 @@ impl Table1 {
 
     /// The table as Markdown, each cell ours with the paper's in parentheses.
     pub fn to_markdown(&self) -> String {
-        let one = |v: Option<f64>| v.map_or_else(|| "–".to_owned(), |v| format!("{v:.1}"));
+        let one = |v: Option<f64>| decimals(v, 1);
         let source = |s: &Option<Source>| {
             s.as_ref().map_or_else(
                 || "no finished runs".to_owned(),
@@ -399,9 +404,7 @@ fn arms_markdown(results: &Results) -> String {
         let overall: Vec<f64> = a.records.iter().map(|r| r.final_fitness).collect();
         let births: Vec<f64> = a.records.iter().map(|r| r.births as f64).collect();
         let episodes: Vec<f64> = a.records.iter().map(|r| r.episodes as f64).collect();
-        let one = |v: Option<f64>, digits: usize| {
-            v.map_or_else(|| "–".to_owned(), |v| format!("{v:.digits$}"))
-        };
+        let one = decimals;
         let runs = if a.missing.is_empty() {
             a.records.len().to_string()
         } else {
@@ -425,6 +428,10 @@ fn arms_markdown(results: &Results) -> String {
 /// seeded arm's runs, and every arm's totals.
 pub fn report_markdown(results: &Results) -> String {
     let mut s = Table1::build(results).to_markdown();
+    if let Some(part) = comparison_markdown(results) {
+        s.push('\n');
+        s.push_str(&part);
+    }
     for a in results.arms.iter().filter(|a| !a.records.is_empty()) {
         let part = match a.arm.protocol {
             Protocol::Islands(_) => origins_markdown(a),
@@ -437,6 +444,52 @@ pub fn report_markdown(results: &Results) -> String {
     s.push('\n');
     s.push_str(&arms_markdown(results));
     s
+}
+
+/// Per position and overall, the island protocol against the standard: a Mann-Whitney U
+/// test of the runs' final fitness and the Vargha-Delaney A12 (the probability that an
+/// island run beats a standard run; 0.5 is no difference). The paper did no test. `None`
+/// without both protocols' runs.
+pub fn comparison_markdown(results: &Results) -> Option<String> {
+    let (standard, islands) = (pick(results, "standard")?, pick(results, "islands")?);
+    let at = |a: &ArmResults, k: Option<usize>| -> Vec<f64> {
+        a.records
+            .iter()
+            .map(|r| match k {
+                Some(k) => r.final_per_position.get(k).map_or(f64::NAN, |p| p.fitness),
+                None => r.final_fitness,
+            })
+            .collect()
+    };
+    let mut s = format!(
+        "## Islands against standard\n\nArm `{}` ({} runs) against arm `{}` ({} runs), per \
+         position and overall: the runs' final fitness compared by a two-sided Mann-Whitney U \
+         test, and A12, the probability that an island run beats a standard run (0.5: no \
+         difference; 0.71 or more, or 0.29 or less, is a large effect by Vargha and \
+         Delaney's thresholds).\n\n| position | A (standard) | E (islands) | U | p | A12 |\n\
+         |---|---|---|---|---|---|\n",
+        islands.name,
+        islands.records.len(),
+        standard.name,
+        standard.records.len()
+    );
+    let rows = (0..PAPER_POSITIONS.len()).map(Some).chain([None]);
+    for k in rows {
+        let (e, a) = (at(islands, k), at(standard, k));
+        let (Some(test), Some(a12)) = (mann_whitney(&e, &a), vargha_delaney(&e, &a)) else {
+            continue;
+        };
+        let label = k.map_or_else(|| "overall".to_owned(), |k| k.to_string());
+        s.push_str(&format!(
+            "| {label} | {} | {} | {:.1} | {:.3}{} | {a12:.2} |\n",
+            decimals(mean(&a), 1),
+            decimals(mean(&e), 1),
+            test.u,
+            test.p,
+            if test.exact { "" } else { " (normal approx.)" }
+        ));
+    }
+    Some(s)
 }
 
 /// Reads the results in `dir`, writes `table.md` and `table.csv` beside them (atomically),
@@ -604,6 +657,24 @@ mod tests {
                 runs: 2
             })
         );
+    }
+
+    #[test]
+    fn islands_and_standard_are_compared_by_mann_whitney_and_a12() {
+        let standard = (0..4)
+            .map(|r| record("standard", "standard", r, [100.0 + f64::from(r); 9]))
+            .collect();
+        let islands = (0..4)
+            .map(|r| record("islands", "islands", r, [200.0 + f64::from(r); 9]))
+            .collect();
+        let md = comparison_markdown(&results(standard, islands)).unwrap();
+        // Complete separation of 4 and 4: exact p = 2 / C(8, 4) = 0.029; A12 = 1.
+        assert!(
+            md.contains("| 0 | 101.5 | 201.5 | 16.0 | 0.029 | 1.00 |"),
+            "{md}"
+        );
+        assert!(md.contains("| overall |"), "{md}");
+        assert_eq!(comparison_markdown(&results(vec![], vec![])), None);
     }
 
     #[test]
