@@ -75,8 +75,8 @@ mod tests {
             .fitness;
             assert_eq!(task.episode(&g, k, seed), want, "position {k}");
         }
-        // A zero bias: motors at 0, standing still.
+        // A zero bias: motors at 0, standing still, half the starting gap lost.
         let still = task.episode(&bias_only(0.0), 4, Seed::new(1));
-        assert_eq!(still, -65.0);
+        assert_eq!(still, -0.5 * world.params().start_gap);
     }
 }

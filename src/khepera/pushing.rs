@@ -99,8 +99,10 @@ mod tests {
     use crate::khepera::WorldParams;
     use std::f64::consts::FRAC_PI_2;
 
+    /// Smooth walls of the given friction and a box of radius 20, so touching is 47.5 mm.
     fn world(friction: f64) -> World {
         let mut p = WorldParams::default().with_smooth_walls();
+        p.box_radius = 20.0;
         p.left_wall.friction = friction;
         p.right_wall.friction = friction;
         World::new(&p).unwrap()

@@ -646,7 +646,13 @@ mod tests {
 
     #[test]
     fn starting_positions_follow_the_slots() {
-        let w = World::new(&WorldParams::default()).unwrap();
+        let params = WorldParams {
+            slot_offset: 70.0,
+            robot_start_y: 850.0,
+            start_gap: 130.0,
+            ..WorldParams::default()
+        };
+        let w = World::new(&params).unwrap();
         let p = |k| StartPosition::new(k).unwrap();
         let (r, b) = w.start(p(4));
         assert_eq!((r.x, r.y, b), (500.0, 850.0, (500.0, 720.0)));

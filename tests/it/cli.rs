@@ -90,7 +90,8 @@ fn negative_speeds_are_speeds_not_flags() {
         dir.path(),
     );
     let v = json(&o);
-    assert_eq!(v["mean"].as_f64(), Some(-65.0));
+    let gap = islands::khepera::WorldParams::default().start_gap;
+    assert_eq!(v["mean"].as_f64(), Some(-0.5 * gap));
 }
 
 #[test]
