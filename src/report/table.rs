@@ -94,6 +94,11 @@ pub enum ReportError {
     },
 }
 
+/// A row's label: its position, or `overall`.
+fn label(position: Option<usize>) -> String {
+    position.map_or_else(|| "overall".to_owned(), |k| k.to_string())
+}
+
 /// A value to `digits` decimals, or a dash for none.
 fn decimals(v: Option<f64>, digits: usize) -> String {
     v.map_or_else(|| "–".to_owned(), |v| format!("{v:.digits$}"))
@@ -193,9 +198,7 @@ impl Table1 {
         let cell = |v: Option<f64>| v.map(|v| format!("{v:.2}")).unwrap_or_default();
         let mut s = format!("{CSV_HEADER}\n");
         for row in &self.rows {
-            let label = row
-                .position
-                .map_or_else(|| "overall".to_owned(), |k| k.to_string());
+            let label = label(row.position);
             let cells: Vec<String> = row
                 .ours
                 .iter()
@@ -225,9 +228,7 @@ impl Table1 {
         );
         s.push_str("| position | A | B | C | D | E | F |\n|---|---|---|---|---|---|---|\n");
         for row in &self.rows {
-            let label = row
-                .position
-                .map_or_else(|| "overall".to_owned(), |k| k.to_string());
+            let label = label(row.position);
             let cells: Vec<String> = row
                 .ours
                 .iter()
@@ -479,7 +480,7 @@ pub fn comparison_markdown(results: &Results) -> Option<String> {
         let (Some(test), Some(a12)) = (mann_whitney(&e, &a), vargha_delaney(&e, &a)) else {
             continue;
         };
-        let label = k.map_or_else(|| "overall".to_owned(), |k| k.to_string());
+        let label = label(k);
         s.push_str(&format!(
             "| {label} | {} | {} | {:.1} | {:.3}{} | {a12:.2} |\n",
             decimals(mean(&a), 1),
