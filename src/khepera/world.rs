@@ -520,7 +520,10 @@ mod tests {
 
     #[test]
     fn rough_bricks_jut_into_the_corridor_the_right_wall_more_often() {
-        let w = World::new(&WorldParams::default()).unwrap();
+        let mut p = WorldParams::default();
+        p.left_wall.tilt_deg = 15.0;
+        p.right_wall.tilt_deg = 15.0;
+        let w = World::new(&p).unwrap();
         let b = w.bitmap();
         let jut_rows = |i: i32| (30..470).filter(|&j| b.occupied(i, j)).count();
         // Pixel 191 (x 382..384) lies inside the corridor of a smooth wall.
