@@ -146,10 +146,20 @@ fn history(path: &Path) -> Result<Vec<(f64, f64)>, ReportError> {
         *e = e.max(*births);
     }
     let offset: f64 = earlier.values().sum();
-    Ok(rows
+    let curve: Vec<(f64, f64)> = rows
         .into_iter()
         .filter(|r| r.0 == last)
         .map(|(_, _, births, best)| (offset + births, best))
+        .collect();
+    // Of each stretch of equal fitness, its first and last point draw the same steps.
+    Ok(curve
+        .iter()
+        .enumerate()
+        .filter(|&(k, p)| {
+            let same = |q: Option<&(f64, f64)>| q.is_some_and(|q| q.1 == p.1);
+            !(k > 0 && same(curve.get(k - 1)) && same(curve.get(k + 1)))
+        })
+        .map(|(_, &p)| p)
         .collect())
 }
 
@@ -163,9 +173,12 @@ mod tests {
         let p = dir.path().join("h.csv");
         let csv = "phase,population,births,episodes,best_fitness,mean_fitness\n\
                    phase1,0,0,10,5,1\nphase1,1,0,20,6,1\nphase1,0,3,30,7,1\nphase1,1,2,40,8,1\n\
-                   phase2,0,0,50,9,1\nphase2,0,1,60,10,1\n";
+                   phase2,0,0,50,9,1\nphase2,0,1,60,10,1\nphase2,0,2,70,10,1\n\
+                   phase2,0,3,80,10,1\nphase2,0,4,90,12,1\n";
         std::fs::write(&p, csv).unwrap();
-        assert_eq!(history(&p).unwrap(), [(5.0, 9.0), (6.0, 10.0)]);
+        // Phase 2 starts after the islands' 3 + 2 births; the middle of a flat stretch goes.
+        let want = [(5.0, 9.0), (6.0, 10.0), (8.0, 10.0), (9.0, 12.0)];
+        assert_eq!(history(&p).unwrap(), want);
         std::fs::write(&p, "header\nstandard,0,x,1,2,3\n").unwrap();
         let e = history(&p).unwrap_err().to_string();
         assert!(e.contains("h.csv: line 2: births = \"x\""), "{e}");
