@@ -478,7 +478,7 @@ fn evolve(a: EvolveArgs) -> Result<()> {
     let task = BoxPushing::new(world);
     let params = EaParams::default();
     let positions = a.positions.0.clone();
-    let bar = progress_bar(a.quiet, a.births);
+    let bar = progress_bar(a.quiet, a.births, "{pos}/{len} births, eta {eta} {msg}");
     let (births, episodes, best) = with_threads(a.threads, || -> Result<_> {
         let mut population = Population::random(
             &task,
@@ -537,16 +537,16 @@ fn evolve(a: EvolveArgs) -> Result<()> {
     Ok(())
 }
 
-/// A progress bar on stderr, hidden with `quiet` (and by indicatif when stderr is no
-/// terminal).
-fn progress_bar(quiet: bool, length: u64) -> ProgressBar {
+/// A progress bar on stderr drawn by `template` after `{elapsed_precise} [{bar:40}] `, hidden
+/// with `quiet` (and by indicatif when stderr is no terminal).
+fn progress_bar(quiet: bool, length: u64, template: &str) -> ProgressBar {
     if quiet {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::new(length);
     bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:40}] {pos}/{len}, eta {eta} {msg}")
-            .expect("the template is valid")
+        ProgressStyle::with_template(&format!("{{elapsed_precise}} [{{bar:40}}] {template}"))
+            .expect("the templates are valid")
             .progress_chars("=> "),
     );
     bar
@@ -562,7 +562,11 @@ fn calibrate(a: CalibrateArgs) -> Result<()> {
         seed: a.seed,
     };
     let candidates = u64::from(a.explore + a.refine);
-    let bar = progress_bar(a.quiet, candidates);
+    let bar = progress_bar(
+        a.quiet,
+        candidates,
+        "{pos}/{len} candidates, eta {eta} {msg}",
+    );
     let started = Instant::now();
     let result = with_threads(a.threads, || {
         calibration::calibrate(&plan, &a.out, &|candidate, p: &experiment::Progress| {
@@ -597,19 +601,7 @@ fn run_experiment(experiment: Experiment, out: &Path, o: &RunOptions) -> Result<
     }
     std::fs::create_dir_all(out)
         .with_context(|| format!("{}: cannot create the results directory", out.display()))?;
-    let bar = if o.quiet {
-        ProgressBar::hidden()
-    } else {
-        let bar = ProgressBar::new(1);
-        bar.set_style(
-            ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:40}] {percent}% of births, eta {eta} {msg}",
-            )
-            .expect("the template is valid")
-            .progress_chars("=> "),
-        );
-        bar
-    };
+    let bar = progress_bar(o.quiet, 1, "{percent}% of births, eta {eta} {msg}");
     let started = Instant::now();
     let summary = with_threads(o.threads, || {
         experiment::run(&experiment, out, &|p: &experiment::Progress| {
