@@ -5,7 +5,7 @@
 //! occupied when its pixel is wall, or when the pixel's centre lies inside the box.
 
 use super::robot::Pose;
-use super::world::{Bitmap, PIXEL, pixel_centre, pixel_of};
+use super::world::{Bitmap, PIXEL, PIXELS, pixel_centre, pixel_of};
 use crate::seed::Rng;
 use rand::RngExt;
 use std::f64::consts::FRAC_1_SQRT_2;
@@ -160,9 +160,19 @@ pub fn raw_reading(
     let s = sin_a * ca + cos_a * sa;
     let (fx, fy) = (f64::from(px), f64::from(py));
     // The box's centre in the sample frame, pixels: the inverse of the sample rotation.
-    let (dx, dy) = (the_box.x / PIXEL - 0.5 - fx, the_box.y / PIXEL - 0.5 - fy);
+    // (A sample lands on the pixel holding fx + its offset, whose centre is within half a
+    // pixel of that point along each axis: hence the slack below.)
+    let (dx, dy) = (the_box.x / PIXEL - fx, the_box.y / PIXEL - fy);
     let (box_sx, box_sy) = (dx * s + dy * c, dx * c - dy * s);
-    let box_reach = the_box.r / PIXEL + CENTRE_SLACK;
+    // Near the world's edge a sample's coordinates may be negative, where truncation moves
+    // its pixel by up to a whole pixel: there every sample tests the box.
+    let edge = i32::from(WALL_REACH) + 1;
+    let inland = (edge..PIXELS - edge).contains(&px) && (edge..PIXELS - edge).contains(&py);
+    let box_reach = if inland {
+        the_box.r / PIXEL + CENTRE_SLACK
+    } else {
+        f64::INFINITY
+    };
     let clearance = bitmap.clearance(px, py);
     let box_near_fan = box_sx.powi(2) + (box_sy - FAN.0).powi(2) < (box_reach + FAN.1).powi(2);
     if !box_near_fan && clearance > WALL_REACH {
@@ -228,9 +238,11 @@ fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
 /// along either axis: sensors sit within 25.1 mm of the centre, samples within 58 mm of
 /// their sensor, and truncation adds 2.5 pixels.
 const ROBOT_SENSE_REACH: u8 = 45;
-/// No sample of any sensor can land farther than this from the robot's centre, mm, so a
-/// box farther than this plus its radius is seen by none.
-const ROBOT_SENSE_RADIUS: f64 = 25.1 + 58.0 + 5.0;
+/// No sample's pixel centre can lie farther than this from the robot's centre, mm, so a box
+/// farther than this plus its radius is seen by none: sensors sit within 25.1 mm of the
+/// centre, samples within 58 mm of their sensor, and the truncations of the sensor's and the
+/// sample's position and the step to the pixel's centre add under 5 mm along each axis.
+const ROBOT_SENSE_RADIUS: f64 = 25.1 + 58.0 + 7.1;
 
 /// All 8 readings for a robot at `pose`, with noise when a generator is given.
 ///
@@ -349,6 +361,68 @@ mod tests {
         assert_eq!([r[0], r[5], r[6], r[7]], [0; 4]);
         let none = read(w.bitmap(), &FAR_BOX, pose, None);
         assert_eq!(none, [0; 8]);
+    }
+
+    /// KSim's rule without any of the shortcuts: every sample of every ray, in order.
+    fn plain_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u32 {
+        let (sin_a, cos_a) = pose.alpha.sin_cos();
+        let (xi, yi, ca, sa) = POSES[k];
+        let xs = pose.x - yi * sin_a + xi * cos_a;
+        let ys = pose.y - yi * cos_a - xi * sin_a;
+        let (px, py) = pixel_of(xs, ys);
+        let (c, s) = (cos_a * ca - sin_a * sa, sin_a * ca + cos_a * sa);
+        let (fx, fy) = (f64::from(px), f64::from(py));
+        RAYS.iter()
+            .map(|ray| {
+                ray.iter()
+                    .find(|&&(sx, sy, _)| {
+                        let (sx, sy) = (f64::from(sx), f64::from(sy));
+                        let i = (fx + sy * c + sx * s) as i32;
+                        let j = (fy + sx * c - sy * s) as i32;
+                        bitmap.occupied(i, j) || the_box.covers_pixel(i, j)
+                    })
+                    .map_or(0, |&(_, _, v)| u32::from(v))
+            })
+            .sum()
+    }
+
+    #[test]
+    fn the_shortcuts_change_no_reading() {
+        use rand::RngExt;
+        let w = World::new(&WorldParams::default()).unwrap();
+        let mut rng = crate::seed::Seed::new(12).rng();
+        let mut seen = 0;
+        for _ in 0..20_000 {
+            // Robots anywhere in the corridor and beyond its walls' faces, the box near them.
+            let pose = Pose {
+                x: rng.random_range(330.0..670.0),
+                y: rng.random_range(20.0..980.0),
+                alpha: rng.random_range(-PI..PI),
+            };
+            let (d, a): (f64, f64) = (rng.random_range(20.0..110.0), rng.random_range(-PI..PI));
+            let the_box = Disc {
+                x: pose.x + d * a.cos(),
+                y: pose.y + d * a.sin(),
+                r: rng.random_range(10.0..35.0),
+            };
+            let (sin_a, cos_a) = pose.alpha.sin_cos();
+            let fast = read(w.bitmap(), &the_box, pose, None);
+            for (k, &reading) in fast.iter().enumerate() {
+                let plain = plain_reading(w.bitmap(), &the_box, pose, k);
+                assert_eq!(
+                    raw_reading(w.bitmap(), &the_box, pose, sin_a, cos_a, k),
+                    plain,
+                    "sensor {k} at {pose:?}, box {the_box:?}"
+                );
+                assert_eq!(
+                    u32::from(reading),
+                    plain.min(1023),
+                    "sensor {k} at {pose:?}"
+                );
+                seen += usize::from(plain > 0);
+            }
+        }
+        assert!(seen > 20_000, "only {seen} readings saw anything");
     }
 
     #[test]
