@@ -97,7 +97,7 @@ const STANDARD_ARM: &str = "standard";
 pub struct Plan {
     /// Standard runs per candidate (the issue asks for at least 16).
     pub runs: u32,
-    /// Candidates drawn from the whole ranges, the default world first.
+    /// Candidates drawn from the whole ranges, SPEC's guesses first.
     pub explore: u32,
     /// Candidates drawn around the best so far.
     pub refine: u32,
@@ -164,17 +164,12 @@ pub fn world_at(point: &[f64]) -> WorldParams {
     w
 }
 
-/// The default world's point.
+/// SPEC's reasoned guesses for the searched parameters, where the search starts (so that it
+/// does not depend on the default world, which it may have chosen). [default: SPEC 2, 5, 6]
+pub const SPEC_GUESSES: [f64; 6] = [70.0, 130.0, 20.0, 0.25, 0.5, 15.0];
+
 fn default_point() -> Vec<f64> {
-    let w = WorldParams::default();
-    vec![
-        w.slot_offset,
-        w.start_gap,
-        w.box_radius,
-        w.left_wall.friction,
-        w.right_wall.friction,
-        w.left_wall.tilt_deg,
-    ]
+    SPEC_GUESSES.to_vec()
 }
 
 /// The `index`-th candidate point of a stage, given the best point so far.
@@ -349,7 +344,16 @@ mod tests {
             refine: 5,
             seed: 3,
         };
-        assert_eq!(world_at(&point(&plan, 0, 0, &[])), WorldParams::default());
+        let first = world_at(&point(&plan, 0, 0, &[]));
+        assert_eq!(
+            (first.slot_offset, first.start_gap, first.box_radius),
+            (70.0, 130.0, 20.0)
+        );
+        assert_eq!(
+            (first.left_wall.friction, first.right_wall.friction),
+            (0.25, 0.5)
+        );
+        assert_eq!(first.left_wall.tilt_deg, 15.0);
         let best = point(&plan, 0, 1, &[]);
         for k in 1..12 {
             for stage in 0..2 {

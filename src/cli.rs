@@ -56,7 +56,7 @@ struct CalibrateArgs {
     /// Standard runs per candidate world.
     #[arg(long, value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..))]
     runs: u32,
-    /// Candidates drawn from the whole ranges (the default world first).
+    /// Candidates drawn from the whole ranges (SPEC's guesses first).
     #[arg(long, value_name = "N", default_value_t = 16)]
     explore: u32,
     /// Candidates drawn around the best so far.
