@@ -13,7 +13,7 @@ use std::fmt;
 pub struct WallParams {
     /// How far a rough brick is turned out of line, in degrees. [default] KSim's world editor
     /// turns bricks in 15 degree steps; SPEC's guess was 15 (a 20 x 50 mm brick then juts
-    /// about 6 mm into the corridor), the calibration chose 28.5 (about 11 mm).
+    /// about 6 mm into the corridor), the calibration chose 23.5 (about 9 mm).
     pub tilt_deg: f64,
     /// The wall's bricks from the top end of the corridor down, one character each: `.` a
     /// straight brick, `+` turned counter-clockwise (on screen) by `tilt_deg`, `-` clockwise.
@@ -47,20 +47,20 @@ pub struct WorldParams {
     pub corridor_top: f64,
     /// y of the closed near (lower) end's inner face, mm. [default] 940.
     pub corridor_bottom: f64,
-    /// The left wall. [default] friction 0.23 (calibrated; SPEC's guess 0.25).
+    /// The left wall. [default] friction 0.17 (calibrated; SPEC's guess 0.25).
     pub left_wall: WallParams,
     /// The right wall, the rougher one [paper]: more of its bricks are turned. [default]
-    /// friction 0.03 (calibrated; SPEC's guess 0.5).
+    /// friction 0.16 (calibrated; SPEC's guess 0.5).
     pub right_wall: WallParams,
-    /// Radius of the movable circular box, mm. [default] 26.5 (calibrated; SPEC's guess 20).
+    /// Radius of the movable circular box, mm. [default] 22.5 (calibrated; SPEC's guess 20).
     pub box_radius: f64,
     /// Lateral distance of the left and right slots from the corridor's centre line, mm.
-    /// [default] 42 (calibrated; SPEC's guess 70).
+    /// [default] 40 (calibrated; SPEC's guess 70).
     pub slot_offset: f64,
     /// y of the robot's centre at the start, mm (it faces up the corridor). [default] 850.
     pub robot_start_y: f64,
-    /// How far the box's centre starts ahead of the robot's, mm. [default] 153 (calibrated;
-    /// SPEC's guess 130), so the box starts at y = 697.
+    /// How far the box's centre starts ahead of the robot's, mm. [default] 136 (calibrated;
+    /// SPEC's guess 130), so the box starts at y = 714.
     pub start_gap: f64,
     /// The simulator's sensor and motor noise [ksim]. On by default; off only for tests and
     /// for drawings that must be exactly repeatable.
@@ -80,19 +80,19 @@ impl Default for WorldParams {
             corridor_top: 60.0,
             corridor_bottom: 940.0,
             left_wall: WallParams {
-                tilt_deg: 28.5,
+                tilt_deg: 23.5,
                 pattern: LEFT_PATTERN.to_owned(),
-                friction: 0.23,
+                friction: 0.17,
             },
             right_wall: WallParams {
-                tilt_deg: 28.5,
+                tilt_deg: 23.5,
                 pattern: RIGHT_PATTERN.to_owned(),
-                friction: 0.03,
+                friction: 0.16,
             },
-            box_radius: 26.5,
-            slot_offset: 42.0,
+            box_radius: 22.5,
+            slot_offset: 40.0,
             robot_start_y: 850.0,
-            start_gap: 153.0,
+            start_gap: 136.0,
             noise: true,
         }
     }

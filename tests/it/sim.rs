@@ -176,7 +176,12 @@ fn check_invariants(w: &World, trace: &islands::khepera::Trace) -> Result<bool, 
 
 #[test]
 fn every_constant_drive_keeps_robot_and_box_out_of_the_walls() {
-    let w = default_world();
+    // Slots near the walls, so that constant drives press the box against them.
+    let w = World::new(&WorldParams {
+        slot_offset: 70.0,
+        ..WorldParams::default()
+    })
+    .unwrap();
     let mut touched = 0;
     for k in 0..9 {
         for l in -10..=10 {
