@@ -9,7 +9,7 @@ use islands::evolve::{EaParams, PAPER_TARGET_FITNESS, Population};
 use islands::experiment::{self, Experiment};
 use islands::files::{read_text, write_atomic};
 use islands::khepera::{
-    Constant, Controller, Motors, SENSORS, StartPosition, World, WorldParams, traced_trial, trial,
+    Constant, Controller, Motors, SENSORS, StartPosition, World, WorldParams, trial,
 };
 use islands::network::{MirroredController, Topology};
 use islands::report::figure::{Panel, trajectories_svg};
@@ -408,20 +408,7 @@ fn draw(a: DrawArgs) -> Result<()> {
     let world = a.world.load()?;
     check_writable_dir_of(&a.out)?;
     let (mut driver, label) = a.driver.load(Some(Motors::new(10, 10)))?;
-    let root = Seed::new(a.seed);
-    let panels: Vec<Panel> = a
-        .positions
-        .iter()
-        .map(|&position| {
-            let seed = root.child(position.index() as u64);
-            let (outcome, trace) = traced_trial(&world, &mut driver, position, seed);
-            Panel {
-                position,
-                outcome,
-                trace,
-            }
-        })
-        .collect();
+    let panels = Panel::traced(&world, &mut driver, a.positions, Seed::new(a.seed));
     let title = format!("{label}, seed {}", a.seed);
     let svg = trajectories_svg(&world, &title, &panels);
     write_atomic(&a.out, svg.as_bytes()).context("cannot write the drawing")?;

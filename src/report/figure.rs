@@ -2,7 +2,10 @@
 //! Figure 3: one panel per starting position, three to a row.
 
 use super::escape;
-use crate::khepera::{Outcome, ROBOT_RADIUS, StartPosition, Trace, World};
+use crate::khepera::{
+    Controller, Outcome, ROBOT_RADIUS, StartPosition, Trace, World, traced_trial,
+};
+use crate::seed::Seed;
 use std::fmt::Write;
 
 /// One panel: a starting position and what a controller did from it.
@@ -10,6 +13,34 @@ pub struct Panel {
     pub position: StartPosition,
     pub outcome: Outcome,
     pub trace: Trace,
+}
+
+impl Panel {
+    /// One traced trial of `controller` from each of `positions`, position k with seed
+    /// `seed.child(k)`.
+    pub fn traced<C: Controller + ?Sized>(
+        world: &World,
+        controller: &mut C,
+        positions: impl IntoIterator<Item = StartPosition>,
+        seed: Seed,
+    ) -> Vec<Panel> {
+        positions
+            .into_iter()
+            .map(|position| {
+                let (outcome, trace) = traced_trial(
+                    world,
+                    controller,
+                    position,
+                    seed.child(position.index() as u64),
+                );
+                Panel {
+                    position,
+                    outcome,
+                    trace,
+                }
+            })
+            .collect()
+    }
 }
 
 /// Margin around the corridor inside a panel, mm.
@@ -140,25 +171,14 @@ fn box_circle(s: &mut String, (x, y): (f64, f64), r: f64, start: bool) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::khepera::{Constant, Motors, WorldParams, traced_trial};
-    use crate::seed::Seed;
+    use crate::khepera::{Constant, Motors, WorldParams};
 
     #[test]
     fn a_drawing_has_a_panel_per_position_with_its_paths() {
         let w = World::new(&WorldParams::default()).unwrap();
-        let panels: Vec<Panel> = [0, 4, 8]
-            .into_iter()
-            .map(|k| {
-                let position = StartPosition::new(k).unwrap();
-                let mut c = Constant(Motors::new(10, 10));
-                let (outcome, trace) = traced_trial(&w, &mut c, position, Seed::new(1));
-                Panel {
-                    position,
-                    outcome,
-                    trace,
-                }
-            })
-            .collect();
+        let positions = [0, 4, 8].map(|k| StartPosition::new(k).unwrap());
+        let mut c = Constant(Motors::new(10, 10));
+        let panels = Panel::traced(&w, &mut c, positions, Seed::new(1));
         let svg = trajectories_svg(&w, "a < b & c", &panels);
         assert!(svg.starts_with("<svg") && svg.ends_with("</svg>\n"));
         assert!(svg.contains("a &lt; b &amp; c"));

@@ -10,7 +10,7 @@ use crate::evolve::PAPER_TARGET_FITNESS;
 use crate::experiment::runner::{controller_path, history_path};
 use crate::experiment::{ArmResults, Results};
 use crate::files::{read_text, write_atomic};
-use crate::khepera::{StartPosition, traced_trial};
+use crate::khepera::StartPosition;
 use crate::network::MirroredController;
 use crate::seed::Seed;
 use std::collections::BTreeMap;
@@ -66,21 +66,7 @@ fn figure3(dir: &Path, results: &Results) -> Result<Option<String>, ReportError>
     let world = results.experiment.world();
     let mut controller = MirroredController::new(&file.genome);
     let seed = Seed::new(results.experiment.seed()).child(u64::from(typical.run));
-    let panels: Vec<Panel> = StartPosition::all()
-        .map(|position| {
-            let (outcome, trace) = traced_trial(
-                world,
-                &mut controller,
-                position,
-                seed.child(position.index() as u64),
-            );
-            Panel {
-                position,
-                outcome,
-                trace,
-            }
-        })
-        .collect();
+    let panels = Panel::traced(world, &mut controller, StartPosition::all(), seed);
     let title = format!(
         "{}: run {} (median of {} runs), final fitness {:.1}",
         arm.name,
