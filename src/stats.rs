@@ -40,20 +40,6 @@ impl Summary {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn summary_of_a_small_sample() {
-        let s = Summary::of(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]).unwrap();
-        assert_eq!((s.n, s.mean, s.min, s.max), (8, 5.0, 2.0, 9.0));
-        assert!((s.sd - (32.0f64 / 7.0).sqrt()).abs() < 1e-12);
-        assert_eq!(Summary::of(&[3.0]).unwrap().sd, 0.0);
-        assert_eq!(Summary::of(&[]), None);
-    }
-}
-
 /// Ranks of `values`, 1-based, ties given the mean of the ranks they span.
 fn ranks(values: &[f64]) -> Vec<f64> {
     let mut order: Vec<usize> = (0..values.len()).collect();
@@ -212,8 +198,17 @@ fn normal_upper_tail(z: f64) -> f64 {
 }
 
 #[cfg(test)]
-mod rank_tests {
+mod tests {
     use super::*;
+
+    #[test]
+    fn summary_of_a_small_sample() {
+        let s = Summary::of(&[2.0, 4.0, 4.0, 4.0, 5.0, 5.0, 7.0, 9.0]).unwrap();
+        assert_eq!((s.n, s.mean, s.min, s.max), (8, 5.0, 2.0, 9.0));
+        assert!((s.sd - (32.0f64 / 7.0).sqrt()).abs() < 1e-12);
+        assert_eq!(Summary::of(&[3.0]).unwrap().sd, 0.0);
+        assert_eq!(Summary::of(&[]), None);
+    }
 
     #[test]
     fn spearman_of_monotone_and_reversed_samples() {
