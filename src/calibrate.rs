@@ -39,18 +39,27 @@ pub struct Dimension {
 }
 
 /// The parameters searched and their plausible ranges. [default: all of them]
-/// - `slot_offset`: the left and right slots from 40 mm (the robot's side sensors barely see
-///   the wall at the start) to 80 mm (its body 12.5 mm from the wall face);
+/// - `robot_slot_offset`: the robot's left and right slots from 10 to 70 mm off the centre
+///   line (at 70 its body is 22.5 mm from the wall face);
+/// - `box_slot_offset`: the box's, from 20 to 70 mm;
 /// - `start_gap`: box ahead of robot by 100 to 160 mm (touching is 47.5 mm at radius 20);
 /// - `box_radius`: 15 to 30 mm, a box of a Khepera's size (55 mm across) or smaller;
 /// - `left_wall.friction`, `right_wall.friction`: 0 to 0.9 of a sliding push lost;
 /// - `tilt_deg`: the turn of both walls' rough bricks, 0 to 30 degrees (two of KSim's
-///   15 degree steps); the layouts of turned bricks stay as committed.
-pub const SPACE: [Dimension; 6] = [
+///   15 degree steps); the layouts of turned bricks stay as committed;
+/// - `box_grip`: the robot-box friction coefficient, 0 (SPEC's frictionless contact) to 1.5
+///   (a rubber-like grip).
+pub const SPACE: [Dimension; 8] = [
     Dimension {
-        key: "slot_offset",
-        low: 40.0,
-        high: 80.0,
+        key: "robot_slot_offset",
+        low: 10.0,
+        high: 70.0,
+        step: 1.0,
+    },
+    Dimension {
+        key: "box_slot_offset",
+        low: 20.0,
+        high: 70.0,
         step: 1.0,
     },
     Dimension {
@@ -82,6 +91,12 @@ pub const SPACE: [Dimension; 6] = [
         low: 0.0,
         high: 30.0,
         step: 0.5,
+    },
+    Dimension {
+        key: "box_grip",
+        low: 0.0,
+        high: 1.5,
+        step: 0.05,
     },
 ];
 
@@ -150,15 +165,18 @@ pub fn world_at(point: &[f64]) -> WorldParams {
     let mut w = WorldParams::default();
     for (d, &v) in SPACE.iter().zip(point) {
         match d.key {
-            "slot_offset" => w.slot_offset = v,
+            "robot_slot_offset" => w.robot_slot_offset = v,
+            "box_slot_offset" => w.box_slot_offset = v,
             "start_gap" => w.start_gap = v,
             "box_radius" => w.box_radius = v,
             "left_wall.friction" => w.left_wall.friction = v,
             "right_wall.friction" => w.right_wall.friction = v,
-            _ => {
+            "box_grip" => w.box_grip = v,
+            "tilt_deg" => {
                 w.left_wall.tilt_deg = v;
                 w.right_wall.tilt_deg = v;
             }
+            other => unreachable!("SPACE has no dimension {other}"),
         }
     }
     w
@@ -166,7 +184,7 @@ pub fn world_at(point: &[f64]) -> WorldParams {
 
 /// SPEC's reasoned guesses for the searched parameters, where the search starts (so that it
 /// does not depend on the default world, which it may have chosen). [default: SPEC 2, 5, 6]
-pub const SPEC_GUESSES: [f64; 6] = [70.0, 130.0, 20.0, 0.25, 0.5, 15.0];
+pub const SPEC_GUESSES: [f64; SPACE.len()] = [70.0, 70.0, 130.0, 20.0, 0.25, 0.5, 15.0, 0.0];
 
 fn default_point() -> Vec<f64> {
     SPEC_GUESSES.to_vec()
@@ -346,9 +364,11 @@ mod tests {
         };
         let first = world_at(&point(&plan, 0, 0, &[]));
         assert_eq!(
-            (first.slot_offset, first.start_gap, first.box_radius),
-            (70.0, 130.0, 20.0)
+            (first.robot_slot_offset, first.box_slot_offset),
+            (70.0, 70.0)
         );
+        assert_eq!((first.start_gap, first.box_radius), (130.0, 20.0));
+        assert_eq!(first.box_grip, 0.0);
         assert_eq!(
             (first.left_wall.friction, first.right_wall.friction),
             (0.25, 0.5)
@@ -368,5 +388,18 @@ mod tests {
             }
         }
         assert_eq!(point(&plan, 1, 7, &best), point(&plan, 1, 7, &best));
+    }
+
+    #[test]
+    fn every_corner_of_the_space_is_a_world() {
+        for corner in 0..1u32 << SPACE.len() {
+            let p: Vec<f64> = SPACE
+                .iter()
+                .enumerate()
+                .map(|(i, d)| if corner >> i & 1 == 1 { d.high } else { d.low })
+                .collect();
+            let w = world_at(&p);
+            assert!(crate::khepera::World::new(&w).is_ok(), "{p:?}");
+        }
     }
 }

@@ -258,7 +258,7 @@ mod tests {
     fn an_experiment_can_move_to_another_world_and_keep_one_arm() {
         let t = Experiment::table1();
         let p = WorldParams {
-            slot_offset: 55.0,
+            box_slot_offset: 55.0,
             ..WorldParams::default()
         };
         let moved = t.clone().with_world(p.clone()).unwrap();
@@ -420,8 +420,8 @@ mod tests {
             .unwrap();
         assert_eq!(e.world().params().box_radius, 25.0);
         assert_eq!(
-            e.world().params().slot_offset,
-            WorldParams::default().slot_offset
+            e.world().params().box_slot_offset,
+            WorldParams::default().box_slot_offset
         );
     }
 }

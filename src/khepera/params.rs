@@ -54,9 +54,17 @@ pub struct WorldParams {
     pub right_wall: WallParams,
     /// Radius of the movable circular box, mm. [default] 22.5 (calibrated; SPEC's guess 20).
     pub box_radius: f64,
-    /// Lateral distance of the left and right slots from the corridor's centre line, mm.
-    /// [default] 40 (calibrated; SPEC's guess 70).
-    pub slot_offset: f64,
+    /// Friction between the robot and the box: a robot pushing the box off-centre drags it
+    /// along its own motion by up to this many times the depth of the push (Coulomb's rule,
+    /// quasi-static). 0 is SPEC's frictionless contact, where the box is pushed only along
+    /// the line of centres. [default]
+    pub box_grip: f64,
+    /// Lateral distance of the robot's left and right slots from the corridor's centre line,
+    /// mm. [default] SPEC's guess 70, the same for robot and box.
+    pub robot_slot_offset: f64,
+    /// Lateral distance of the box's left and right slots from the centre line, mm.
+    /// [default] SPEC's guess 70.
+    pub box_slot_offset: f64,
     /// y of the robot's centre at the start, mm (it faces up the corridor). [default] 850.
     pub robot_start_y: f64,
     /// How far the box's centre starts ahead of the robot's, mm. [default] 136 (calibrated;
@@ -90,7 +98,9 @@ impl Default for WorldParams {
                 friction: 0.16,
             },
             box_radius: 22.5,
-            slot_offset: 40.0,
+            box_grip: 0.0,
+            robot_slot_offset: 40.0,
+            box_slot_offset: 40.0,
             robot_start_y: 850.0,
             start_gap: 136.0,
             noise: true,
@@ -140,7 +150,9 @@ impl WorldParams {
             ("corridor_top", self.corridor_top),
             ("corridor_bottom", self.corridor_bottom),
             ("box_radius", self.box_radius),
-            ("slot_offset", self.slot_offset),
+            ("box_grip", self.box_grip),
+            ("robot_slot_offset", self.robot_slot_offset),
+            ("box_slot_offset", self.box_slot_offset),
             ("robot_start_y", self.robot_start_y),
             ("start_gap", self.start_gap),
             ("left_wall.tilt_deg", self.left_wall.tilt_deg),
@@ -192,12 +204,20 @@ impl WorldParams {
                 "must be more than 2 and at most 100 mm",
             ));
         }
-        if self.slot_offset < 0.0 {
+        if !(0.0..=2.0).contains(&self.box_grip) {
             return Err(ParamError::new(
-                "slot_offset",
-                self.slot_offset,
-                "must not be negative",
+                "box_grip",
+                self.box_grip,
+                "must lie between 0 and 2",
             ));
+        }
+        for (key, v) in [
+            ("robot_slot_offset", self.robot_slot_offset),
+            ("box_slot_offset", self.box_slot_offset),
+        ] {
+            if v < 0.0 {
+                return Err(ParamError::new(key, v, "must not be negative"));
+            }
         }
         let touching = super::ROBOT_RADIUS + self.box_radius;
         if self.start_gap <= touching {
@@ -275,7 +295,7 @@ mod tests {
     fn a_partial_file_keeps_the_other_defaults() {
         let p = WorldParams::from_toml("box_radius = 25.0\n").unwrap();
         assert_eq!(p.box_radius, 25.0);
-        assert_eq!(p.slot_offset, WorldParams::default().slot_offset);
+        assert_eq!(p.box_slot_offset, WorldParams::default().box_slot_offset);
     }
 
     #[test]

@@ -20,7 +20,9 @@ pub const OVERLAP_TOLERANCE: f64 = 1.0;
 /// Resolve the box after the robot has moved from `old` to `robot` (walls already resolved).
 ///
 /// If the robot now overlaps the box, the box is pushed along the line of centres just far
-/// enough to touch. If that would put it into a wall, it moves only by the tangential part of
+/// enough to touch, and dragged along the robot's motion across that line by the grip
+/// between them (at most `box_grip` times the depth of the push). If that would put it into
+/// a wall, it moves only by the tangential part of
 /// the push, reduced by the wall's friction, lifted off the wall by up to 2 mm where the wall
 /// bends; if that too is blocked it stays. Then a robot
 /// still overlapping the box is set back along the line of centres to touching distance, and
@@ -40,7 +42,21 @@ pub fn push(world: &World, old: Pose, old_box: (f64, f64), robot: Pose) -> (Pose
     } else {
         (robot.alpha.cos(), -robot.alpha.sin())
     };
-    let target = (robot.x + ux * touching, robot.y + uy * touching);
+    // Friction at the contact drags the box along the robot's motion across the line of
+    // centres, by at most box_grip times the depth of the push.
+    let (mx, my) = (robot.x - old.x, robot.y - old.y);
+    let normal = mx * ux + my * uy;
+    let (tx, ty) = (mx - normal * ux, my - normal * uy);
+    let t = tx.hypot(ty);
+    let drag = if t > 1e-12 {
+        (world.box_grip() * (touching - d) / t).min(1.0)
+    } else {
+        0.0
+    };
+    let target = (
+        robot.x + ux * touching + tx * drag,
+        robot.y + uy * touching + ty * drag,
+    );
     let the_box = slide(world, old_box, target);
 
     let (ex, ey) = (robot.x - the_box.0, robot.y - the_box.1);
@@ -99,10 +115,16 @@ mod tests {
     use crate::khepera::WorldParams;
     use std::f64::consts::FRAC_PI_2;
 
-    /// Smooth walls of the given friction and a box of radius 20, so touching is 47.5 mm.
+    /// Smooth walls of the given friction and a box of radius 20, so touching is 47.5 mm,
+    /// without grip between robot and box.
     fn world(friction: f64) -> World {
+        gripping(friction, 0.0)
+    }
+
+    fn gripping(friction: f64, grip: f64) -> World {
         let mut p = WorldParams::default().with_smooth_walls();
         p.box_radius = 20.0;
+        p.box_grip = grip;
         p.left_wall.friction = friction;
         p.right_wall.friction = friction;
         World::new(&p).unwrap()
@@ -137,6 +159,38 @@ mod tests {
         let (_, b) = push(&w, up(490.0, 550.0), (500.0, 500.0), up(490.0, 545.0));
         assert!(b.0 > 500.0 && b.1 < 500.0, "{b:?}");
         assert!(((b.0 - 490.0).hypot(b.1 - 545.0) - 47.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn grip_drags_an_off_centre_box_along_the_robots_motion_up_to_its_cone() {
+        // The robot moves 5 mm up into a box to its upper right: the push is about 3.6 mm
+        // deep, and the robot's motion across the line of centres about 3.4 mm.
+        let (old, the_box) = (up(470.0, 545.0), (500.0, 508.0));
+        let robot = up(470.0, 540.0);
+        let at = |grip: f64| push(&gripping(0.5, grip), old, the_box, robot).1;
+        let free = at(0.0);
+        let (dx, dy) = (the_box.0 - robot.x, the_box.1 - robot.y);
+        let (d, touching) = (dx.hypot(dy), 47.5);
+        let (ux, uy) = (dx / d, dy / d);
+        assert!((free.0 - (robot.x + ux * touching)).abs() < 1e-9);
+        assert!((free.1 - (robot.y + uy * touching)).abs() < 1e-9);
+        let across = 5.0 * ux;
+        let depth = touching - d;
+        for grip in [0.25, 0.5, 2.0] {
+            let b = at(grip);
+            let drag = (b.0 - free.0).hypot(b.1 - free.1);
+            // Coulomb's cone: at most grip x depth, and never more than the motion itself
+            // (a grip of 2 sticks).
+            let expected = f64::min(grip * depth, across);
+            assert!(
+                (drag - expected).abs() < 1e-9,
+                "{grip}: {drag} vs {expected}"
+            );
+            // Dragged up the corridor with the robot, and never into it.
+            assert!(b.1 < free.1, "{b:?}");
+            assert!((b.0 - robot.x).hypot(b.1 - robot.y) >= touching - 1e-9);
+        }
+        assert!(2.0 * depth > across);
     }
 
     #[test]

@@ -380,15 +380,15 @@ impl World {
             let (robot, (bx, by)) = world.start(p);
             if !probes_clear(&world.bitmap, robot.x, robot.y) {
                 return Err(ParamError::new(
-                    "slot_offset",
-                    params.slot_offset,
+                    "robot_slot_offset",
+                    params.robot_slot_offset,
                     format!("puts the robot of position {p} into a wall"),
                 ));
             }
             if world.bitmap.disc_hits_wall(bx, by, params.box_radius) {
                 return Err(ParamError::new(
-                    "slot_offset",
-                    params.slot_offset,
+                    "box_slot_offset",
+                    params.box_slot_offset,
                     format!("puts the box of position {p} into a wall"),
                 ));
             }
@@ -410,6 +410,10 @@ impl World {
 
     pub fn box_radius(&self) -> f64 {
         self.params.box_radius
+    }
+
+    pub fn box_grip(&self) -> f64 {
+        self.params.box_grip
     }
 
     pub fn noise(&self) -> bool {
@@ -437,13 +441,16 @@ impl World {
     pub fn start(&self, position: StartPosition) -> (Pose, (f64, f64)) {
         let p = &self.params;
         let centre = 0.5 * (p.corridor_left + p.corridor_right);
-        let slot = |s: usize| centre + (s as f64 - 1.0) * p.slot_offset;
+        let slot = |s: usize, offset: f64| centre + (s as f64 - 1.0) * offset;
         let robot = Pose {
-            x: slot(position.robot_slot()),
+            x: slot(position.robot_slot(), p.robot_slot_offset),
             y: p.robot_start_y,
             alpha: START_HEADING,
         };
-        let the_box = (slot(position.box_slot()), p.robot_start_y - p.start_gap);
+        let the_box = (
+            slot(position.box_slot(), p.box_slot_offset),
+            p.robot_start_y - p.start_gap,
+        );
         (robot, the_box)
     }
 
@@ -650,7 +657,8 @@ mod tests {
     #[test]
     fn starting_positions_follow_the_slots() {
         let params = WorldParams {
-            slot_offset: 70.0,
+            robot_slot_offset: 70.0,
+            box_slot_offset: 70.0,
             robot_start_y: 850.0,
             start_gap: 130.0,
             ..WorldParams::default()
@@ -670,10 +678,16 @@ mod tests {
     #[test]
     fn a_start_inside_a_wall_is_refused() {
         let p = WorldParams {
-            slot_offset: 100.0,
+            robot_slot_offset: 100.0,
             ..WorldParams::default()
         };
         let e = World::new(&p).unwrap_err();
-        assert_eq!(e.key, "slot_offset");
+        assert_eq!(e.key, "robot_slot_offset");
+        let p = WorldParams {
+            box_slot_offset: 110.0,
+            ..WorldParams::default()
+        };
+        let e = World::new(&p).unwrap_err();
+        assert_eq!(e.key, "box_slot_offset");
     }
 }

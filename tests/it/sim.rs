@@ -178,7 +178,8 @@ fn check_invariants(w: &World, trace: &islands::khepera::Trace) -> Result<bool, 
 fn every_constant_drive_keeps_robot_and_box_out_of_the_walls() {
     // Slots near the walls, so that constant drives press the box against them.
     let w = World::new(&WorldParams {
-        slot_offset: 70.0,
+        robot_slot_offset: 70.0,
+        box_slot_offset: 70.0,
         ..WorldParams::default()
     })
     .unwrap();
