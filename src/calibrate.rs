@@ -4,7 +4,7 @@
 //!
 //! # Method
 //!
-//! A candidate is a world: the default one with six [default] parameters set (see
+//! A candidate is a world: the default one with seven [default] parameters set (see
 //! [`SPACE`] for them and their plausible ranges). Its score is the standard protocol's
 //! column A over `runs` runs (the final best's per-position fitness over 100 fresh trials,
 //! as in Table 1), every candidate with the same run seeds, so that candidates differ by
@@ -39,25 +39,22 @@ pub struct Dimension {
 }
 
 /// The parameters searched and their plausible ranges. [default: all of them]
-/// - `robot_slot_offset`: the robot's left and right slots from 10 to 70 mm off the centre
-///   line (at 70 its body is 22.5 mm from the wall face);
-/// - `box_slot_offset`: the box's, from 20 to 70 mm;
+/// - `slot_offset`: the left and right slots of robot and box alike (SPEC 6), from 20 to
+///   70 mm off the centre line (at 70 the robot's body is 22.5 mm from the wall face).
+///   Robot and box share their slots because the paper says that from 0, 4 and 8 "the path
+///   the robot has to travel ... to the box is shortest" and "being able to run forward is
+///   about the only requirement": the robot starts straight behind its box there;
 /// - `start_gap`: box ahead of robot by 100 to 160 mm (touching is 47.5 mm at radius 20);
 /// - `box_radius`: 15 to 30 mm, a box of a Khepera's size (55 mm across) or smaller;
 /// - `left_wall.friction`, `right_wall.friction`: 0 to 0.9 of a sliding push lost;
 /// - `tilt_deg`: the turn of both walls' rough bricks, 0 to 30 degrees (two of KSim's
 ///   15 degree steps); the layouts of turned bricks stay as committed;
-/// - `box_grip`: the robot-box friction coefficient, 0 (SPEC's frictionless contact) to 1.5
-///   (a rubber-like grip).
-pub const SPACE: [Dimension; 8] = [
+/// - `box_grip`: the robot-box friction coefficient, 0 (SPEC's frictionless contact) to 2
+///   (a grip that holds the box wherever the robot meets it at less than 63 degrees off its
+///   line of motion).
+pub const SPACE: [Dimension; 7] = [
     Dimension {
-        key: "robot_slot_offset",
-        low: 10.0,
-        high: 70.0,
-        step: 1.0,
-    },
-    Dimension {
-        key: "box_slot_offset",
+        key: "slot_offset",
         low: 20.0,
         high: 70.0,
         step: 1.0,
@@ -95,7 +92,7 @@ pub const SPACE: [Dimension; 8] = [
     Dimension {
         key: "box_grip",
         low: 0.0,
-        high: 1.5,
+        high: 2.0,
         step: 0.05,
     },
 ];
@@ -165,8 +162,10 @@ pub fn world_at(point: &[f64]) -> WorldParams {
     let mut w = WorldParams::default();
     for (d, &v) in SPACE.iter().zip(point) {
         match d.key {
-            "robot_slot_offset" => w.robot_slot_offset = v,
-            "box_slot_offset" => w.box_slot_offset = v,
+            "slot_offset" => {
+                w.robot_slot_offset = v;
+                w.box_slot_offset = v;
+            }
             "start_gap" => w.start_gap = v,
             "box_radius" => w.box_radius = v,
             "left_wall.friction" => w.left_wall.friction = v,
@@ -184,7 +183,7 @@ pub fn world_at(point: &[f64]) -> WorldParams {
 
 /// SPEC's reasoned guesses for the searched parameters, where the search starts (so that it
 /// does not depend on the default world, which it may have chosen). [default: SPEC 2, 5, 6]
-pub const SPEC_GUESSES: [f64; SPACE.len()] = [70.0, 70.0, 130.0, 20.0, 0.25, 0.5, 15.0, 0.0];
+pub const SPEC_GUESSES: [f64; SPACE.len()] = [70.0, 130.0, 20.0, 0.25, 0.5, 15.0, 0.0];
 
 fn default_point() -> Vec<f64> {
     SPEC_GUESSES.to_vec()
