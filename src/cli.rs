@@ -57,10 +57,10 @@ struct CalibrateArgs {
     #[arg(long, value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..))]
     runs: u32,
     /// Candidates drawn from the whole ranges (SPEC's guesses first).
-    #[arg(long, value_name = "N", default_value_t = 16)]
+    #[arg(long, value_name = "N", default_value_t = 20)]
     explore: u32,
     /// Candidates drawn around the best so far.
-    #[arg(long, value_name = "N", default_value_t = 8)]
+    #[arg(long, value_name = "N", default_value_t = 16)]
     refine: u32,
     /// The search's seed, and its runs'.
     #[arg(long, value_name = "S", default_value_t = 1)]

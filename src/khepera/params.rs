@@ -13,7 +13,7 @@ use std::fmt;
 pub struct WallParams {
     /// How far a rough brick is turned out of line, in degrees. [default] KSim's world editor
     /// turns bricks in 15 degree steps; SPEC's guess was 15 (a 20 x 50 mm brick then juts
-    /// about 6 mm into the corridor), the calibration chose 23.5 (about 9 mm).
+    /// about 6 mm into the corridor), the calibration chose 27 (about 10 mm).
     pub tilt_deg: f64,
     /// The wall's bricks from the top end of the corridor down, one character each: `.` a
     /// straight brick, `+` turned counter-clockwise (on screen) by `tilt_deg`, `-` clockwise.
@@ -29,10 +29,11 @@ pub struct WallParams {
 
 /// The world's parameters, every one unpublished ([default] in SPEC sections 2, 5 and 6).
 ///
-/// The defaults of the six parameters the calibration searched (slot offset, start gap, box
-/// radius, both frictions and the bricks' tilt) are its best candidate against the paper's
-/// column A (`islands calibrate --runs 16 --explore 16 --refine 8 --seed 1`; the record of
-/// the search is `calibration/calibration.json`). The rest are SPEC's reasoned guesses.
+/// The defaults of the seven parameters the calibration searched (the slot offset of robot
+/// and box, start gap, box radius, box grip, both frictions and the bricks' tilt) are its best
+/// candidate against the paper's column A (`islands calibrate --runs 16 --explore 20
+/// --refine 16 --seed 1`; the record of the search is `calibration/calibration.json`). The
+/// rest are SPEC's reasoned guesses.
 ///
 /// A world file may give any subset of them; the rest keep these defaults. A wall
 /// (`[left_wall]`, `[right_wall]`), if given, gives all three of its keys.
@@ -47,28 +48,28 @@ pub struct WorldParams {
     pub corridor_top: f64,
     /// y of the closed near (lower) end's inner face, mm. [default] 940.
     pub corridor_bottom: f64,
-    /// The left wall. [default] friction 0.17 (calibrated; SPEC's guess 0.25).
+    /// The left wall. [default] friction 0.24 (calibrated; SPEC's guess 0.25).
     pub left_wall: WallParams,
     /// The right wall, the rougher one [paper]: more of its bricks are turned. [default]
-    /// friction 0.16 (calibrated; SPEC's guess 0.5).
+    /// friction 0.14 (calibrated; SPEC's guess 0.5).
     pub right_wall: WallParams,
-    /// Radius of the movable circular box, mm. [default] 22.5 (calibrated; SPEC's guess 20).
+    /// Radius of the movable circular box, mm. [default] 25.5 (calibrated; SPEC's guess 20).
     pub box_radius: f64,
     /// Friction between the robot and the box: a robot pushing the box off-centre drags it
     /// along its own motion by up to this many times the depth of the push (Coulomb's rule,
     /// quasi-static). 0 is SPEC's frictionless contact, where the box is pushed only along
-    /// the line of centres. [default]
+    /// the line of centres. [default] 0.3 (calibrated; SPEC's rule is 0).
     pub box_grip: f64,
     /// Lateral distance of the robot's left and right slots from the corridor's centre line,
-    /// mm. [default] SPEC's guess 70, the same for robot and box.
+    /// mm. [default] 25 (calibrated, the same for robot and box; SPEC's guess 70).
     pub robot_slot_offset: f64,
     /// Lateral distance of the box's left and right slots from the centre line, mm.
-    /// [default] SPEC's guess 70.
+    /// [default] 25, the robot's (calibrated; SPEC's guess 70).
     pub box_slot_offset: f64,
     /// y of the robot's centre at the start, mm (it faces up the corridor). [default] 850.
     pub robot_start_y: f64,
-    /// How far the box's centre starts ahead of the robot's, mm. [default] 136 (calibrated;
-    /// SPEC's guess 130), so the box starts at y = 714.
+    /// How far the box's centre starts ahead of the robot's, mm. [default] 158 (calibrated;
+    /// SPEC's guess 130), so the box starts at y = 692.
     pub start_gap: f64,
     /// The simulator's sensor and motor noise [ksim]. On by default; off only for tests and
     /// for drawings that must be exactly repeatable.
@@ -88,21 +89,21 @@ impl Default for WorldParams {
             corridor_top: 60.0,
             corridor_bottom: 940.0,
             left_wall: WallParams {
-                tilt_deg: 23.5,
+                tilt_deg: 27.0,
                 pattern: LEFT_PATTERN.to_owned(),
-                friction: 0.17,
+                friction: 0.24,
             },
             right_wall: WallParams {
-                tilt_deg: 23.5,
+                tilt_deg: 27.0,
                 pattern: RIGHT_PATTERN.to_owned(),
-                friction: 0.16,
+                friction: 0.14,
             },
-            box_radius: 22.5,
-            box_grip: 0.0,
-            robot_slot_offset: 40.0,
-            box_slot_offset: 40.0,
+            box_radius: 25.5,
+            box_grip: 0.3,
+            robot_slot_offset: 25.0,
+            box_slot_offset: 25.0,
             robot_start_y: 850.0,
-            start_gap: 136.0,
+            start_gap: 158.0,
             noise: true,
         }
     }
