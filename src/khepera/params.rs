@@ -316,6 +316,15 @@ mod tests {
         };
         assert_eq!(p.validate().unwrap_err().key, "box_radius");
 
+        let p = WorldParams {
+            box_grip: 2.5,
+            ..WorldParams::default()
+        };
+        assert_eq!(
+            p.validate().unwrap_err().to_string(),
+            "box_grip = 2.5: must lie between 0 and 2"
+        );
+
         let mut p = WorldParams::default();
         p.left_wall.pattern = "..x".into();
         assert_eq!(p.validate().unwrap_err().key, "left_wall.pattern");
