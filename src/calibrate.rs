@@ -390,6 +390,41 @@ mod tests {
     }
 
     #[test]
+    fn the_committed_record_is_this_search_and_its_best_is_the_default_world() {
+        let record: Calibration =
+            serde_json::from_str(include_str!("../calibration/calibration.json")).unwrap();
+        let plan = record.plan;
+        assert_eq!(
+            record.candidates.len() as u32,
+            plan.explore + plan.refine,
+            "a finished search"
+        );
+        // Every candidate is the one this code draws, given the best before it.
+        let mut best: Option<&Candidate> = None;
+        for (k, c) in record.candidates.iter().enumerate() {
+            let (stage, index) = if (k as u32) < plan.explore {
+                (0, k as u64)
+            } else {
+                (1, k as u64 - u64::from(plan.explore))
+            };
+            let centre = best.map_or_else(default_point, |b| b.point.clone());
+            assert_eq!(
+                c.point,
+                point(&plan, stage, index, &centre),
+                "candidate {k}"
+            );
+            assert_eq!(c.world, world_at(&c.point), "candidate {k}");
+            assert_eq!(c.objective, objective(&c.column_a), "candidate {k}");
+            if best.is_none_or(|b| c.objective < b.objective) {
+                best = Some(c);
+            }
+        }
+        let best = best.unwrap();
+        assert_eq!(best.index, record.best);
+        assert_eq!(best.world, WorldParams::default());
+    }
+
+    #[test]
     fn every_corner_of_the_space_is_a_world() {
         for corner in 0..1u32 << SPACE.len() {
             let p: Vec<f64> = SPACE
