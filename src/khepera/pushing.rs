@@ -22,10 +22,9 @@ pub const OVERLAP_TOLERANCE: f64 = 1.0;
 /// If the robot now overlaps the box, the box is pushed along the line of centres just far
 /// enough to touch, and dragged along the robot's motion across that line by the grip
 /// between them (at most `box_grip` times the depth of the push). If that would put it into
-/// a wall, it moves only by the tangential part of
-/// the push, reduced by the wall's friction, lifted off the wall by up to 2 mm where the wall
-/// bends; if that too is blocked it stays. Then a robot
-/// still overlapping the box is set back along the line of centres to touching distance, and
+/// a wall, it moves only by the tangential part of the push, reduced by the wall's friction,
+/// lifted off the wall by up to 2 mm where the wall bends; if that too is blocked it stays.
+/// Then a robot still overlapping the box is set back along the line of centres to touching distance, and
 /// if that would put the robot into a wall, it keeps its old position (and the box too, if
 /// the two would overlap). The robot's own wall collisions ignore the box.
 pub fn push(world: &World, old: Pose, old_box: (f64, f64), robot: Pose) -> (Pose, (f64, f64)) {
