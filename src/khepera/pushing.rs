@@ -24,9 +24,9 @@ pub const OVERLAP_TOLERANCE: f64 = 1.0;
 /// between them (at most `box_grip` times the depth of the push). If that would put it into
 /// a wall, it moves only by the tangential part of the push, reduced by the wall's friction,
 /// lifted off the wall by up to 2 mm where the wall bends; if that too is blocked it stays.
-/// Then a robot still overlapping the box is set back along the line of centres to touching distance, and
-/// if that would put the robot into a wall, it keeps its old position (and the box too, if
-/// the two would overlap). The robot's own wall collisions ignore the box.
+/// Then a robot still overlapping the box is set back along the line of centres to touching
+/// distance, and if that would put the robot into a wall, it keeps its old position (and the
+/// box too, if the two would overlap). The robot's own wall collisions ignore the box.
 pub fn push(world: &World, old: Pose, old_box: (f64, f64), robot: Pose) -> (Pose, (f64, f64)) {
     let touching = world.touching();
     let (dx, dy) = (old_box.0 - robot.x, old_box.1 - robot.y);
