@@ -1,6 +1,7 @@
-//! The movable box: quasi-static pushing, sliding along a wall, and the robot held back by a
-//! box that cannot move (SPEC 5; the paper's authors added the box to KSim and did not
-//! publish how, so the whole rule is [default]).
+//! The movable box: quasi-static pushing with a grip between robot and box, sliding along a
+//! wall, and the robot held back by a box that cannot move (SPEC 5, plus the grip; the
+//! paper's authors added the box to KSim and did not publish how, so the whole rule is
+//! [default]).
 
 use super::robot::{Pose, probes_clear};
 use super::world::World;
