@@ -30,12 +30,14 @@ use std::path::{Path, PathBuf};
 
 /// One parameter of the search, its key in a world file, its plausible range, and the step
 /// its values are rounded to (so that a chosen world reads as it was tried).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[derive(Clone, Copy, Debug)]
 pub struct Dimension {
     pub key: &'static str,
     pub low: f64,
     pub high: f64,
     pub step: f64,
+    /// Sets the parameter in a world.
+    pub set: fn(&mut WorldParams, f64),
 }
 
 /// The parameters searched and their plausible ranges. [default: all of them]
@@ -58,42 +60,55 @@ pub const SPACE: [Dimension; 7] = [
         low: 20.0,
         high: 70.0,
         step: 1.0,
+        set: |w, v| {
+            w.robot_slot_offset = v;
+            w.box_slot_offset = v;
+        },
     },
     Dimension {
         key: "start_gap",
         low: 100.0,
         high: 160.0,
         step: 1.0,
+        set: |w, v| w.start_gap = v,
     },
     Dimension {
         key: "box_radius",
         low: 15.0,
         high: 30.0,
         step: 0.5,
+        set: |w, v| w.box_radius = v,
     },
     Dimension {
         key: "left_wall.friction",
         low: 0.0,
         high: 0.9,
         step: 0.01,
+        set: |w, v| w.left_wall.friction = v,
     },
     Dimension {
         key: "right_wall.friction",
         low: 0.0,
         high: 0.9,
         step: 0.01,
+        set: |w, v| w.right_wall.friction = v,
     },
     Dimension {
         key: "tilt_deg",
         low: 0.0,
         high: 30.0,
         step: 0.5,
+        set: |w, v| {
+            w.left_wall.tilt_deg = v;
+            w.right_wall.tilt_deg = v;
+        },
     },
     Dimension {
         key: "box_grip",
         low: 0.0,
         high: 2.0,
         step: 0.05,
+        set: |w, v| w.box_grip = v,
     },
 ];
 
@@ -161,22 +176,7 @@ pub fn objective(column_a: &[f64]) -> f64 {
 pub fn world_at(point: &[f64]) -> WorldParams {
     let mut w = WorldParams::default();
     for (d, &v) in SPACE.iter().zip(point) {
-        match d.key {
-            "slot_offset" => {
-                w.robot_slot_offset = v;
-                w.box_slot_offset = v;
-            }
-            "start_gap" => w.start_gap = v,
-            "box_radius" => w.box_radius = v,
-            "left_wall.friction" => w.left_wall.friction = v,
-            "right_wall.friction" => w.right_wall.friction = v,
-            "box_grip" => w.box_grip = v,
-            "tilt_deg" => {
-                w.left_wall.tilt_deg = v;
-                w.right_wall.tilt_deg = v;
-            }
-            other => unreachable!("SPACE has no dimension {other}"),
-        }
+        (d.set)(&mut w, v);
     }
     w
 }
@@ -215,6 +215,38 @@ fn point(plan: &Plan, stage: u64, index: u64, best: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+impl Calibration {
+    /// The next candidate's stage and point, given the candidates so far; `None` once the
+    /// plan is done. Explore candidates come first, then refine ones around the best so far.
+    fn next(&self) -> Option<(&'static str, Vec<f64>)> {
+        let done = self.candidates.len() as u32;
+        let (stage, name, k) = if done < self.plan.explore {
+            (0, "explore", done)
+        } else if done < self.plan.explore + self.plan.refine {
+            (1, "refine", done - self.plan.explore)
+        } else {
+            return None;
+        };
+        let best = self
+            .candidates
+            .get(self.best as usize)
+            .map_or_else(default_point, |c| c.point.clone());
+        Some((name, point(&self.plan, stage, u64::from(k), &best)))
+    }
+
+    /// Record a scored candidate, and whether it is the best so far.
+    fn push(&mut self, candidate: Candidate) {
+        let better = self
+            .candidates
+            .get(self.best as usize)
+            .is_none_or(|b| candidate.objective < b.objective);
+        if better {
+            self.best = candidate.index;
+        }
+        self.candidates.push(candidate);
+    }
+}
+
 /// The directory of candidate `index`'s runs.
 pub fn candidate_dir(dir: &Path, index: u32) -> PathBuf {
     dir.join(format!("candidate-{index:03}"))
@@ -241,60 +273,44 @@ pub fn calibrate(
         candidates: Vec::new(),
         best: 0,
     };
-    let stages = [("explore", plan.explore), ("refine", plan.refine)];
-    for (stage, (name, count)) in stages.into_iter().enumerate() {
-        for k in 0..count {
-            let index = calibration.candidates.len() as u32;
-            let best = calibration
-                .candidates
-                .get(calibration.best as usize)
-                .map_or_else(default_point, |c| c.point.clone());
-            let point = point(plan, stage as u64, u64::from(k), &best);
-            let world = world_at(&point);
-            let experiment = base.clone().with_world(world.clone())?;
-            let cdir = candidate_dir(dir, index);
-            std::fs::create_dir_all(&cdir).map_err(|source| {
-                ExperimentError::File(crate::files::FileError::Io {
-                    path: cdir.clone(),
-                    source,
-                })
-            })?;
-            experiment::run(&experiment, &cdir, &|p| progress(index, p))?;
-            let results = read_results(&cdir)?;
-            let table = Table1::build(&results);
-            let column_a: Vec<f64> = table.rows[..PAPER_POSITIONS.len()]
+    while let Some((stage, point)) = calibration.next() {
+        let index = calibration.candidates.len() as u32;
+        let world = world_at(&point);
+        let experiment = base.clone().with_world(world.clone())?;
+        let cdir = candidate_dir(dir, index);
+        std::fs::create_dir_all(&cdir).map_err(|source| {
+            ExperimentError::File(crate::files::FileError::Io {
+                path: cdir.clone(),
+                source,
+            })
+        })?;
+        experiment::run(&experiment, &cdir, &|p| progress(index, p))?;
+        let results = read_results(&cdir)?;
+        let table = Table1::build(&results);
+        let column_a: Vec<f64> = table.rows[..PAPER_POSITIONS.len()]
+            .iter()
+            .map(|r| r.ours[0].unwrap_or(f64::NAN))
+            .collect();
+        let overall = table.rows[PAPER_POSITIONS.len()].ours[0].unwrap_or(f64::NAN);
+        let paper_a: Vec<f64> = PAPER_POSITIONS.iter().map(|p| p[0]).collect();
+        calibration.push(Candidate {
+            index,
+            stage: stage.to_owned(),
+            point,
+            world,
+            objective: objective(&column_a),
+            within_two_sd: column_a
                 .iter()
-                .map(|r| r.ours[0].unwrap_or(f64::NAN))
-                .collect();
-            let overall = table.rows[PAPER_POSITIONS.len()].ours[0].unwrap_or(f64::NAN);
-            let paper_a: Vec<f64> = PAPER_POSITIONS.iter().map(|p| p[0]).collect();
-            let candidate = Candidate {
-                index,
-                stage: name.to_owned(),
-                point,
-                world,
-                objective: objective(&column_a),
-                within_two_sd: column_a
-                    .iter()
-                    .zip(&PAPER_POSITIONS)
-                    .filter(|(a, p)| (*a - p[0]).abs() <= 2.0 * p[1])
-                    .count(),
-                rank_correlation: spearman(&column_a, &paper_a),
-                column_a,
-                overall,
-            };
-            let better = calibration
-                .candidates
-                .get(calibration.best as usize)
-                .is_none_or(|b| candidate.objective < b.objective);
-            if better {
-                calibration.best = index;
-            }
-            calibration.candidates.push(candidate);
-            let json = serde_json::to_string_pretty(&calibration)
-                .expect("a calibration always serialises");
-            write_atomic(&dir.join("calibration.json"), json.as_bytes())?;
-        }
+                .zip(&PAPER_POSITIONS)
+                .filter(|(a, p)| (*a - p[0]).abs() <= 2.0 * p[1])
+                .count(),
+            rank_correlation: spearman(&column_a, &paper_a),
+            column_a,
+            overall,
+        });
+        let json =
+            serde_json::to_string_pretty(&calibration).expect("a calibration always serialises");
+        write_atomic(&dir.join("calibration.json"), json.as_bytes())?;
     }
     if let Some(best) = calibration.candidates.get(calibration.best as usize) {
         write_atomic(
@@ -393,34 +409,27 @@ mod tests {
     fn the_committed_record_is_this_search_and_its_best_is_the_default_world() {
         let record: Calibration =
             serde_json::from_str(include_str!("../calibration/calibration.json")).unwrap();
-        let plan = record.plan;
-        assert_eq!(
-            record.candidates.len() as u32,
-            plan.explore + plan.refine,
-            "a finished search"
-        );
-        // Every candidate is the one this code draws, given the best before it.
-        let mut best: Option<&Candidate> = None;
+        // Replay the search: every candidate is the one this code draws next.
+        let mut replay = Calibration {
+            candidates: Vec::new(),
+            best: 0,
+            ..record.clone()
+        };
         for (k, c) in record.candidates.iter().enumerate() {
-            let (stage, index) = if (k as u32) < plan.explore {
-                (0, k as u64)
-            } else {
-                (1, k as u64 - u64::from(plan.explore))
-            };
-            let centre = best.map_or_else(default_point, |b| b.point.clone());
+            let (stage, point) = replay.next().expect("no more candidates than the plan's");
             assert_eq!(
-                c.point,
-                point(&plan, stage, index, &centre),
+                (stage, &point),
+                (c.stage.as_str(), &c.point),
                 "candidate {k}"
             );
+            assert_eq!(c.index as usize, k);
             assert_eq!(c.world, world_at(&c.point), "candidate {k}");
             assert_eq!(c.objective, objective(&c.column_a), "candidate {k}");
-            if best.is_none_or(|b| c.objective < b.objective) {
-                best = Some(c);
-            }
+            replay.push(c.clone());
         }
-        let best = best.unwrap();
-        assert_eq!(best.index, record.best);
+        assert_eq!(replay.next(), None, "a finished search");
+        assert_eq!(replay.best, record.best);
+        let best = &record.candidates[record.best as usize];
         assert_eq!(best.world, WorldParams::default());
     }
 
