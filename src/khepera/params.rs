@@ -74,6 +74,12 @@ pub struct WorldParams {
     /// The simulator's sensor and motor noise [ksim]. On by default; off only for tests and
     /// for drawings that must be exactly repeatable.
     pub noise: bool,
+    /// Refuse a wall slide that would leave a collision probe of the robot on a wall: the
+    /// robot keeps its old position (with its new heading) instead. KSim keeps such a slide,
+    /// which lets a robot creep into a corner a millimetre at a time [ksim]; `false`, KSim's
+    /// rule, is the default. `true` is the rule this simulator used before it was matched
+    /// against KSim's code, kept as an option for comparison. [default]
+    pub refuse_blocked_slides: bool,
 }
 
 /// Left wall layout: 18 bricks, 4 of them turned. [default]
@@ -105,6 +111,7 @@ impl Default for WorldParams {
             robot_start_y: 850.0,
             start_gap: 158.0,
             noise: true,
+            refuse_blocked_slides: false,
         }
     }
 }

@@ -4,9 +4,9 @@
 use super::world::{Bitmap, pixel_of};
 use crate::seed::Rng;
 use rand::RngExt;
-use std::f64::consts::{FRAC_PI_4, PI};
+use std::f64::consts::PI;
 
-/// The robot's centre (mm) and heading (radians, counter-clockwise on screen, in (-pi, pi]).
+/// The robot's centre (mm) and heading (radians, counter-clockwise on screen, in [-pi, pi]).
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Pose {
     pub x: f64,
@@ -39,10 +39,12 @@ impl Motors {
     }
 }
 
-/// The range of the forward-motion noise factors n1 and n2: uniform in [0.9, 1.1). [ksim]
-const MOTION_NOISE: (f64, f64) = (0.9, 1.1);
-/// The range of the turning noise factor n3: uniform in [0.95, 1.05). [ksim]
-const TURN_NOISE: (f64, f64) = (0.95, 1.05);
+/// The forward-motion noise factors n1 and n2 are `0.9 + k / 1000` with k uniform in 0..200
+/// (KSim's `0.9 + Rnd(200) / 1000.0`): 200 steps of 0.001 in [0.9, 1.099]. [ksim]
+const MOTION_NOISE: (f64, u32, f64) = (0.9, 200, 1000.0);
+/// The turning noise factor n3 is `0.95 + k / 1000` with k uniform in 0..100 (KSim's
+/// `0.95 + Rnd(100) / 1000.0`). [ksim]
+const TURN_NOISE: (f64, u32, f64) = (0.95, 100, 1000.0);
 /// dtheta = (m_right - m_left) / TURN_DIVISOR, applied twice per step. [ksim]
 const TURN_DIVISOR: f64 = 200.0;
 /// Forward motion per step = (m_right + m_left) / SPEED_DIVISOR mm. [ksim]
@@ -62,36 +64,44 @@ pub const PROBES: [(i32, i32); 8] = [
     (-11, 11),
 ];
 
-/// Wrap an angle to (-pi, pi].
+/// Normalise an angle into [-pi, pi] as KSim's `NormRad` does: subtract 2 pi while above
+/// pi, add it while below -pi. [ksim] (Both ends are kept: -pi stays -pi.)
 #[inline(always)]
-pub fn wrap(a: f64) -> f64 {
-    if a > PI {
-        a - 2.0 * PI
-    } else if a <= -PI {
-        a + 2.0 * PI
-    } else {
-        a
+pub fn wrap(mut a: f64) -> f64 {
+    while a > PI {
+        a -= 2.0 * PI;
     }
+    while a < -PI {
+        a += 2.0 * PI;
+    }
+    a
 }
 
-/// The pose after one step of KSim's kinematics, before collisions; `rng` is `None` when
-/// noise is off (every factor 1).
+/// One of KSim's noise factors, `base + Rnd(n) / scale`: an integer uniform in 0..n, scaled.
+#[inline(always)]
+pub(super) fn factor(rng: &mut Rng, (base, n, scale): (f64, u32, f64)) -> f64 {
+    base + f64::from(rng.random_range(0..n)) / scale
+}
+
+/// The pose after one step of KSim's kinematics (`SolveEffectors`), before collisions;
+/// `rng` is `None` when noise is off (every factor 1).
 #[inline(always)]
 pub fn kinematics(pose: Pose, m: Motors, rng: Option<&mut Rng>) -> Pose {
     let (n1, n2, n3) = match rng {
         Some(r) => (
-            r.random_range(MOTION_NOISE.0..MOTION_NOISE.1),
-            r.random_range(MOTION_NOISE.0..MOTION_NOISE.1),
-            r.random_range(TURN_NOISE.0..TURN_NOISE.1),
+            factor(r, MOTION_NOISE),
+            factor(r, MOTION_NOISE),
+            factor(r, TURN_NOISE),
         ),
         None => (1.0, 1.0, 1.0),
     };
     let dtheta = f64::from(m.right - m.left) / TURN_DIVISOR * n3;
     let mut alpha = wrap(pose.alpha + dtheta);
-    let forward = f64::from(m.right + m.left) / SPEED_DIVISOR;
+    let forward = f64::from(m.right + m.left);
     let (s, c) = alpha.sin_cos();
-    let x = pose.x + forward * n1 * c;
-    let y = pose.y - forward * n2 * s;
+    // KSim's order of operations, ((m0 + m1) * n1 * cos) / 4, for the same bits.
+    let x = pose.x + forward * n1 * c / SPEED_DIVISOR;
+    let y = pose.y - forward * n2 * s / SPEED_DIVISOR;
     alpha = wrap(alpha + dtheta);
     Pose { x, y, alpha }
 }
@@ -110,46 +120,54 @@ pub fn probes_clear(bitmap: &Bitmap, x: f64, y: f64) -> bool {
     first_hit(bitmap, x, y).is_none()
 }
 
-/// The probes straight ahead of and straight behind a heading, rounded to the nearest of
-/// the 8 directions.
-fn fore_and_aft(alpha: f64) -> (usize, usize) {
-    // Compass index h: 0 east, 1 north-east, 2 north, ... counter-clockwise on screen.
-    let h = (alpha / FRAC_PI_4).round().rem_euclid(8.0) as usize;
-    // Probe i points at angle pi - i pi/4, so heading h is probe (4 - h) mod 8.
-    let ahead = (12 - h) % 8;
-    (ahead, (ahead + 4) % 8)
+/// The two probes whose hit undoes a move, for the new heading, by KSim's rule
+/// (`TestCollision`): `h = (short)(0.5 + 4 alpha / pi)`, C's conversion toward zero, wrapped
+/// into 0..7; the probes are `h` and `h + 4`. [ksim]
+///
+/// This is KSim's code, quirks included, and what the paper's runs used. Probe i lies at
+/// angle pi - i pi/4, so the index runs the other way round from the heading: for headings
+/// near 0, pi/2 and pi the pair is the one ahead and behind, but on diagonal headings it is
+/// the perpendicular diagonal; and truncation toward zero moves negative headings by one
+/// sector (h = 0 covers (-3 pi/8, pi/8)).
+fn undoing_probes(alpha: f64) -> (usize, usize) {
+    let h = (0.5 + 4.0 * alpha / PI) as i32;
+    let h = h.rem_euclid(8) as usize;
+    (h, (h + 4) % 8)
 }
 
-/// Resolve the walls after a move from `old` to `new` (KSim's rule, SPEC 3).
+/// Resolve the walls after a move from `old` to `new` (KSim's `TestCollision`, SPEC 3).
 ///
-/// The first probe (in testing order) on a wall decides: straight ahead or behind, the move
-/// is undone; otherwise the robot slides, taking its old position shifted 1 mm away from the
-/// probe's side and keeping its new heading. KSim keeps the slid position even when a probe
-/// of it lies on a wall; here such a slide is refused and the robot keeps its old position
-/// (with the new heading, which probes do not depend on). [default] This keeps the invariant
-/// that no probe of the robot ever ends a step on a wall, where KSim lets the robot creep
-/// into a corner a millimetre at a time.
+/// The first probe (in testing order) on a wall decides: if it is one of the two
+/// [`undoing_probes`], the move is undone (old position and heading); otherwise the robot
+/// slides, taking its old position shifted 1 mm away from the probe's side and keeping its
+/// new heading. [ksim] KSim keeps the slid position even when a probe of it lies on a wall,
+/// which lets the robot creep into a corner a millimetre at a time. With
+/// `refuse_blocked_slides` such a slide is refused instead and the robot keeps its old
+/// position with the new heading (a departure from KSim, off by default: a world option,
+/// `refuse_blocked_slides`).
 #[inline(always)]
-pub fn collide(bitmap: &Bitmap, old: Pose, new: Pose) -> Pose {
+pub fn collide(bitmap: &Bitmap, old: Pose, new: Pose, refuse_blocked_slides: bool) -> Pose {
     let Some(hit) = first_hit(bitmap, new.x, new.y) else {
         return new;
     };
-    let (ahead, behind) = fore_and_aft(new.alpha);
-    if hit == ahead || hit == behind {
+    let (front, back) = undoing_probes(new.alpha);
+    if hit == front || hit == back {
         return old;
     }
+    // KSim's `ox - offset / 11`: C's integer division, so 1 mm along each axis the probe
+    // leans on.
     let (dx, dy) = PROBES[hit];
     let (x, y) = (old.x - f64::from(dx / 11), old.y - f64::from(dy / 11));
-    if probes_clear(bitmap, x, y) {
+    if refuse_blocked_slides && !probes_clear(bitmap, x, y) {
+        Pose {
+            alpha: new.alpha,
+            ..old
+        }
+    } else {
         Pose {
             x,
             y,
             alpha: new.alpha,
-        }
-    } else {
-        Pose {
-            alpha: new.alpha,
-            ..old
         }
     }
 }
@@ -158,7 +176,7 @@ pub fn collide(bitmap: &Bitmap, old: Pose, new: Pose) -> Pose {
 mod tests {
     use super::*;
     use crate::khepera::{World, WorldParams};
-    use std::f64::consts::FRAC_PI_2;
+    use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
     fn pose(x: f64, y: f64, alpha: f64) -> Pose {
         Pose { x, y, alpha }
@@ -181,17 +199,30 @@ mod tests {
     }
 
     #[test]
-    fn headings_wrap_into_the_half_open_circle() {
+    fn headings_wrap_into_the_closed_circle_as_ksim_normalises_them() {
         assert_eq!(wrap(PI), PI);
-        assert!((wrap(-PI) - PI).abs() < 1e-12);
-        assert!((wrap(PI + 0.1) - (-PI + 0.1)).abs() < 1e-12);
+        assert_eq!(wrap(-PI), -PI);
+        assert_eq!(wrap(PI + 0.1), PI + 0.1 - 2.0 * PI);
+        assert_eq!(wrap(-PI - 0.1), -PI - 0.1 + 2.0 * PI);
+        assert_eq!(wrap(7.0 * PI), 7.0 * PI - 2.0 * PI - 2.0 * PI - 2.0 * PI);
         let p = kinematics(pose(0.0, 0.0, PI - 0.05), Motors::new(-10, 10), None);
-        assert!(p.alpha > -PI && p.alpha <= PI && p.alpha < 0.0);
+        assert!(p.alpha >= -PI && p.alpha <= PI && p.alpha < 0.0);
     }
 
     #[test]
-    fn noise_scales_motion_within_its_ranges() {
+    fn noise_factors_are_ksims_steps_of_a_thousandth() {
         let mut rng = crate::seed::Seed::new(3).rng();
+        let mut seen = std::collections::BTreeSet::new();
+        for _ in 0..5000 {
+            let n = factor(&mut rng, MOTION_NOISE);
+            let k = ((n - 0.9) * 1000.0).round();
+            assert_eq!(n, 0.9 + k / 1000.0);
+            assert!((0.0..200.0).contains(&k), "{n}");
+            seen.insert(k as u32);
+            let t = factor(&mut rng, TURN_NOISE);
+            assert!((0.95..=1.0491).contains(&t), "{t}");
+        }
+        assert_eq!((seen.first(), seen.last()), (Some(&0), Some(&199)));
         for _ in 0..1000 {
             let p = kinematics(pose(0.0, 0.0, 0.0), Motors::new(10, 10), Some(&mut rng));
             assert!((4.5..5.5).contains(&p.x), "{}", p.x);
@@ -201,13 +232,19 @@ mod tests {
     }
 
     #[test]
-    fn the_probe_ahead_follows_the_heading() {
-        assert_eq!(fore_and_aft(FRAC_PI_2), (2, 6)); // facing north
-        assert_eq!(fore_and_aft(0.0), (4, 0)); // east
-        assert_eq!(fore_and_aft(PI), (0, 4)); // west
-        assert_eq!(fore_and_aft(-FRAC_PI_2), (6, 2)); // south
-        assert_eq!(fore_and_aft(FRAC_PI_4 + 0.1), (3, 7)); // north-east
-        assert_eq!(fore_and_aft(-3.0 * FRAC_PI_4), (7, 3)); // south-west
+    fn the_undoing_probes_are_ksims_mirrored_and_truncated_index() {
+        assert_eq!(undoing_probes(FRAC_PI_2), (2, 6)); // north: north and south
+        assert_eq!(undoing_probes(0.0), (0, 4)); // east: west and east
+        assert_eq!(undoing_probes(PI), (4, 0)); // west
+        assert_eq!(undoing_probes(-PI), (5, 1)); // (short)(-3.5) = -3
+        // South: (short)(0.5 - 2) = -1, so south-west and north-east, not south and north.
+        assert_eq!(undoing_probes(-FRAC_PI_2), (7, 3));
+        // North-east: the index runs the other way, so north-west and south-east.
+        assert_eq!(undoing_probes(FRAC_PI_4 + 0.1), (1, 5));
+        assert_eq!(undoing_probes(-3.0 * FRAC_PI_4), (6, 2));
+        // Truncation toward zero: h = 0 from -3 pi/8 to pi/8.
+        assert_eq!(undoing_probes(-0.35 * PI), (0, 4));
+        assert_eq!(undoing_probes(-0.38 * PI), (7, 3));
     }
 
     fn smooth() -> World {
@@ -220,7 +257,7 @@ mod tests {
         // Facing west towards the left wall's face at x = 380; the west probe is 30 mm out.
         let old = pose(412.5, 500.0, PI);
         let new = kinematics(old, Motors::new(10, 10), None);
-        assert_eq!(collide(w.bitmap(), old, new), old);
+        assert_eq!(collide(w.bitmap(), old, new, false), old);
     }
 
     #[test]
@@ -231,7 +268,7 @@ mod tests {
         assert!(probes_clear(w.bitmap(), old.x, old.y));
         let new = kinematics(old, Motors::new(10, 10), None);
         assert!(!probes_clear(w.bitmap(), new.x, new.y));
-        let after = collide(w.bitmap(), old, new);
+        let after = collide(w.bitmap(), old, new, false);
         assert_eq!((after.x, after.y, after.alpha), (412.0, 500.0, new.alpha));
     }
 
@@ -240,6 +277,25 @@ mod tests {
         let w = smooth();
         let old = pose(500.0, 500.0, 1.0);
         let new = kinematics(old, Motors::new(7, 3), None);
-        assert_eq!(collide(w.bitmap(), old, new), new);
+        assert_eq!(collide(w.bitmap(), old, new, false), new);
+        assert_eq!(collide(w.bitmap(), old, new, true), new);
+    }
+
+    #[test]
+    fn ksim_keeps_a_slide_onto_a_wall_and_the_option_refuses_it() {
+        let w = smooth();
+        // The west probe is on the left wall already (pixel 189 is wall): the slide 1 mm
+        // east leaves it there.
+        let old = pose(408.5, 500.0, FRAC_PI_2);
+        assert!(!probes_clear(w.bitmap(), old.x, old.y));
+        let new = kinematics(old, Motors::new(10, 10), None);
+        let ksim = collide(w.bitmap(), old, new, false);
+        assert_eq!((ksim.x, ksim.y, ksim.alpha), (409.5, 500.0, new.alpha));
+        assert!(!probes_clear(w.bitmap(), ksim.x, ksim.y));
+        let refused = collide(w.bitmap(), old, new, true);
+        assert_eq!(
+            (refused.x, refused.y, refused.alpha),
+            (408.5, 500.0, new.alpha)
+        );
     }
 }

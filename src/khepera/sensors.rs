@@ -5,10 +5,11 @@
 //! occupied when its pixel is wall, or when the pixel's centre lies inside the box.
 
 use super::robot::Pose;
-use super::world::{Bitmap, PIXEL, PIXELS, pixel_centre, pixel_of};
+use super::robot::{factor, wrap};
+use super::world::{Bitmap, PIXEL, pixel_centre, pixel_of};
 use crate::seed::Rng;
 use rand::RngExt;
-use std::f64::consts::FRAC_1_SQRT_2;
+use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, FRAC_PI_4, PI};
 
 /// The number of sensors. [ksim]
 pub const SENSORS: usize = 8;
@@ -16,17 +17,31 @@ pub const SENSORS: usize = 8;
 /// The largest reading. [ksim]
 pub const MAX_READING: u16 = 1023;
 
-/// Sensor poses in the robot frame (x forward, y to the robot's left), mm, and the cosine and
-/// sine of their directions (+90, +45, 0, 0, -45, -90, 180, 180 degrees). [ksim]
-const POSES: [(f64, f64, f64, f64); SENSORS] = [
-    (9.5, 23.0, 0.0, 1.0),
-    (18.0, 17.5, FRAC_1_SQRT_2, FRAC_1_SQRT_2),
-    (24.5, 5.5, 1.0, 0.0),
-    (24.5, -5.5, 1.0, 0.0),
-    (18.0, -17.5, FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
-    (9.5, -23.0, 0.0, -1.0),
-    (-23.0, -9.5, -1.0, 0.0),
-    (-23.0, 9.5, -1.0, 0.0),
+/// Sensor poses in the robot frame (x forward, y to the robot's left), mm, and their
+/// directions: +90, +45, 0, 0, -45, -90, 180, 180 degrees, as KSim writes them (`M_PI/2.0`,
+/// `M_PI/4.0`, ...). [ksim]
+const POSES: [(f64, f64, f64); SENSORS] = [
+    (9.5, 23.0, FRAC_PI_2),
+    (18.0, 17.5, FRAC_PI_4),
+    (24.5, 5.5, 0.0),
+    (24.5, -5.5, 0.0),
+    (18.0, -17.5, -FRAC_PI_4),
+    (9.5, -23.0, -FRAC_PI_2),
+    (-23.0, -9.5, PI),
+    (-23.0, 9.5, PI),
+];
+
+/// The cosine and sine of each sensor's direction relative to the robot's, for the
+/// angle-sum identities of the shortcuts (which only bound where samples can land).
+const TURNS: [(f64, f64); SENSORS] = [
+    (0.0, 1.0),
+    (FRAC_1_SQRT_2, FRAC_1_SQRT_2),
+    (1.0, 0.0),
+    (1.0, 0.0),
+    (FRAC_1_SQRT_2, -FRAC_1_SQRT_2),
+    (0.0, -1.0),
+    (-1.0, 0.0),
+    (-1.0, 0.0),
 ];
 
 /// The 3 rays of 5 samples: (sx, sy, value) in pixels relative to the sensor's pixel and
@@ -57,8 +72,9 @@ pub const RAYS: [[(i8, i8, u16); 5]; 3] = [
 
 /// Below this sum a noisy reading is replaced by uniform background noise 0..=6. [ksim]
 const NOISE_FLOOR: u32 = 7;
-/// A noisy reading is scaled by a factor uniform in [0.9, 1.1). [ksim]
-const READING_NOISE: (f64, f64) = (0.9, 1.1);
+/// A noisy reading is scaled by `0.9 + k / 10000` with k uniform in 0..2000 (KSim's
+/// `0.90 + Rnd(2000) / 10000.0`), then truncated. [ksim]
+const READING_NOISE: (f64, u32, f64) = (0.9, 2000, 10000.0);
 
 /// The movable box as the sensors see it: a disc.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -83,15 +99,25 @@ const RAY_BOUNDS: [(f64, f64, f64, f64); 3] = [
     (2.0, 9.0, 2.0, 20.0),
 ];
 
+/// The pixel of sample (sx, sy) of a sensor on pixel (px, py) whose direction has cosine
+/// `c` and sine `s`: KSim's `x + (short)(sy * cos a + sx * sin a)`, `y + (short)(sx * cos a
+/// - sy * sin a)`. The offset is truncated toward zero, then added to the sensor's pixel.
+/// [ksim] (Truncating the sum instead moves a negative offset by a pixel and breaks the
+/// mirror symmetry of the sensors.)
+#[inline(always)]
+pub fn sample_pixel(px: i32, py: i32, c: f64, s: f64, sx: f64, sy: f64) -> (i32, i32) {
+    (px + (sy * c + sx * s) as i32, py + (sx * c - sy * s) as i32)
+}
+
 /// For each sample, the smallest clearance (see [`Bitmap::clearance`]) at which it cannot
 /// land on a wall. From the sensor's pixel, the sample's pixel lies at most
-/// ceil(|(sx, sy)|) pixels away along either axis (rotation keeps the length; truncation
-/// adds less than one), so a wall that near must be at least that near.
+/// floor(|(sx, sy)|) pixels away along either axis (rotation keeps the length, truncating
+/// the offset toward zero only shortens it), so a wall that near must be at least that near.
 const fn wall_free_at(sx: i8, sy: i8) -> u8 {
-    // The ceiling of the Euclidean length, by integer search (const fn has no sqrt).
+    // The floor of the Euclidean length, by integer search (const fn has no sqrt).
     let sq = (sx as i32) * (sx as i32) + (sy as i32) * (sy as i32);
     let mut n = 0;
-    while n * n < sq {
+    while (n + 1) * (n + 1) <= sq {
         n += 1;
     }
     (n + 1) as u8
@@ -115,9 +141,10 @@ const fn wall_free_table() -> [[u8; 5]; 3] {
 const WALL_FREE: [[u8; 5]; 3] = wall_free_table();
 
 /// Each ray's samples lie within a radius of a centre point, in the sample frame, pixels:
-/// (centre sx, centre sy, radius). A ray whose centre's pixel has a clearance beyond the
-/// radius plus one (truncation moves a sample's pixel by under one pixel against the
-/// centre's) can meet no wall: this is what skips the rays pointing away from a wall.
+/// (centre sx, centre sy, radius). A sample's pixel and the centre's (both found by
+/// [`sample_pixel`]) each lie within one pixel of their exact points along either axis, so a
+/// ray whose centre's pixel has a clearance of at least the radius plus two can meet no
+/// wall: this is what skips the rays pointing away from a wall.
 const RAY_FANS: [(f64, f64, f64); 3] = [(-5.5, 11.0, 9.7), (0.0, 17.5, 11.5), (5.5, 11.0, 9.7)];
 
 /// The fan of samples in the sample frame: how far out from the sensor its centre lies, and
@@ -125,23 +152,27 @@ const RAY_FANS: [(f64, f64, f64); 3] = [(-5.5, 11.0, 9.7), (0.0, 17.5, 11.5), (5
 /// from (0, 14.5); every other lies nearer.
 const FAN: (f64, f64) = (14.5, 14.5);
 
-/// From a sensor's pixel, every sample's pixel lies within 29 + 1 pixels along either axis
-/// (the farthest sample is 29 pixels out; truncation adds under one), so a sensor whose
-/// clearance (see [`Bitmap::clearance`]) is beyond this sees no wall.
-const WALL_REACH: u8 = 30;
+/// From a sensor's pixel, every sample's pixel lies within 29 pixels along either axis (the
+/// farthest sample is 29 pixels out; truncating its offset only shortens it), so a sensor
+/// whose clearance (see [`Bitmap::clearance`]) is beyond this sees no wall.
+const WALL_REACH: u8 = 29;
 
-/// A sample's pixel centre lies within this many pixels of the sample's exact point (half a
-/// pixel's diagonal), so a sample farther than the box's radius plus this from its centre
-/// cannot see the box.
-const CENTRE_SLACK: f64 = std::f64::consts::FRAC_1_SQRT_2;
+/// A sample's pixel centre lies within this many pixels of the sample's exact point: along
+/// either axis its pixel is the exact point truncated toward zero (within one pixel of it),
+/// and the centre is half a pixel on, so within 1.5 pixels along each axis (plus a margin
+/// for the shortcuts' direction, which the identities give within 1e-15 of KSim's). A sample
+/// farther than the box's radius plus this from its centre cannot see the box.
+const CENTRE_SLACK: f64 = 1.5 * std::f64::consts::SQRT_2 + 1e-9;
 
 /// The noiseless sum of sensor `k`'s three rays, for a robot at `pose` whose heading has
 /// sine `sin_a` and cosine `cos_a`.
 ///
-/// The result is exactly KSim's rule; the tests in it only skip samples that provably cannot
-/// hit: samples nearer to the sensor than the walls' clearance test no wall pixel, and
-/// samples far from the box (measured in the sample frame, where the table's offsets are
-/// exact) test no box.
+/// The result is exactly KSim's rule (`InitSensors`, `IRSensorDistanceValue`): the sensor's
+/// position truncated to whole mm and halved to a pixel, its direction `alpha + a_k`
+/// normalised and its cosine and sine taken of that angle, each sample placed by
+/// [`sample_pixel`]. The tests in it only skip samples that provably cannot hit: samples
+/// nearer to the sensor than the walls' clearance test no wall pixel, and samples far from
+/// the box (measured in the sample frame, where the table's offsets are exact) test no box.
 #[inline(always)]
 pub fn raw_reading(
     bitmap: &Bitmap,
@@ -151,33 +182,26 @@ pub fn raw_reading(
     cos_a: f64,
     k: usize,
 ) -> u32 {
-    let (xi, yi, ca, sa) = POSES[k];
+    let (xi, yi, turn) = POSES[k];
     let xs = pose.x - yi * sin_a + xi * cos_a;
     let ys = pose.y - yi * cos_a - xi * sin_a;
     let (px, py) = pixel_of(xs, ys);
-    // The sensor's direction alpha + a_k, by the angle-sum identities.
-    let c = cos_a * ca - sin_a * sa;
-    let s = sin_a * ca + cos_a * sa;
+    // The sensor's direction by the angle-sum identities, for the shortcuts' bounds only.
+    let (tc, ts) = TURNS[k];
+    let c = cos_a * tc - sin_a * ts;
+    let s = sin_a * tc + cos_a * ts;
     let (fx, fy) = (f64::from(px), f64::from(py));
     // The box's centre in the sample frame, pixels: the inverse of the sample rotation.
-    // (A sample lands on the pixel holding fx + its offset, whose centre is within half a
-    // pixel of that point along each axis: hence the slack below.)
     let (dx, dy) = (the_box.x / PIXEL - fx, the_box.y / PIXEL - fy);
     let (box_sx, box_sy) = (dx * s + dy * c, dx * c - dy * s);
-    // Near the world's edge a sample's coordinates may be negative, where truncation moves
-    // its pixel by up to a whole pixel: there every sample tests the box.
-    let edge = i32::from(WALL_REACH) + 1;
-    let inland = (edge..PIXELS - edge).contains(&px) && (edge..PIXELS - edge).contains(&py);
-    let box_reach = if inland {
-        the_box.r / PIXEL + CENTRE_SLACK
-    } else {
-        f64::INFINITY
-    };
+    let box_reach = the_box.r / PIXEL + CENTRE_SLACK;
     let clearance = bitmap.clearance(px, py);
     let box_near_fan = box_sx.powi(2) + (box_sy - FAN.0).powi(2) < (box_reach + FAN.1).powi(2);
     if !box_near_fan && clearance > WALL_REACH {
         return 0;
     }
+    // KSim's direction, for the samples: cosine and sine of the normalised angle.
+    let (exact_s, exact_c) = wrap(pose.alpha + turn).sin_cos();
     let mut sum = 0;
     for (r, ray) in RAYS.iter().enumerate() {
         let (x0, x1, y0, y1) = RAY_BOUNDS[r];
@@ -190,9 +214,8 @@ pub fn raw_reading(
         let mut walls_near_ray = clearance < WALL_FREE[r][4];
         if walls_near_ray {
             let (cx, cy, radius) = RAY_FANS[r];
-            let ci = (fx + cy * c + cx * s) as i32;
-            let cj = (fy + cx * c - cy * s) as i32;
-            walls_near_ray = f64::from(bitmap.clearance(ci, cj)) <= radius + 1.0;
+            let (ci, cj) = sample_pixel(px, py, c, s, cx, cy);
+            walls_near_ray = f64::from(bitmap.clearance(ci, cj)) < radius + 2.0;
         }
         if !walls_near_ray && !box_near_ray {
             continue;
@@ -205,8 +228,7 @@ pub fn raw_reading(
             if !walls && !box_near {
                 continue;
             }
-            let i = (fx + sy * c + sx * s) as i32;
-            let j = (fy + sx * c - sy * s) as i32;
+            let (i, j) = sample_pixel(px, py, exact_c, exact_s, sx, sy);
             if (walls && bitmap.occupied(i, j)) || (box_near && the_box.covers_pixel(i, j)) {
                 sum += u32::from(value);
                 break;
@@ -229,8 +251,7 @@ fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
     } else if sum >= cap {
         MAX_READING
     } else {
-        let f: f64 = rng.random_range(READING_NOISE.0..READING_NOISE.1);
-        ((f64::from(sum) * f) as u32).min(cap) as u16
+        ((f64::from(sum) * factor(rng, READING_NOISE)) as u32).min(cap) as u16
     }
 }
 
@@ -316,7 +337,7 @@ mod tests {
                 alpha: 0.0,
             };
             for k in [2, 3] {
-                let (xi, _, _, _) = POSES[k];
+                let (xi, _, _) = POSES[k];
                 let (px, _) = pixel_of(x + xi, 500.0);
                 let want = expected_from_table(px, 310);
                 let got = raw_reading(w.bitmap(), &FAR_BOX, pose, 0.0, 1.0, k);
@@ -363,22 +384,29 @@ mod tests {
         assert_eq!(none, [0; 8]);
     }
 
-    /// KSim's rule without any of the shortcuts: every sample of every ray, in order.
+    /// KSim's rule without any of the shortcuts, written out from `InitSensors` and
+    /// `IRSensorDistanceValue`: every sample of every ray, in order, the direction's cosine
+    /// and sine taken of the normalised angle.
     fn plain_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u32 {
-        let (sin_a, cos_a) = pose.alpha.sin_cos();
-        let (xi, yi, ca, sa) = POSES[k];
-        let xs = pose.x - yi * sin_a + xi * cos_a;
-        let ys = pose.y - yi * cos_a - xi * sin_a;
-        let (px, py) = pixel_of(xs, ys);
-        let (c, s) = (cos_a * ca - sin_a * sa, sin_a * ca + cos_a * sa);
-        let (fx, fy) = (f64::from(px), f64::from(py));
+        let (xi, yi, turn) = POSES[k];
+        let xc = (pose.x - yi * pose.alpha.sin() + xi * pose.alpha.cos()) as i32;
+        let yc = (pose.y - yi * pose.alpha.cos() - xi * pose.alpha.sin()) as i32;
+        let (px, py) = (xc / 2, yc / 2);
+        let mut a = pose.alpha + turn;
+        while a > PI {
+            a -= 2.0 * PI;
+        }
+        while a < -PI {
+            a += 2.0 * PI;
+        }
+        let (c, s) = (a.cos(), a.sin());
         RAYS.iter()
             .map(|ray| {
                 ray.iter()
                     .find(|&&(sx, sy, _)| {
                         let (sx, sy) = (f64::from(sx), f64::from(sy));
-                        let i = (fx + sy * c + sx * s) as i32;
-                        let j = (fy + sx * c - sy * s) as i32;
+                        let i = px + (sy * c + sx * s) as i32;
+                        let j = py + (sx * c - sy * s) as i32;
                         bitmap.occupied(i, j) || the_box.covers_pixel(i, j)
                     })
                     .map_or(0, |&(_, _, v)| u32::from(v))
@@ -394,10 +422,21 @@ mod tests {
         let mut seen = 0;
         for _ in 0..20_000 {
             // Robots anywhere in the corridor and beyond its walls' faces, the box near them.
-            let pose = Pose {
-                x: rng.random_range(330.0..670.0),
-                y: rng.random_range(20.0..980.0),
-                alpha: rng.random_range(-PI..PI),
+            // A quarter of them on whole or half mm, facing a multiple of pi/8, where
+            // offsets land on whole pixels and truncation is at its most delicate.
+            let grid = rng.random_range(0..4) == 0;
+            let pose = if grid {
+                Pose {
+                    x: f64::from(rng.random_range(660..1340)) / 2.0,
+                    y: f64::from(rng.random_range(40..1960)) / 2.0,
+                    alpha: f64::from(rng.random_range(-7..=8)) * PI / 8.0,
+                }
+            } else {
+                Pose {
+                    x: rng.random_range(330.0..670.0),
+                    y: rng.random_range(20.0..980.0),
+                    alpha: rng.random_range(-PI..PI),
+                }
             };
             let (d, a): (f64, f64) = (rng.random_range(20.0..110.0), rng.random_range(-PI..PI));
             let the_box = Disc {

@@ -110,7 +110,7 @@ fn run<C: Controller + ?Sized>(
         let readings = sensors::read(bitmap, &disc, robot, noise.then_some(&mut rng));
         let motors = controller.act(&readings).clamped();
         let moved = kinematics(robot, motors, noise.then_some(&mut rng));
-        let moved = collide(bitmap, robot, moved);
+        let moved = collide(bitmap, robot, moved, world.refuse_blocked_slides());
         (robot, the_box) = push(world, robot, the_box, moved);
         if let Some(t) = trace.as_deref_mut() {
             t.record(robot, the_box);

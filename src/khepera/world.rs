@@ -420,6 +420,11 @@ impl World {
         self.params.noise
     }
 
+    /// Whether a wall slide that leaves a probe on a wall is refused (not KSim's rule).
+    pub fn refuse_blocked_slides(&self) -> bool {
+        self.params.refuse_blocked_slides
+    }
+
     /// The side wall nearest to a point, for the box's friction against it.
     pub fn side(&self, x: f64) -> Side {
         if x < 0.5 * (self.params.corridor_left + self.params.corridor_right) {

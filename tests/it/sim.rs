@@ -93,18 +93,28 @@ fn the_same_seed_gives_the_same_trace_and_another_seed_another() {
     assert_ne!(bits(&a.1), bits(&c.1));
 }
 
+/// How near a wall pixel the robot's centre may be for the next step to be free of wall
+/// collisions: the probes sit 30 mm out, a step moves at most 5 mm, and a pixel's centre is
+/// within 1.5 mm of any point of it.
+const COLLISION_FREE: f64 = 30.0 + 5.0 + 1.5;
+
 #[test]
-fn constant_drives_mirror_each_other_between_k_and_8_minus_k() {
+fn constant_drives_mirror_each_other_between_k_and_8_minus_k_until_a_wall_collision() {
+    // KSim's wall collisions are not mirror-symmetric (its undoing probes' index runs the
+    // other way round from the heading), so the trajectories are compared until the robot
+    // comes near enough to a wall to touch it; the sensors, the motors and the box are.
     let mut p = WorldParams::default().with_smooth_walls();
     p.noise = false;
     let w = World::new(&p).unwrap();
     let centre = 0.5 * (p.corridor_left + p.corridor_right);
     let pixel = islands::khepera::PIXEL;
     let drives = [(10, 10), (10, 8), (6, 10), (10, 3), (-4, 9), (10, -2)];
+    let (mut compared, mut all) = (0, 0);
     for k in 0..9 {
         for &(l, r) in &drives {
             let (_, a) = traced_trial(&w, &mut constant(l, r), position(k), Seed::new(0));
             let (_, b) = traced_trial(&w, &mut constant(r, l), position(8 - k), Seed::new(0));
+            all += a.robot.len();
             for step in 0..a.robot.len() {
                 let (ra, rb) = (a.robot[step], b.robot[step]);
                 let (ba, bb) = (a.boxes[step], b.boxes[step]);
@@ -119,9 +129,65 @@ fn constant_drives_mirror_each_other_between_k_and_8_minus_k() {
                     "box x: {what}"
                 );
                 assert!((ba.1 - bb.1).abs() <= pixel, "box y: {what}");
+                compared += 1;
+                let near =
+                    |q: islands::khepera::Pose| w.bitmap().disc_hits_wall(q.x, q.y, COLLISION_FREE);
+                if near(ra) || near(rb) {
+                    break;
+                }
             }
         }
     }
+    assert!(
+        compared * 2 > all,
+        "only {compared} of {all} steps compared"
+    );
+}
+
+#[test]
+fn the_sensors_mirror_each_other_exactly_across_the_corridor() {
+    // Sensor k of a robot at (x, y) facing alpha reads what the mirrored sensor reads at
+    // (1000 - x, y) facing pi - alpha, on smooth walls (KSim truncates each sample's offset
+    // toward zero, and -offset truncates to minus the same pixel count).
+    use islands::khepera::sensors::{Disc, read};
+    use rand::RngExt;
+    const MIRROR: [usize; SENSORS] = [5, 4, 3, 2, 1, 0, 7, 6];
+    let p = WorldParams::default().with_smooth_walls();
+    let w = World::new(&p).unwrap();
+    let size = 2.0 * 0.5 * (p.corridor_left + p.corridor_right);
+    let mut rng = Seed::new(21).rng();
+    let (mut readings, mut differ, mut seen) = (0, 0, 0);
+    while readings < 80_000 {
+        let pose = islands::khepera::Pose {
+            x: rng.random_range(390.0..610.0),
+            y: rng.random_range(70.0..930.0),
+            alpha: rng.random_range(-std::f64::consts::PI..std::f64::consts::PI),
+        };
+        if w.bitmap().disc_hits_wall(pose.x, pose.y, 27.5) {
+            continue;
+        }
+        let mirrored = islands::khepera::Pose {
+            x: size - pose.x,
+            alpha: islands::khepera::wrap_angle(std::f64::consts::PI - pose.alpha),
+            ..pose
+        };
+        let far = |q: islands::khepera::Pose| Disc {
+            x: q.x,
+            y: q.y + 2000.0,
+            r: 1.0,
+        };
+        let a = read(w.bitmap(), &far(pose), pose, None);
+        let b = read(w.bitmap(), &far(mirrored), mirrored, None);
+        for k in 0..SENSORS {
+            readings += 1;
+            differ += usize::from(a[k] != b[MIRROR[k]]);
+            seen += usize::from(a[k] > 0);
+        }
+    }
+    // Rounding in cos(pi - alpha) may move a sample that lies within 1e-15 of a pixel's
+    // edge: allow one reading in ten thousand.
+    assert!(differ * 10_000 <= readings, "{differ} of {readings} differ");
+    assert!(seen * 10 > readings, "only {seen} readings saw a wall");
 }
 
 /// A controller that replays a fixed sequence of commands, each held for some steps.
@@ -141,21 +207,35 @@ impl Controller for Replay {
     }
 }
 
+/// How near a wall pixel's centre the robot's centre may come, mm. KSim's collision rule
+/// keeps a wall slide even when it leaves a probe (30 mm out) on a wall, and a turned brick's
+/// corner can come between two probes; over every constant drive and 20,000 random drives
+/// the robot's centre came no nearer than 18.4 mm to a wall pixel in the rough default world.
+const ROBOT_WALL_CLEARANCE: f64 = 15.0;
+
 /// Check the contact invariants after every step of a trace; say whether the box came
-/// within a pixel of a wall (so that callers can tell the walls were really tested).
+/// within a pixel of a wall (so that callers can tell the walls were really tested). On
+/// smooth walls no probe of the robot ever ends a step on a wall; on rough ones the robot's
+/// centre keeps [`ROBOT_WALL_CLEARANCE`].
 fn check_invariants(w: &World, trace: &islands::khepera::Trace) -> Result<bool, String> {
     let r = w.box_radius();
+    let smooth = w.params().left_wall.pattern == "." && w.params().right_wall.pattern == ".";
     let mut touched = false;
     for (step, (p, b)) in trace.robot.iter().zip(&trace.boxes).enumerate() {
         let (i, j) = pixel_of(p.x, p.y);
-        if w.bitmap().occupied(i, j) {
-            return Err(format!("robot centre in a wall at step {step}"));
+        if w.bitmap().disc_hits_wall(p.x, p.y, ROBOT_WALL_CLEARANCE) {
+            return Err(format!(
+                "robot centre within {ROBOT_WALL_CLEARANCE} mm of a wall at step {step}"
+            ));
         }
-        if PROBES
-            .iter()
-            .any(|&(dx, dy)| w.bitmap().occupied(i + dx, j + dy))
+        if smooth
+            && PROBES
+                .iter()
+                .any(|&(dx, dy)| w.bitmap().occupied(i + dx, j + dy))
         {
-            return Err(format!("a probe of the robot in a wall at step {step}"));
+            return Err(format!(
+                "a probe of the robot in a smooth wall at step {step}"
+            ));
         }
         if w.bitmap().disc_hits_wall(b.0, b.1, r) {
             return Err(format!("box in a wall at step {step}: {b:?}"));
@@ -175,7 +255,7 @@ fn check_invariants(w: &World, trace: &islands::khepera::Trace) -> Result<bool, 
 }
 
 #[test]
-fn every_constant_drive_keeps_robot_and_box_out_of_the_walls() {
+fn every_constant_drive_keeps_robot_and_box_off_the_walls() {
     // Slots near the walls, so that constant drives press the box against them.
     let w = World::new(&WorldParams {
         robot_slot_offset: 70.0,
@@ -216,7 +296,7 @@ proptest! {
     #![proptest_config(ProptestConfig::with_cases(300))]
 
     #[test]
-    fn random_drives_never_end_a_step_in_a_wall_nor_push_the_box_into_one(
+    fn random_drives_keep_the_robot_off_the_walls_and_push_no_box_into_one(
         commands in segments(),
         k in 0..9usize,
         seed in any::<u64>(),
