@@ -100,10 +100,10 @@ const RAY_BOUNDS: [(f64, f64, f64, f64); 3] = [
 ];
 
 /// The pixel of sample (sx, sy) of a sensor on pixel (px, py) whose direction has cosine
-/// `c` and sine `s`: KSim's `x + (short)(sy * cos a + sx * sin a)`, `y + (short)(sx * cos a
-/// - sy * sin a)`. The offset is truncated toward zero, then added to the sensor's pixel.
-/// [ksim] (Truncating the sum instead moves a negative offset by a pixel and breaks the
-/// mirror symmetry of the sensors.)
+/// `c` and sine `s`: KSim's `x + (short)(sy * cos a + sx * sin a)` and
+/// `y + (short)(sx * cos a - sy * sin a)`. The offset is truncated toward zero, then added
+/// to the sensor's pixel. [ksim] (Truncating the sum instead moves a negative offset by a
+/// pixel and breaks the mirror symmetry of the sensors.)
 #[inline(always)]
 pub fn sample_pixel(px: i32, py: i32, c: f64, s: f64, sx: f64, sy: f64) -> (i32, i32) {
     (px + (sy * c + sx * s) as i32, py + (sx * c - sy * s) as i32)
