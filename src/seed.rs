@@ -55,6 +55,14 @@ impl Seed {
     }
 }
 
+/// FNV-1a (Fowler, Noll and Vo), 64 bits: a stable digest of bytes, for names in the seed
+/// tree and for the digests that tests pin down.
+pub fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {
+    bytes.into_iter().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -60,9 +60,7 @@ impl std::fmt::Debug for Experiment {
 /// An arm's key in the seed tree: FNV-1a of its name, so that adding or renaming one arm
 /// leaves the others' runs as they were.
 fn arm_key(name: &str) -> u64 {
-    name.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3)
-    })
+    crate::seed::fnv1a(name.bytes())
 }
 
 impl Experiment {

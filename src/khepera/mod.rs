@@ -7,7 +7,7 @@
 
 mod params;
 mod pushing;
-mod robot;
+pub mod robot;
 pub mod sensors;
 mod trial;
 mod world;

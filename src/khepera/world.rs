@@ -153,6 +153,12 @@ impl Bitmap {
         }
     }
 
+    /// A digest of the wall pixels (FNV-1a of the bitmap's words), to tell whether two
+    /// bitmaps are the same.
+    pub fn digest(&self) -> u64 {
+        crate::seed::fnv1a(self.bits.iter().flat_map(|w| w.to_le_bytes()))
+    }
+
     /// Set every pixel whose centre lies inside the brick.
     fn draw(&mut self, brick: &Brick) {
         let corners = brick.corners();

@@ -2,4 +2,5 @@
 
 mod cli;
 mod experiment;
+mod ksim;
 mod sim;
