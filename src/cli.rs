@@ -13,14 +13,36 @@ use islands::khepera::{
 };
 use islands::network::{MirroredController, Topology};
 use islands::report::figure::{Panel, trajectories_svg};
-use islands::report::figures::write_figures;
-use islands::report::table::write_report;
+use islands::report::write_report;
 use islands::seed::Seed;
-use islands::stats::Summary;
+use islands::stats::Running;
 use islands::task::BoxPushing;
 use rayon::prelude::*;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+
+/// Standard output was closed by its reader (`islands ... | head -1`): the program ends
+/// quietly, with success, as other command-line tools do.
+#[derive(Debug, thiserror::Error)]
+#[error("standard output was closed")]
+pub struct ClosedPipe;
+
+/// Write data to standard output. A closed pipe is [`ClosedPipe`]; any other failure (a full
+/// disk) is an error naming standard output.
+fn emit(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Err(ClosedPipe.into()),
+        Err(e) => Err(anyhow::anyhow!("standard output: {e}")),
+    }
+}
+
+/// A note for the person at the terminal, on standard error; lost if that is closed.
+fn note(text: std::fmt::Arguments) {
+    let _ = writeln!(std::io::stderr(), "{text}");
+}
 
 #[derive(Parser)]
 #[command(
@@ -362,20 +384,41 @@ struct SimulateReport {
     box_displacement_mean: f64,
 }
 
+/// Trials summarised per parallel task of `simulate`, and tasks per round: the trials'
+/// summaries merge in this fixed order, so the figures are the same for any number of
+/// threads, in memory that does not grow with the trials.
+const TRIALS_PER_TASK: u64 = 1024;
+const TASKS_PER_ROUND: u64 = 256;
+
 fn simulate(a: SimulateArgs) -> Result<()> {
     let world = a.world.load()?;
     let (driver, label) = a.driver.load(None)?;
     let root = Seed::new(a.seed);
-    let outcomes: Vec<_> = (0..a.trials)
-        .into_par_iter()
-        .map_init(
-            || driver.clone(),
-            |d, i| trial(&world, d, a.position, root.child(i)),
-        )
-        .collect();
-    let fitness: Vec<f64> = outcomes.iter().map(|o| o.fitness).collect();
-    let boxes: Vec<f64> = outcomes.iter().map(|o| o.box_displacement).collect();
-    let (Some(f), Some(b)) = (Summary::of(&fitness), Summary::of(&boxes)) else {
+    let (mut fitness, mut boxes) = (Running::default(), Running::default());
+    let tasks = a.trials.div_ceil(TRIALS_PER_TASK);
+    for round in (0..tasks).step_by(TASKS_PER_ROUND as usize) {
+        let summaries: Vec<(Running, Running)> = (round..tasks.min(round + TASKS_PER_ROUND))
+            .into_par_iter()
+            .map_init(
+                || driver.clone(),
+                |d, task| {
+                    let (mut f, mut b) = (Running::default(), Running::default());
+                    let first = task * TRIALS_PER_TASK;
+                    for i in first..a.trials.min(first + TRIALS_PER_TASK) {
+                        let o = trial(&world, d, a.position, root.child(i));
+                        f.push(o.fitness);
+                        b.push(o.box_displacement);
+                    }
+                    (f, b)
+                },
+            )
+            .collect();
+        for (f, b) in &summaries {
+            fitness.merge(f);
+            boxes.merge(b);
+        }
+    }
+    let (Some(f), Some(b)) = (fitness.summary(), boxes.summary()) else {
         bail!("no trials were run");
     };
     let report = SimulateReport {
@@ -388,10 +431,10 @@ fn simulate(a: SimulateArgs) -> Result<()> {
         box_displacement_mean: b.mean,
     };
     if a.json {
-        println!("{}", serde_json::to_string(&report)?);
+        emit(&format!("{}\n", serde_json::to_string(&report)?))
     } else {
-        println!(
-            "position {}, {} trials of {label}: fitness mean {:.2}, sd {:.2}, min {:.2}, max {:.2}; box displacement mean {:.2} mm",
+        emit(&format!(
+            "position {}, {} trials of {label}: fitness mean {:.2}, sd {:.2}, min {:.2}, max {:.2}; box displacement mean {:.2} mm\n",
             report.position,
             report.trials,
             report.mean,
@@ -399,9 +442,8 @@ fn simulate(a: SimulateArgs) -> Result<()> {
             report.min,
             report.max,
             report.box_displacement_mean
-        );
+        ))
     }
-    Ok(())
 }
 
 fn draw(a: DrawArgs) -> Result<()> {
@@ -412,7 +454,7 @@ fn draw(a: DrawArgs) -> Result<()> {
     let title = format!("{label}, seed {}", a.seed);
     let svg = trajectories_svg(&world, &title, &panels);
     write_atomic(&a.out, svg.as_bytes()).context("cannot write the drawing")?;
-    eprintln!("wrote {}", a.out.display());
+    note(format_args!("wrote {}", a.out.display()));
     Ok(())
 }
 
@@ -520,8 +562,7 @@ fn evolve(a: EvolveArgs) -> Result<()> {
             })
             .collect(),
     };
-    println!("{}", serde_json::to_string(&report)?);
-    Ok(())
+    emit(&format!("{}\n", serde_json::to_string(&report)?))
 }
 
 /// A progress bar on stderr drawn by `template` after `{elapsed_precise} [{bar:40}] `, hidden
@@ -567,14 +608,13 @@ fn calibrate(a: CalibrateArgs) -> Result<()> {
     bar.finish_and_clear();
     let markdown = calibration::markdown(&result);
     write_atomic(&a.out.join("calibration.md"), markdown.as_bytes())?;
-    eprintln!(
+    note(format_args!(
         "{} candidates in {:.1} s; the best world is {}",
         result.candidates.len(),
         started.elapsed().as_secs_f64(),
         a.out.join("best-world.toml").display()
-    );
-    print!("{markdown}");
-    Ok(())
+    ));
+    emit(&markdown)
 }
 
 /// Run an experiment into `out`, with the command line's overrides, then report it.
@@ -602,23 +642,21 @@ fn run_experiment(experiment: Experiment, out: &Path, o: &RunOptions) -> Result<
     })??;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
-    eprintln!(
+    note(format_args!(
         "{} runs run, {} reused: {} episodes in {seconds:.1} s, {:.0} episodes/s",
         summary.runs_run,
         summary.runs_reused,
         summary.episodes,
         summary.episodes as f64 / seconds.max(1e-9)
-    );
+    ));
     report(out)
 }
 
 /// Table 1 and the figures of a results directory: files in it, the table on stdout.
 fn report(dir: &Path) -> Result<()> {
-    let markdown = write_report(dir)?;
-    let results = experiment::read_results(dir)?;
-    for path in write_figures(dir, &results)? {
-        eprintln!("wrote {}", path.display());
+    let report = write_report(dir)?;
+    for path in &report.written {
+        note(format_args!("wrote {}", path.display()));
     }
-    print!("{markdown}");
-    Ok(())
+    emit(&report.markdown)
 }

@@ -28,31 +28,106 @@ pub fn read_text(path: &Path) -> Result<String, FileError> {
     fs::read_to_string(path).map_err(|e| FileError::io(path, e))
 }
 
+/// Every temporary file this crate writes starts with this: a file being written, or left
+/// by a process that was killed while writing it. [`sweep_temporaries`] removes them.
+pub const TEMPORARY_PREFIX: &str = ".islands-tmp-";
+
+/// The lock file of a directory that [`lock_dir`] holds.
+pub const LOCK_FILE: &str = ".islands.lock";
+
 /// Write a file atomically: the bytes go to a temporary file beside it, which is flushed to
 /// disk and then renamed over the target, so a reader sees the old file or the new one,
 /// never a half-written one.
+///
+/// The temporary file has a random name and is created exclusively (`O_EXCL`), so nothing
+/// planted at a predictable name (a symbolic link, say) is followed or overwritten. Only a
+/// regular file is replaced: a target that is a directory, a device, a pipe, a socket or a
+/// symbolic link is refused, and left as it is.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
     let dir = match path.parent() {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let name = path
-        .file_name()
-        .ok_or_else(|| FileError::io(path, std::io::Error::other("not a file name")))?;
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(name);
-    tmp_name.push(format!(".tmp{}", std::process::id()));
-    let tmp = dir.join(tmp_name);
+    if path.file_name().is_none() {
+        return Err(FileError::io(
+            path,
+            std::io::Error::other("not a file name"),
+        ));
+    }
+    match fs::symlink_metadata(path) {
+        Ok(m) if !m.file_type().is_file() => {
+            return Err(FileError::io(
+                path,
+                std::io::Error::other("not a regular file: refusing to replace it"),
+            ));
+        }
+        Ok(_) => {}
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+        Err(e) => return Err(FileError::io(path, e)),
+    }
     let result = (|| {
-        let mut f = fs::File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        fs::rename(&tmp, path)
+        let mut tmp = tempfile::Builder::new()
+            .prefix(TEMPORARY_PREFIX)
+            .tempfile_in(dir)?;
+        tmp.write_all(bytes)?;
+        tmp.as_file().sync_all()?;
+        tmp.persist(path).map_err(|e| e.error)?;
+        Ok(())
     })();
-    result.map_err(|e| {
-        let _ = fs::remove_file(&tmp);
-        FileError::io(path, e)
-    })
+    result.map_err(|e| FileError::io(path, e))
+}
+
+/// Remove the temporary files (see [`TEMPORARY_PREFIX`]) directly in `dir`: what a killed
+/// writer left. Call it only while holding the directory's lock ([`lock_dir`]), so that no
+/// other writer's file is taken.
+pub fn sweep_temporaries(dir: &Path) -> Result<(), FileError> {
+    let entries = match fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
+        Err(e) => return Err(FileError::io(dir, e)),
+    };
+    for entry in entries {
+        let entry = entry.map_err(|e| FileError::io(dir, e))?;
+        let name = entry.file_name();
+        let is_file = entry.file_type().is_ok_and(|t| t.is_file());
+        if is_file && name.to_string_lossy().starts_with(TEMPORARY_PREFIX) {
+            let path = entry.path();
+            fs::remove_file(&path).map_err(|e| FileError::io(&path, e))?;
+        }
+    }
+    Ok(())
+}
+
+/// Whether `name` is one of this crate's own bookkeeping files: the lock or a temporary.
+pub fn is_bookkeeping(name: &std::ffi::OsStr) -> bool {
+    let name = name.to_string_lossy();
+    name == LOCK_FILE || name.starts_with(TEMPORARY_PREFIX)
+}
+
+/// An exclusive advisory lock on a directory, held until it is dropped.
+#[derive(Debug)]
+pub struct DirLock {
+    _file: fs::File,
+}
+
+/// Take the exclusive lock of `dir` (an advisory lock on its file [`LOCK_FILE`], created if
+/// missing), or fail at once if another process holds it.
+pub fn lock_dir(dir: &Path) -> Result<DirLock, FileError> {
+    let path = dir.join(LOCK_FILE);
+    let file = fs::OpenOptions::new()
+        .create(true)
+        .truncate(false)
+        .write(true)
+        .open(&path)
+        .map_err(|e| FileError::io(&path, e))?;
+    match file.try_lock() {
+        Ok(()) => Ok(DirLock { _file: file }),
+        Err(fs::TryLockError::WouldBlock) => Err(FileError::io(
+            dir,
+            std::io::Error::other("in use by another islands process; wait for it to end"),
+        )),
+        Err(fs::TryLockError::Error(e)) => Err(FileError::io(&path, e)),
+    }
 }
 
 #[cfg(test)]
@@ -67,6 +142,57 @@ mod tests {
         write_atomic(&p, b"two").unwrap();
         assert_eq!(read_text(&p).unwrap(), "two");
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn only_a_regular_file_is_replaced_and_no_link_is_followed() {
+        let dir = tempfile::tempdir().unwrap();
+        // A symbolic link at the target is refused, and its target is untouched.
+        let victim = dir.path().join("victim.txt");
+        fs::write(&victim, "precious").unwrap();
+        let link = dir.path().join("out.json");
+        std::os::unix::fs::symlink(&victim, &link).unwrap();
+        let e = write_atomic(&link, b"x").unwrap_err().to_string();
+        assert!(e.contains("out.json"), "{e}");
+        assert_eq!(read_text(&victim).unwrap(), "precious");
+        // A directory, and a device, are refused.
+        let sub = dir.path().join("sub");
+        fs::create_dir(&sub).unwrap();
+        assert!(write_atomic(&sub, b"x").is_err());
+        assert!(sub.is_dir());
+        assert!(write_atomic(Path::new("/dev/null"), b"x").is_err());
+        // Nothing is left behind.
+        let names: Vec<_> = fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names.len(), 3, "{names:?}");
+    }
+
+    #[test]
+    fn a_sweep_removes_temporaries_and_nothing_else() {
+        let dir = tempfile::tempdir().unwrap();
+        fs::write(dir.path().join(format!("{TEMPORARY_PREFIX}abc")), "half").unwrap();
+        fs::write(dir.path().join("run-000.json"), "{}").unwrap();
+        sweep_temporaries(dir.path()).unwrap();
+        let names: Vec<_> = fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, ["run-000.json"]);
+        sweep_temporaries(&dir.path().join("missing")).unwrap();
+    }
+
+    #[test]
+    fn a_locked_directory_is_refused_until_it_is_released() {
+        let dir = tempfile::tempdir().unwrap();
+        let held = lock_dir(dir.path()).unwrap();
+        let e = lock_dir(dir.path()).unwrap_err();
+        let why = std::error::Error::source(&e).unwrap().to_string();
+        assert!(why.contains("in use"), "{why}");
+        drop(held);
+        lock_dir(dir.path()).unwrap();
     }
 
     #[test]

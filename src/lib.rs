@@ -19,6 +19,7 @@ pub mod experiment;
 pub mod files;
 pub mod khepera;
 pub mod network;
+pub mod param;
 pub mod protocol;
 pub mod report;
 pub mod seed;

@@ -3,6 +3,7 @@
 mod cli;
 
 use clap::Parser;
+use std::io::Write;
 use std::process::ExitCode;
 
 /// The exit code of every failure: bad arguments, bad files, failed writes.
@@ -17,17 +18,35 @@ fn main() -> ExitCode {
             return ExitCode::SUCCESS;
         }
         Err(e) => {
-            eprintln!("{}", one_line(&e.to_string()));
+            let _ = writeln!(std::io::stderr(), "{}", one_line(&e.to_string()));
             return ExitCode::from(FAILURE);
         }
     };
     match cli.run() {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<cli::ClosedPipe>() => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {}", one_line(&format!("{e:#}")));
+            let _ = writeln!(std::io::stderr(), "error: {}", message(&e));
             ExitCode::from(FAILURE)
         }
     }
+}
+
+/// An error and its causes on one line, each said once: a cause whose message the line
+/// already holds (an error that prints its source) is not repeated.
+fn message(e: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in e.chain() {
+        let said = one_line(&cause.to_string());
+        if line.contains(&said) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&said);
+    }
+    line
 }
 
 /// Fold a message onto one line, dropping clap's usage and help hints.

@@ -135,21 +135,10 @@ pub enum Protocol {
     Seeded(Seeded),
 }
 
-/// A parameter out of range: its full key, its value and what it must be.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{key} = {value}: {expected}")]
-pub struct ParamError {
-    pub key: String,
-    pub value: String,
-    pub expected: String,
-}
+pub use crate::param::ParamError;
 
 fn refuse(key: impl Into<String>, value: impl ToString, expected: impl Into<String>) -> ParamError {
-    ParamError {
-        key: key.into(),
-        value: value.to_string(),
-        expected: expected.into(),
-    }
+    ParamError::new(key, value.to_string(), expected)
 }
 
 fn list(values: &[usize]) -> String {
@@ -168,9 +157,7 @@ impl Setup {
     }
 
     pub fn validate(&self) -> Result<(), ParamError> {
-        self.ea
-            .validate()
-            .map_err(|e| refuse(format!("ea.{}", e.key), e.value, e.expected))?;
+        self.ea.validate().map_err(|e| e.under("ea."))?;
         self.network
             .validate()
             .map_err(|_| refuse("network.hidden", self.network.hidden, "must be 1 to 32"))?;

@@ -40,6 +40,80 @@ impl Summary {
     }
 }
 
+/// A summary kept while values stream in, in constant memory: Welford's running mean and
+/// sum of squared deviations, merged by Chan, Golub and LeVeque's rule. The same values
+/// pushed and merged in the same order give the same bits.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Running {
+    n: u64,
+    mean: f64,
+    m2: f64,
+    min: f64,
+    max: f64,
+}
+
+impl Default for Running {
+    fn default() -> Self {
+        Running {
+            n: 0,
+            mean: 0.0,
+            m2: 0.0,
+            min: f64::INFINITY,
+            max: f64::NEG_INFINITY,
+        }
+    }
+}
+
+impl Running {
+    pub fn push(&mut self, x: f64) {
+        self.n += 1;
+        let d = x - self.mean;
+        self.mean += d / self.n as f64;
+        self.m2 += d * (x - self.mean);
+        self.min = self.min.min(x);
+        self.max = self.max.max(x);
+    }
+
+    /// Take in the values `other` summarises, as if pushed after these.
+    pub fn merge(&mut self, other: &Running) {
+        if other.n == 0 {
+            return;
+        }
+        if self.n == 0 {
+            *self = *other;
+            return;
+        }
+        let n = self.n + other.n;
+        let d = other.mean - self.mean;
+        let (a, b) = (self.n as f64, other.n as f64);
+        self.mean += d * b / n as f64;
+        self.m2 += other.m2 + d * d * a * b / n as f64;
+        self.n = n;
+        self.min = self.min.min(other.min);
+        self.max = self.max.max(other.max);
+    }
+
+    /// The number of values so far.
+    pub fn count(&self) -> u64 {
+        self.n
+    }
+
+    /// The summary so far; `None` before the first value.
+    pub fn summary(&self) -> Option<Summary> {
+        (self.n > 0).then(|| Summary {
+            n: usize::try_from(self.n).unwrap_or(usize::MAX),
+            mean: self.mean,
+            sd: if self.n > 1 {
+                (self.m2 / (self.n - 1) as f64).sqrt()
+            } else {
+                0.0
+            },
+            min: self.min,
+            max: self.max,
+        })
+    }
+}
+
 /// Ranks of `values`, 1-based, ties given the mean of the ranks they span.
 fn ranks(values: &[f64]) -> Vec<f64> {
     let mut order: Vec<usize> = (0..values.len()).collect();
@@ -200,6 +274,29 @@ fn normal_upper_tail(z: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_running_summary_agrees_with_the_whole_sample_and_merges() {
+        let values: Vec<f64> = (0..1000)
+            .map(|i| f64::from(i).sin() * 100.0 + 3.0)
+            .collect();
+        let whole = Summary::of(&values).unwrap();
+        let mut run = Running::default();
+        values.iter().for_each(|&v| run.push(v));
+        let mut halves = Running::default();
+        let mut second = Running::default();
+        values[..400].iter().for_each(|&v| halves.push(v));
+        values[400..].iter().for_each(|&v| second.push(v));
+        halves.merge(&second);
+        for s in [run.summary().unwrap(), halves.summary().unwrap()] {
+            assert_eq!((s.n, s.min, s.max), (whole.n, whole.min, whole.max));
+            assert!((s.mean - whole.mean).abs() < 1e-9 && (s.sd - whole.sd).abs() < 1e-9);
+        }
+        assert_eq!(Running::default().summary(), None);
+        let mut one = Running::default();
+        one.push(2.5);
+        assert_eq!(one.summary().unwrap().sd, 0.0);
+    }
 
     #[test]
     fn summary_of_a_small_sample() {

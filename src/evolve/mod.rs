@@ -45,6 +45,22 @@ pub type IslandTag = u16;
 /// individuals exceeds it. \[paper\]
 pub const PAPER_TARGET_FITNESS: f64 = 325.0;
 
+/// The largest population the EA takes: far beyond the paper's 90 (and 25 an island), and
+/// small enough for its members to fit in memory. [default]
+pub const MAX_POPULATION: usize = 100_000;
+
+/// The most trials of one individual per instance (re-trials, the best's, a final
+/// evaluation): the paper's largest is 100. [default]
+pub const MAX_TRIALS: u32 = 100_000;
+
+/// The widest weight range, initial or of a mutation: the paper's are 1 and 0.3. A weight
+/// moves by at most this per mutation, so weights stay finite in any run that fits in
+/// time. [default]
+pub const MAX_WEIGHT_RANGE: f64 = 1.0e6;
+
+/// The largest relative frequency of an operator (their sum must fit the draw). [default]
+pub const MAX_OPERATOR_WEIGHT: u32 = 1_000_000;
+
 /// Relative frequencies of the six operators; one is drawn per birth.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -80,11 +96,13 @@ impl Default for OperatorWeights {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct EaParams {
-    /// Relative frequencies of the operators. [paper: 2:2:1:1:1:1]
+    /// Relative frequencies of the operators, each 0 to [`MAX_OPERATOR_WEIGHT`], one at
+    /// least positive. [paper: 2:2:1:1:1:1]
     pub operator_weights: OperatorWeights,
     /// Biased weight mutation: probability that each weight changes. [paper: 0.1]
     pub weight_mutation_probability: f64,
-    /// Biased weight and nodes mutation: a weight changes by uniform(-r, r). [paper: 0.3]
+    /// Biased weight and nodes mutation: a weight changes by uniform(-r, r), r in
+    /// (0, [`MAX_WEIGHT_RANGE`]]. [paper: 0.3]
     pub weight_mutation_range: f64,
     /// Node existence mutation: probability of removing the node rather than activating it
     /// fully. [paper: 0.95]
@@ -93,19 +111,22 @@ pub struct EaParams {
     pub connectivity_flip_probability: f64,
     /// Initial individuals: probability that a gene is present. [paper: 0.5]
     pub initial_presence_probability: f64,
-    /// Initial individuals: weights are uniform(-r, r). [paper: 1]
+    /// Initial individuals: weights are uniform(-r, r), r in (0, [`MAX_WEIGHT_RANGE`]].
+    /// [paper: 1]
     pub initial_weight_range: f64,
-    /// Parents are the fittest of this many members drawn at random. [paper: 2]
+    /// Parents are the fittest of this many members drawn at random: 1 to the population.
+    /// [paper: 2]
     pub tournament_size: usize,
     /// A newborn replaces the most similar of this many members drawn at random, never the
-    /// best. [paper: 3]
+    /// best: 1 to the population less one. [paper: 3]
     pub crowding_factor: usize,
     /// An individual whose first-trial fitness exceeds this is re-evaluated over
     /// `retrials` trials per instance. [paper: 250]
     pub retrial_threshold: f64,
-    /// Trials per instance above the threshold. [paper: 10]
+    /// Trials per instance above the threshold: 1 to [`MAX_TRIALS`]. [paper: 10]
     pub retrials: u32,
-    /// Trials per instance of the population's best individual. [paper: 100]
+    /// Trials per instance of the population's best individual: 1 to [`MAX_TRIALS`].
+    /// [paper: 100]
     pub best_trials: u32,
 }
 
@@ -128,14 +149,7 @@ impl Default for EaParams {
     }
 }
 
-/// A parameter out of range: its key, its value and what it must be.
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{key} = {value}: {expected}")]
-pub struct ParamError {
-    pub key: &'static str,
-    pub value: String,
-    pub expected: &'static str,
-}
+pub use crate::param::ParamError;
 
 impl EaParams {
     /// Checks every parameter, so that nothing in the EA can fail or panic afterwards.
@@ -152,11 +166,19 @@ impl EaParams {
             check(
                 key,
                 value,
-                value.is_finite() && value > 0.0,
-                "must be a positive finite number",
+                value > 0.0 && value <= MAX_WEIGHT_RANGE,
+                format!("must be more than 0 and at most {MAX_WEIGHT_RANGE:e}"),
             )
         };
         let at_least_one = |key, value: u64| check(key, value, value >= 1, "must be at least 1");
+        let trials = |key, value: u32| {
+            check(
+                key,
+                value,
+                (1..=MAX_TRIALS).contains(&value),
+                format!("must be 1 to {MAX_TRIALS}"),
+            )
+        };
         let w = &self.operator_weights;
         let weights = [
             w.uniform_crossover,
@@ -171,6 +193,12 @@ impl EaParams {
             weights.map(|w| w.to_string()).join(":"),
             weights.iter().any(|&w| w > 0),
             "at least one weight must be positive",
+        )?;
+        check(
+            "operator_weights",
+            weights.map(|w| w.to_string()).join(":"),
+            weights.iter().all(|&w| w <= MAX_OPERATOR_WEIGHT),
+            format!("each weight must be at most {MAX_OPERATOR_WEIGHT}"),
         )?;
         probability(
             "weight_mutation_probability",
@@ -187,33 +215,39 @@ impl EaParams {
             self.initial_presence_probability,
         )?;
         range("initial_weight_range", self.initial_weight_range)?;
-        at_least_one("tournament_size", self.tournament_size as u64)?;
-        at_least_one("crowding_factor", self.crowding_factor as u64)?;
+        for (key, size) in [
+            ("tournament_size", self.tournament_size),
+            ("crowding_factor", self.crowding_factor),
+        ] {
+            at_least_one(key, size as u64)?;
+            check(
+                key,
+                size,
+                size <= MAX_POPULATION,
+                format!("must be at most {MAX_POPULATION}, the largest population"),
+            )?;
+        }
         check(
             "retrial_threshold",
             self.retrial_threshold,
             !self.retrial_threshold.is_nan(),
             "must be a number",
         )?;
-        at_least_one("retrials", self.retrials.into())?;
-        at_least_one("best_trials", self.best_trials.into())
+        trials("retrials", self.retrials)?;
+        trials("best_trials", self.best_trials)
     }
 }
 
 fn check(
-    key: &'static str,
-    value: impl ToString,
+    key: &str,
+    value: impl std::fmt::Display,
     ok: bool,
-    expected: &'static str,
+    expected: impl Into<String>,
 ) -> Result<(), ParamError> {
     if ok {
         Ok(())
     } else {
-        Err(ParamError {
-            key,
-            value: value.to_string(),
-            expected,
-        })
+        Err(ParamError::new(key, value, expected))
     }
 }
 
@@ -239,15 +273,30 @@ mod tests {
         );
         assert_eq!(
             bad(|p| p.weight_mutation_range = 0.0),
-            "weight_mutation_range = 0: must be a positive finite number"
+            "weight_mutation_range = 0: must be more than 0 and at most 1e6"
         );
+        // Ranges the operators could not draw from, or that would let weights overflow.
+        for huge in [1.0e7, f64::MAX, f64::INFINITY, f64::NAN] {
+            let p = EaParams {
+                initial_weight_range: huge,
+                ..EaParams::default()
+            };
+            assert_eq!(p.validate().unwrap_err().key, "initial_weight_range");
+        }
+        assert!(bad(|p| p.weight_mutation_range = f64::MAX).starts_with("weight_mutation_range"));
+        assert_eq!(
+            bad(|p| p.retrials = 1_000_000_000),
+            "retrials = 1000000000: must be 1 to 100000"
+        );
+        assert!(bad(|p| p.tournament_size = usize::MAX).starts_with("tournament_size"));
+        assert!(bad(|p| p.operator_weights.nodes_crossover = u32::MAX).contains("at most 1000000"));
         assert_eq!(
             bad(|p| p.crowding_factor = 0),
             "crowding_factor = 0: must be at least 1"
         );
         assert_eq!(
             bad(|p| p.best_trials = 0),
-            "best_trials = 0: must be at least 1"
+            "best_trials = 0: must be 1 to 100000"
         );
         assert_eq!(
             bad(|p| p.operator_weights = OperatorWeights {

@@ -94,7 +94,7 @@ pub enum PopulationError {
     Params(#[from] ParamError),
     #[error(transparent)]
     Genome(#[from] GenomeError),
-    #[error("population size = {0}: must be at least 2")]
+    #[error("population size = {0}: must be 2 to {max}", max = super::MAX_POPULATION)]
     Size(usize),
     #[error("instances = []: must name at least one instance")]
     NoInstances,
@@ -160,7 +160,7 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
     ) -> Result<Self, PopulationError> {
         params.validate()?;
         let instances = checked_instances(task, instances)?;
-        if size < 2 {
+        if !(2..=super::MAX_POPULATION).contains(&size) {
             return Err(PopulationError::Size(size));
         }
         let members = (0..size as u64)
@@ -819,7 +819,11 @@ mod tests {
         };
         assert_eq!(
             make(&ALL, 1).unwrap(),
-            "population size = 1: must be at least 2"
+            "population size = 1: must be 2 to 100000"
+        );
+        assert_eq!(
+            make(&ALL, 3_000_000_000).unwrap(),
+            "population size = 3000000000: must be 2 to 100000"
         );
         assert_eq!(
             make(&[], 5).unwrap(),

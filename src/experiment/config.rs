@@ -93,9 +93,9 @@ impl Experiment {
     }
 
     fn validated(origin: &str, file: ExperimentFile) -> Result<Self, ExperimentError> {
-        let invalid = |source: ParamError| ExperimentError::Invalid {
+        let invalid = |error: ParamError| ExperimentError::Invalid {
             file: origin.to_owned(),
-            source,
+            error,
         };
         let setup = Setup {
             ea: file.ea.clone(),
@@ -103,13 +103,7 @@ impl Experiment {
             final_trials: file.final_trials,
         };
         setup.validate().map_err(invalid)?;
-        let world = World::new(&file.world).map_err(|e| {
-            invalid(ParamError {
-                key: format!("world.{}", e.key),
-                value: e.value,
-                expected: e.reason,
-            })
-        })?;
+        let world = World::new(&file.world).map_err(|e| invalid(e.under("world.")))?;
         if file.arms.is_empty() {
             return Err(invalid(ParamError {
                 key: "arms".into(),
@@ -155,7 +149,7 @@ impl Experiment {
         if runs == 0 {
             return Err(ExperimentError::Invalid {
                 file: self.origin,
-                source: ParamError {
+                error: ParamError {
                     key: "runs".into(),
                     value: "0".into(),
                     expected: "must be at least 1".into(),
@@ -241,6 +235,18 @@ impl Experiment {
     /// Whether `other` runs exactly the same runs; where it comes from does not matter.
     pub fn same_as(&self, other: &Experiment) -> bool {
         self.file == other.file
+    }
+
+    /// Whether `other` is this experiment with other numbers of runs (a run is a function of
+    /// the experiment, its arm and its index alone, so runs can be added to it).
+    pub fn same_but_runs(&self, other: &Experiment) -> bool {
+        let mut file = other.file.clone();
+        for (name, arm) in file.arms.iter_mut() {
+            if let Some(mine) = self.file.arms.get(name) {
+                arm.runs = mine.runs;
+            }
+        }
+        self.file == file
     }
 }
 

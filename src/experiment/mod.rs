@@ -39,8 +39,10 @@ pub enum ExperimentError {
         line: Option<usize>,
         message: String,
     },
-    #[error("{file}: {source}")]
-    Invalid { file: String, source: ParamError },
+    /// (`error` is not `source`: the message already holds it, and an error chain printed
+    /// whole must not say it twice.)
+    #[error("{file}: {error}")]
+    Invalid { file: String, error: ParamError },
     #[error("{dir}: not empty and holds no experiment.toml: give a new or empty directory")]
     NotAnExperimentDir { dir: String },
     #[error(
@@ -49,4 +51,16 @@ pub enum ExperimentError {
     DifferentExperiment { path: String, difference: String },
     #[error("{path}: corrupt record: {message}; move it away to run that run again")]
     CorruptRecord { path: String, message: String },
+    #[error(
+        "{path}: damaged: it is not the file its run's record describes; run the experiment into this directory again to re-create it"
+    )]
+    DamagedFile { path: String },
+    #[error(
+        "{path}: holds {theirs} runs of arm {arm}: runs can be added to an experiment, not taken away; ask for {theirs} or more, or give another directory"
+    )]
+    FewerRuns {
+        path: String,
+        arm: String,
+        theirs: u32,
+    },
 }

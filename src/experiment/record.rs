@@ -8,8 +8,9 @@ use serde::{Deserialize, Serialize};
 
 /// The `format` field of every run record.
 pub const FORMAT: &str = "islands-run";
-/// The version of the record format this build writes and reads.
-pub const VERSION: u32 = 1;
+/// The version of the record format this build writes and reads. (2: the digests of the
+/// companion files.)
+pub const VERSION: u32 = 2;
 
 /// The header of every history file.
 pub const HISTORY_HEADER: &str = "phase,population,births,episodes,best_fitness,mean_fitness";
@@ -53,6 +54,21 @@ pub struct RunRecord {
     /// The seeded protocol's seed.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub seeded: Option<SeededRecord>,
+    /// The digests of the files written beside the record, to tell a damaged one.
+    pub files: Companions,
+}
+
+/// The digests ([`digest`]) of a run's companion files, its history and its controller.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Companions {
+    pub history: String,
+    pub controller: String,
+}
+
+/// A file's digest as a record keeps it: `fnv1a64:` and 16 hexadecimal digits.
+pub fn digest(bytes: &[u8]) -> String {
+    format!("fnv1a64:{:016x}", crate::seed::fnv1a(bytes.iter().copied()))
 }
 
 /// The share of a source's genes (by their island tags).
@@ -158,7 +174,8 @@ pub struct RunId<'a> {
 }
 
 impl RunRecord {
-    pub fn new(id: RunId, protocol: &Protocol, o: &Outcome) -> Self {
+    /// The record of run `id`, whose companion files hold `files`.
+    pub fn new(id: RunId, protocol: &Protocol, o: &Outcome, files: Companions) -> Self {
         let sources: Vec<String> = match protocol {
             Protocol::Standard(_) => vec!["all".into()],
             Protocol::Islands(p) => (0..p.islands.len())
@@ -258,6 +275,7 @@ impl RunRecord {
             gene_sources,
             islands,
             seeded,
+            files,
         }
     }
 

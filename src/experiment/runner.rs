@@ -1,8 +1,10 @@
 //! Every run of an experiment, in parallel, into a results directory; and reading them back.
 
-use super::record::{self, RunId, RunRecord};
+use super::record::{self, Companions, RunId, RunRecord, digest};
 use super::{Arm, Experiment, ExperimentError};
-use crate::files::{FileError, read_text, write_atomic};
+use crate::files::{
+    FileError, is_bookkeeping, lock_dir, read_text, sweep_temporaries, write_atomic,
+};
 use crate::protocol;
 use crate::task::BoxPushing;
 use rayon::prelude::*;
@@ -74,19 +76,35 @@ fn run_id<'a>(experiment: &Experiment, arm: &'a str, run: u32) -> RunId<'a> {
     }
 }
 
-/// The finished record at `path`, `None` if there is none yet, or an error naming a
-/// corrupt one.
-fn finished(path: &Path, id: RunId) -> Result<Option<RunRecord>, ExperimentError> {
+/// What a results directory holds of one run.
+enum Found {
+    /// No record: the run is still to run.
+    Missing,
+    /// A record whose companion file (named) is missing or not the one it describes.
+    Damaged(PathBuf),
+    Done(Box<RunRecord>),
+}
+
+/// What `dir` holds of run `run` of arm `arm`; a corrupt record is an error naming it.
+fn find(dir: &Path, arm: &str, run: u32, id: RunId) -> Result<Found, ExperimentError> {
+    let path = record_path(dir, arm, run);
     if !path.exists() {
-        return Ok(None);
+        return Ok(Found::Missing);
     }
-    let text = read_text(path)?;
-    RunRecord::parse(&text, id)
-        .map(Some)
-        .map_err(|message| ExperimentError::CorruptRecord {
-            path: path.display().to_string(),
-            message,
-        })
+    let text = read_text(&path)?;
+    let record = RunRecord::parse(&text, id).map_err(|message| ExperimentError::CorruptRecord {
+        path: path.display().to_string(),
+        message,
+    })?;
+    for (companion, want) in [
+        (history_path(dir, arm, run), &record.files.history),
+        (controller_path(dir, arm, run), &record.files.controller),
+    ] {
+        if fs::read(&companion).map(|b| digest(&b)).ok().as_ref() != Some(want) {
+            return Ok(Found::Damaged(companion));
+        }
+    }
+    Ok(Found::Done(Box::new(record)))
 }
 
 /// The first line where two experiments' copies differ.
@@ -107,52 +125,93 @@ fn first_difference(theirs: &str, ours: &str) -> String {
     unreachable!("the copies differ")
 }
 
-/// Whether `dir` holds a copy of `experiment` (true), or can take one (false): a new or
-/// empty directory. A different experiment, or anything else in it, is refused.
-fn check_dir(experiment: &Experiment, dir: &Path) -> Result<bool, ExperimentError> {
-    let copy = dir.join(EXPERIMENT_COPY);
-    if copy.exists() {
-        let theirs = Experiment::load(&copy)?;
-        if !theirs.same_as(experiment) {
-            return Err(ExperimentError::DifferentExperiment {
-                path: copy.display().to_string(),
-                difference: first_difference(&theirs.to_toml(), &experiment.to_toml()),
-            });
-        }
-        return Ok(true);
+/// Whether `dir` holds something that is not a results directory: it exists, holds no
+/// experiment copy, and holds more than this crate's bookkeeping files.
+fn foreign(dir: &Path) -> Result<bool, ExperimentError> {
+    if !dir.exists() || dir.join(EXPERIMENT_COPY).exists() {
+        return Ok(false);
     }
-    if dir.exists() && fs::read_dir(dir).map_err(io(dir))?.next().is_some() {
-        return Err(ExperimentError::NotAnExperimentDir {
-            dir: dir.display().to_string(),
-        });
+    for entry in fs::read_dir(dir).map_err(io(dir))? {
+        if !is_bookkeeping(&entry.map_err(io(dir))?.file_name()) {
+            return Ok(true);
+        }
     }
     Ok(false)
 }
 
+/// Whether `dir` holds a copy of `experiment` with as many runs of every arm (true), or must
+/// take a new copy (false): it is new or empty, or holds the same experiment with fewer runs
+/// of some arm. A different experiment, fewer runs than the directory holds, or anything
+/// else in the directory is refused.
+fn check_dir(experiment: &Experiment, dir: &Path) -> Result<bool, ExperimentError> {
+    if foreign(dir)? {
+        return Err(ExperimentError::NotAnExperimentDir {
+            dir: dir.display().to_string(),
+        });
+    }
+    let copy = dir.join(EXPERIMENT_COPY);
+    if !copy.exists() {
+        return Ok(false);
+    }
+    let theirs = Experiment::load(&copy)?;
+    if !theirs.same_but_runs(experiment) {
+        return Err(ExperimentError::DifferentExperiment {
+            path: copy.display().to_string(),
+            difference: first_difference(&theirs.to_toml(), &experiment.to_toml()),
+        });
+    }
+    for (name, arm) in theirs.arms() {
+        let ours = experiment.arm(name).map_or(0, |a| a.runs);
+        if ours < arm.runs {
+            return Err(ExperimentError::FewerRuns {
+                path: copy.display().to_string(),
+                arm: name.to_owned(),
+                theirs: arm.runs,
+            });
+        }
+    }
+    Ok(theirs.same_as(experiment))
+}
+
 /// Runs every run of `experiment` that `dir` does not hold yet, in parallel on the current
-/// rayon pool, and writes each one's files as soon as it ends. Before anything runs or is
-/// written, it refuses a directory holding a different experiment (or other files), and a
-/// corrupt record, by name; nothing already there is changed. `progress` is called from
-/// the worker threads after every birth of every run.
+/// rayon pool, and writes each one's files as soon as it ends.
+///
+/// Before anything runs, it refuses a directory holding a different experiment (or other
+/// files), fewer runs than the directory holds, and a corrupt record, by name; nothing
+/// already there is changed. It holds the directory's lock ([`lock_dir`]) throughout, so a
+/// second process is refused, and it removes the temporary files a killed run left. A run
+/// whose history or controller is missing or damaged (its digest is not its record's) is run
+/// again, which re-creates the same files. More runs of an arm than the directory holds
+/// extend it, leaving the runs there untouched. `progress` is called from the worker
+/// threads after every birth of every run.
 pub fn run(
     experiment: &Experiment,
     dir: &Path,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> Result<Summary, ExperimentError> {
-    let has_copy = check_dir(experiment, dir)?;
+    if foreign(dir)? {
+        return Err(ExperimentError::NotAnExperimentDir {
+            dir: dir.display().to_string(),
+        });
+    }
+    fs::create_dir_all(dir).map_err(io(dir))?;
+    let _lock = lock_dir(dir)?;
+    sweep_temporaries(dir)?;
+    for (name, _) in experiment.arms() {
+        sweep_temporaries(&dir.join(name))?;
+    }
+    let up_to_date = check_dir(experiment, dir)?;
     let mut jobs: Vec<(&str, &Arm, u32)> = Vec::new();
     let mut reused = 0;
     for (name, arm) in experiment.arms() {
         for run in 0..arm.runs {
-            let path = record_path(dir, name, run);
-            match finished(&path, run_id(experiment, name, run))? {
-                Some(_) => reused += 1,
-                None => jobs.push((name, arm, run)),
+            match find(dir, name, run, run_id(experiment, name, run))? {
+                Found::Done(_) => reused += 1,
+                Found::Missing | Found::Damaged(_) => jobs.push((name, arm, run)),
             }
         }
     }
-    if !has_copy {
-        fs::create_dir_all(dir).map_err(io(dir))?;
+    if !up_to_date {
         let text = format!(
             "# The experiment run into this directory (from {}), every parameter stated.\n\
              # Resuming into it takes the same experiment; keep this file as it is.\n\n{}",
@@ -200,15 +259,17 @@ pub fn run(
                     report();
                 },
             );
-            let record = RunRecord::new(id, &arm.protocol, &outcome);
-            let path = record_path(dir, name, run);
-            write_atomic(
-                &history_path(dir, name, run),
-                record::history_csv(&outcome).as_bytes(),
-            )?;
-            record::controller(id, &outcome).save(&controller_path(dir, name, run))?;
+            let history = record::history_csv(&outcome);
+            let controller = record::controller(id, &outcome).to_json();
+            let files = Companions {
+                history: digest(history.as_bytes()),
+                controller: digest(controller.as_bytes()),
+            };
+            let record = RunRecord::new(id, &arm.protocol, &outcome, files);
+            write_atomic(&history_path(dir, name, run), history.as_bytes())?;
+            write_atomic(&controller_path(dir, name, run), controller.as_bytes())?;
             // Last: a record on disk means the run is done.
-            write_atomic(&path, record.to_json().as_bytes())?;
+            write_atomic(&record_path(dir, name, run), record.to_json().as_bytes())?;
             births.fetch_add(
                 arm.protocol.max_births() - outcome.births,
                 Ordering::Relaxed,
@@ -245,7 +306,7 @@ pub struct Results {
 }
 
 /// Reads a results directory: its experiment copy and every record there is; a corrupt
-/// record is an error naming it.
+/// record, and a damaged or missing companion file of a record, is an error naming it.
 pub fn read_results(dir: &Path) -> Result<Results, ExperimentError> {
     let experiment = Experiment::load(&dir.join(EXPERIMENT_COPY))?;
     let mut arms = Vec::new();
@@ -253,10 +314,14 @@ pub fn read_results(dir: &Path) -> Result<Results, ExperimentError> {
         let mut records = Vec::new();
         let mut missing = Vec::new();
         for run in 0..arm.runs {
-            let path = record_path(dir, name, run);
-            match finished(&path, run_id(&experiment, name, run))? {
-                Some(r) => records.push(r),
-                None => missing.push(run),
+            match find(dir, name, run, run_id(&experiment, name, run))? {
+                Found::Done(r) => records.push(*r),
+                Found::Missing => missing.push(run),
+                Found::Damaged(path) => {
+                    return Err(ExperimentError::DamagedFile {
+                        path: path.display().to_string(),
+                    });
+                }
             }
         }
         arms.push(ArmResults {

@@ -5,7 +5,6 @@
 //! The committed defaults are `worlds/default.toml`, equal to [`WorldParams::default`].
 
 use serde::{Deserialize, Serialize};
-use std::fmt;
 
 /// One wall of the corridor: its roughness and its friction against the box.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -116,27 +115,7 @@ impl Default for WorldParams {
     }
 }
 
-/// A parameter that is out of its range, named by its key.
-#[derive(Clone, Debug, PartialEq, thiserror::Error)]
-#[error("{key} = {value}: {reason}")]
-pub struct ParamError {
-    /// The parameter's key as it is written in a world file (`right_wall.friction`).
-    pub key: String,
-    /// The offending value as written.
-    pub value: String,
-    /// What it must be instead.
-    pub reason: String,
-}
-
-impl ParamError {
-    pub(crate) fn new(key: &str, value: impl fmt::Display, reason: impl Into<String>) -> Self {
-        ParamError {
-            key: key.to_owned(),
-            value: value.to_string(),
-            reason: reason.into(),
-        }
-    }
-}
+pub use crate::param::ParamError;
 
 impl WorldParams {
     /// Parse a world file's text. Unknown keys are refused.
@@ -241,21 +220,21 @@ impl WorldParams {
         ] {
             if !(0.0..=45.0).contains(&wall.tilt_deg) {
                 return Err(ParamError::new(
-                    &format!("{name}.tilt_deg"),
+                    format!("{name}.tilt_deg"),
                     wall.tilt_deg,
                     "must lie between 0 and 45 degrees",
                 ));
             }
             if !(0.0..=1.0).contains(&wall.friction) {
                 return Err(ParamError::new(
-                    &format!("{name}.friction"),
+                    format!("{name}.friction"),
                     wall.friction,
                     "must lie between 0 and 1",
                 ));
             }
             if wall.pattern.is_empty() || !wall.pattern.chars().all(|c| ".+-".contains(c)) {
                 return Err(ParamError::new(
-                    &format!("{name}.pattern"),
+                    format!("{name}.pattern"),
                     format!("{:?}", wall.pattern),
                     "must be a non-empty string of '.', '+' and '-'",
                 ));

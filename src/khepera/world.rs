@@ -383,23 +383,65 @@ impl World {
             bitmap,
         };
         for p in StartPosition::all() {
-            let (robot, (bx, by)) = world.start(p);
-            if !probes_clear(&world.bitmap, robot.x, robot.y) {
-                return Err(ParamError::new(
-                    "robot_slot_offset",
-                    params.robot_slot_offset,
-                    format!("puts the robot of position {p} into a wall"),
-                ));
-            }
-            if world.bitmap.disc_hits_wall(bx, by, params.box_radius) {
-                return Err(ParamError::new(
-                    "box_slot_offset",
-                    params.box_slot_offset,
-                    format!("puts the box of position {p} into a wall"),
-                ));
-            }
+            world.check_start(p)?;
         }
         Ok(world)
+    }
+
+    /// Check that position `p`'s robot and box start inside the corridor and off its walls
+    /// (no probe of the robot and no pixel of either on a wall), naming the key that puts
+    /// them there: a side slot's offset when the centre slot at the same height is clear,
+    /// else the robot's height (`robot_start_y`) or the box's distance ahead (`start_gap`).
+    fn check_start(&self, p: StartPosition) -> Result<(), ParamError> {
+        let params = &self.params;
+        let (robot, (bx, by)) = self.start(p);
+        let centre = 0.5 * (params.corridor_left + params.corridor_right);
+        let inside = |x: f64, y: f64, r: f64| {
+            let across = x - r >= params.corridor_left && x + r <= params.corridor_right;
+            let along = y - r >= params.corridor_top && y + r <= params.corridor_bottom;
+            (across, along)
+        };
+        // The side slot's offset is to blame when the start is in the corridor's length and
+        // the centre slot at the same height is clear; else the height.
+        let blame = |slot: usize, side_fault: bool, side: (&'static str, f64), ahead| {
+            if slot != 1 && side_fault { side } else { ahead }
+        };
+        let robot_clear = |x: f64| {
+            probes_clear(&self.bitmap, x, robot.y)
+                && !self.bitmap.disc_hits_wall(x, robot.y, ROBOT_RADIUS)
+        };
+        let (across, along) = inside(robot.x, robot.y, ROBOT_RADIUS);
+        let robot_keys = (
+            ("robot_slot_offset", params.robot_slot_offset),
+            ("robot_start_y", params.robot_start_y),
+        );
+        if !(across && along && robot_clear(robot.x)) {
+            let centred = inside(centre, robot.y, ROBOT_RADIUS).0 && robot_clear(centre);
+            let (key, value) = blame(p.robot_slot(), along && centred, robot_keys.0, robot_keys.1);
+            return Err(ParamError::new(
+                key,
+                value,
+                format!("puts the robot of position {p} outside the corridor or on a wall"),
+            ));
+        }
+        let r = params.box_radius;
+        let box_clear = |x: f64| !self.bitmap.disc_hits_wall(x, by, r);
+        let (across, along) = inside(bx, by, r);
+        if !(across && along && box_clear(bx)) {
+            let centred = inside(centre, by, r).0 && box_clear(centre);
+            let (key, value) = blame(
+                p.box_slot(),
+                along && centred,
+                ("box_slot_offset", params.box_slot_offset),
+                ("start_gap", params.start_gap),
+            );
+            return Err(ParamError::new(
+                key,
+                value,
+                format!("puts the box of position {p} outside the corridor or on a wall"),
+            ));
+        }
+        Ok(())
     }
 
     pub fn params(&self) -> &WorldParams {
@@ -700,5 +742,36 @@ mod tests {
         };
         let e = World::new(&p).unwrap_err();
         assert_eq!(e.key, "box_slot_offset");
+    }
+
+    #[test]
+    fn a_start_outside_the_corridor_is_refused_naming_the_key_given() {
+        let key = |edit: &dyn Fn(&mut WorldParams)| {
+            let mut p = WorldParams::default();
+            edit(&mut p);
+            World::new(&p).unwrap_err().key
+        };
+        for big in [1e6, 1e10, 1e300] {
+            assert_eq!(key(&|p| p.start_gap = big), "start_gap");
+            assert_eq!(key(&|p| p.robot_slot_offset = big), "robot_slot_offset");
+            assert_eq!(key(&|p| p.box_slot_offset = big), "box_slot_offset");
+            assert_eq!(key(&|p| p.robot_start_y = big), "robot_start_y");
+            assert_eq!(key(&|p| p.robot_start_y = -big), "robot_start_y");
+        }
+        // The robot's height puts it into the near end; the box's gap into the far end.
+        assert_eq!(key(&|p| p.robot_start_y = 930.0), "robot_start_y");
+        assert_eq!(key(&|p| p.start_gap = 800.0), "start_gap");
+        // A robot that fits and a box that overhangs the far end by a millimetre.
+        assert_eq!(
+            key(&|p| p.start_gap = 850.0 - 60.0 - 25.5 + 1.0),
+            "start_gap"
+        );
+        assert!(
+            World::new(&WorldParams {
+                start_gap: 700.0,
+                ..WorldParams::default()
+            })
+            .is_ok()
+        );
     }
 }

@@ -9,24 +9,23 @@ use crate::controller::ControllerFile;
 use crate::evolve::PAPER_TARGET_FITNESS;
 use crate::experiment::runner::{controller_path, history_path};
 use crate::experiment::{ArmResults, Results};
-use crate::files::{read_text, write_atomic};
+use crate::files::read_text;
 use crate::khepera::StartPosition;
 use crate::network::MirroredController;
 use crate::seed::Seed;
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The file names of the figures.
 pub const FIGURE3: &str = "figure3.svg";
 pub const FITNESS: &str = "fitness.svg";
 
-/// Write both figures into `dir`; returns their paths.
-pub fn write_figures(dir: &Path, results: &Results) -> Result<Vec<PathBuf>, ReportError> {
-    let mut written = Vec::new();
+/// Both figures of the results in `dir`, by file name (Figure 3 only when a run has a
+/// controller to draw).
+pub fn figures(dir: &Path, results: &Results) -> Result<Vec<(&'static str, String)>, ReportError> {
+    let mut made = Vec::new();
     if let Some(svg) = figure3(dir, results)? {
-        let path = dir.join(FIGURE3);
-        write_atomic(&path, svg.as_bytes())?;
-        written.push(path);
+        made.push((FIGURE3, svg));
     }
     let panels = results
         .arms
@@ -39,10 +38,8 @@ pub fn write_figures(dir: &Path, results: &Results) -> Result<Vec<PathBuf>, Repo
         &panels,
         Some(PAPER_TARGET_FITNESS),
     );
-    let path = dir.join(FITNESS);
-    write_atomic(&path, svg.as_bytes())?;
-    written.push(path);
-    Ok(written)
+    made.push((FITNESS, svg));
+    Ok(made)
 }
 
 /// The arm Figure 3 shows: the standard protocol's if there is one (the paper's figure shows

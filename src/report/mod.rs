@@ -6,6 +6,39 @@ pub mod figure;
 pub mod figures;
 pub mod table;
 
+use crate::experiment::read_results;
+use crate::files::{lock_dir, write_atomic};
+use std::path::{Path, PathBuf};
+pub use table::ReportError;
+
+/// What [`write_report`] wrote.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// The whole report in Markdown, as `table.md` holds it.
+    pub markdown: String,
+    /// Every file written, in order.
+    pub written: Vec<PathBuf>,
+}
+
+/// Report the results directory `dir`: read every record (a corrupt record or a damaged
+/// companion file is an error naming it), make the tables and the figures, and only then
+/// write them beside the results, each atomically, holding the directory's lock. A failure
+/// leaves the files there as they were.
+pub fn write_report(dir: &Path) -> Result<Report, ReportError> {
+    let results = read_results(dir)?;
+    let mut outputs = table::tables(dir, &results)?.to_vec();
+    outputs.extend(figures::figures(dir, &results)?);
+    let _lock = lock_dir(dir)?;
+    let mut written = Vec::new();
+    for (name, text) in &outputs {
+        let path = dir.join(name);
+        write_atomic(&path, text.as_bytes())?;
+        written.push(path);
+    }
+    let markdown = outputs.swap_remove(0).1;
+    Ok(Report { markdown, written })
+}
+
 /// Text made safe inside SVG (XML) markup.
 fn escape(text: &str) -> String {
     text.replace('&', "&amp;")

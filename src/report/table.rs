@@ -18,8 +18,8 @@
 //! sd over runs of the overall mean as well.
 
 use crate::experiment::runner::{ArmResults, Results};
-use crate::experiment::{ExperimentError, RunRecord, read_results};
-use crate::files::{FileError, write_atomic};
+use crate::experiment::{ExperimentError, RunRecord};
+use crate::files::FileError;
 use crate::protocol::Protocol;
 use crate::stats::{Summary, mann_whitney, vargha_delaney};
 use std::fmt::Write as _;
@@ -493,22 +493,22 @@ pub fn comparison_markdown(results: &Results) -> Option<String> {
     Some(s)
 }
 
-/// Reads the results in `dir`, writes `table.md` and `table.csv` beside them (atomically),
-/// and returns the Markdown.
-pub fn write_report(dir: &Path) -> Result<String, ReportError> {
-    let results = read_results(dir)?;
+/// The file names of the tables.
+pub const TABLE_MD: &str = "table.md";
+pub const TABLE_CSV: &str = "table.csv";
+
+/// The tables of `results` found in `dir`: `table.md` (the whole report in Markdown) and
+/// `table.csv` (Table 1), by file name; an error if no run is finished.
+pub fn tables(dir: &Path, results: &Results) -> Result<[(&'static str, String); 2], ReportError> {
     if results.arms.iter().all(|a| a.records.is_empty()) {
         return Err(ReportError::NoRuns {
             dir: dir.display().to_string(),
         });
     }
-    let markdown = report_markdown(&results);
-    write_atomic(
-        &dir.join("table.csv"),
-        Table1::build(&results).to_csv().as_bytes(),
-    )?;
-    write_atomic(&dir.join("table.md"), markdown.as_bytes())?;
-    Ok(markdown)
+    Ok([
+        (TABLE_MD, report_markdown(results)),
+        (TABLE_CSV, Table1::build(results).to_csv()),
+    ])
 }
 
 #[cfg(test)]
@@ -523,7 +523,7 @@ mod tests {
     fn record(arm: &str, protocol: &str, run: u32, per_position: [f64; 9]) -> RunRecord {
         RunRecord {
             format: "islands-run".into(),
-            version: 1,
+            version: crate::experiment::record::VERSION,
             arm: arm.into(),
             protocol: protocol.into(),
             run,
@@ -548,6 +548,10 @@ mod tests {
             gene_sources: vec![],
             islands: None,
             seeded: None,
+            files: crate::experiment::record::Companions {
+                history: String::new(),
+                controller: String::new(),
+            },
         }
     }
 

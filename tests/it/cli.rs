@@ -316,7 +316,11 @@ fn run_writes_results_resumes_and_reports_and_bad_input_is_refused_untouched() {
     assert_refused(&islands(&["run", "none.toml"], d), "none.toml");
     assert_refused(&islands(&["report", "nowhere"], d), "nowhere");
     assert_refused(
-        &islands(&["run", "tiny.toml", "--out", "res", "--runs", "3"], d),
+        &islands(&["run", "tiny.toml", "--out", "res", "--runs", "1"], d),
+        "runs can be added to an experiment, not taken away",
+    );
+    assert_refused(
+        &islands(&["run", "tiny.toml", "--out", "res", "--seed", "3"], d),
         "different experiment",
     );
     assert_eq!(

@@ -78,13 +78,17 @@ pub fn tiny() -> Experiment {
 
 fn quiet(_: &Progress) {}
 
-/// Every file under `dir`, by relative path, with its bytes.
+/// Every file under `dir`, by relative path, with its bytes; the lock file aside.
 pub fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut files = BTreeMap::new();
     let mut stack = vec![dir.to_owned()];
     while let Some(d) = stack.pop() {
         for entry in std::fs::read_dir(&d).unwrap() {
-            let path = entry.unwrap().path();
+            let entry = entry.unwrap();
+            if islands::files::is_bookkeeping(&entry.file_name()) {
+                continue;
+            }
+            let path = entry.path();
             if path.is_dir() {
                 stack.push(path);
             } else {
@@ -281,11 +285,9 @@ fn a_directory_of_another_experiment_or_other_files_is_refused_untouched() {
         message.contains("`seed = 7` there, `seed = 8` here"),
         "{message}"
     );
-    let e = experiment::run(&tiny().with_runs(3).unwrap(), dir.path(), &quiet).unwrap_err();
-    assert!(
-        matches!(e, ExperimentError::DifferentExperiment { .. }),
-        "{e}"
-    );
+    let e = experiment::run(&tiny().with_runs(1).unwrap(), dir.path(), &quiet).unwrap_err();
+    assert!(matches!(e, ExperimentError::FewerRuns { .. }), "{e}");
+    assert!(e.to_string().contains("holds 2 runs of arm islands"), "{e}");
     assert_eq!(snapshot(dir.path()), before);
 
     let stranger = tempfile::tempdir().unwrap();
@@ -322,9 +324,10 @@ fn a_bad_experiment_file_is_refused_with_its_path() {
 
 #[test]
 fn the_report_of_a_results_directory_is_written_beside_it() {
-    use islands::report::table::{CSV_HEADER, write_report};
+    use islands::report::table::CSV_HEADER;
+    use islands::report::write_report;
     let dir = restore(tiny_results(), |name| !name.starts_with("standard/run-001"));
-    let markdown = write_report(dir.path()).unwrap();
+    let markdown = write_report(dir.path()).unwrap().markdown;
     assert_eq!(
         std::fs::read_to_string(dir.path().join("table.md")).unwrap(),
         markdown
@@ -364,4 +367,107 @@ fn the_report_of_a_results_directory_is_written_beside_it() {
     let e = write_report(empty.path()).unwrap_err().to_string();
     assert!(e.ends_with("no finished runs to report"), "{e}");
     assert_eq!(snapshot(empty.path()).len(), 1);
+
+    // A damaged history: the report names it, and writes nothing, not even the tables.
+    let before = snapshot(dir.path());
+    let history = dir.path().join("islands/run-001.history.csv");
+    std::fs::write(&history, "phase,population,births\nphase1,0,x\n").unwrap();
+    let e = write_report(dir.path()).unwrap_err().to_string();
+    assert!(
+        e.starts_with(&format!("{}: damaged", history.display())),
+        "{e}"
+    );
+    let mut after = snapshot(dir.path());
+    after.remove("islands/run-001.history.csv");
+    let mut expected = before.clone();
+    expected.remove("islands/run-001.history.csv");
+    assert_eq!(after, expected);
+}
+
+#[test]
+fn an_experiment_extends_to_more_runs_leaving_the_first_untouched() {
+    let dir = restore(tiny_results(), |_| true);
+    let before = snapshot(dir.path());
+    let modified = |name: &str| {
+        std::fs::metadata(dir.path().join(name))
+            .unwrap()
+            .modified()
+            .unwrap()
+    };
+    let first = modified("standard/run-000.json");
+    let three = tiny().with_runs(3).unwrap();
+    let summary = experiment::run(&three, dir.path(), &quiet).unwrap();
+    assert_eq!((summary.runs_run, summary.runs_reused), (4, 5));
+    let after = snapshot(dir.path());
+    for (name, bytes) in &before {
+        if name != "experiment.toml" {
+            assert_eq!(&after[name], bytes, "{name}");
+        }
+    }
+    assert_eq!(modified("standard/run-000.json"), first);
+    let fresh = tempfile::tempdir().unwrap();
+    experiment::run(&three, fresh.path(), &quiet).unwrap();
+    assert_eq!(after, snapshot(fresh.path()));
+}
+
+#[test]
+fn a_resume_sweeps_temporaries_and_re_creates_damaged_companions() {
+    let whole = tiny_results();
+    let dir = restore(whole, |_| true);
+    // What killed writers leave: temporaries beside the records and the copy.
+    let tmp = islands::files::TEMPORARY_PREFIX;
+    std::fs::write(dir.path().join(format!("{tmp}abc")), "half a copy").unwrap();
+    std::fs::write(
+        dir.path().join(format!("standard/{tmp}xyz")),
+        "half a record",
+    )
+    .unwrap();
+    // A damaged history and a missing controller of finished runs.
+    let history = dir.path().join("islands/run-000.history.csv");
+    std::fs::write(&history, "phase,population\n").unwrap();
+    std::fs::remove_file(dir.path().join("standard/run-001.controller.json")).unwrap();
+    let e = experiment::read_results(dir.path()).unwrap_err();
+    assert!(matches!(e, ExperimentError::DamagedFile { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with(&format!("{}: damaged", history.display())),
+        "{e}"
+    );
+    let summary = experiment::run(&tiny(), dir.path(), &quiet).unwrap();
+    assert_eq!((summary.runs_run, summary.runs_reused), (2, 3));
+    assert_eq!(&snapshot(dir.path()), whole);
+}
+
+#[test]
+fn a_directory_left_by_a_kill_during_its_first_write_resumes() {
+    // Killed while writing experiment.toml: only a temporary (and the lock) is there.
+    let dir = tempfile::tempdir().unwrap();
+    let tmp = islands::files::TEMPORARY_PREFIX;
+    std::fs::write(dir.path().join(format!("{tmp}copy")), "seed = ").unwrap();
+    std::fs::write(dir.path().join(islands::files::LOCK_FILE), "").unwrap();
+    experiment::run(&tiny(), dir.path(), &quiet).unwrap();
+    assert_eq!(&snapshot(dir.path()), tiny_results());
+}
+
+#[test]
+fn a_directory_in_use_by_another_process_is_refused() {
+    let dir = restore(tiny_results(), |_| true);
+    let held = islands::files::lock_dir(dir.path()).unwrap();
+    let e = experiment::run(&tiny().with_seed(9), dir.path(), &quiet).unwrap_err();
+    assert!(
+        anyhow_like(&e).contains("in use by another islands process"),
+        "{e}"
+    );
+    drop(held);
+}
+
+/// An error and its sources, as the binary prints them.
+fn anyhow_like(e: &dyn std::error::Error) -> String {
+    let mut s = e.to_string();
+    let mut source = e.source();
+    while let Some(inner) = source {
+        s.push_str(&format!(": {inner}"));
+        source = inner.source();
+    }
+    s
 }
