@@ -44,6 +44,12 @@ fn note(text: std::fmt::Arguments) {
     let _ = writeln!(std::io::stderr(), "{text}");
 }
 
+/// The most trials `simulate` runs: about four days of one core. [default]
+const MAX_SIMULATED_TRIALS: u64 = 10_000_000_000;
+
+/// The most candidates of each stage of a calibration. [default]
+const MAX_CANDIDATES: i64 = 10_000;
+
 #[derive(Parser)]
 #[command(
     name = "islands",
@@ -78,11 +84,11 @@ struct CalibrateArgs {
     /// Standard runs per candidate world.
     #[arg(long, value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..))]
     runs: u32,
-    /// Candidates drawn from the whole ranges (SPEC's guesses first).
-    #[arg(long, value_name = "N", default_value_t = 20)]
+    /// Candidates drawn from the whole ranges (SPEC's guesses first), at most 10000.
+    #[arg(long, value_name = "N", default_value_t = 20, value_parser = clap::value_parser!(u32).range(..=MAX_CANDIDATES))]
     explore: u32,
-    /// Candidates drawn around the best so far.
-    #[arg(long, value_name = "N", default_value_t = 16)]
+    /// Candidates drawn around the best so far, at most 10000.
+    #[arg(long, value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u32).range(..=MAX_CANDIDATES))]
     refine: u32,
     /// The search's seed, and its runs'.
     #[arg(long, value_name = "S", default_value_t = 1)]
@@ -167,8 +173,8 @@ struct SimulateArgs {
     position: StartPosition,
     #[command(flatten)]
     driver: DriverArgs,
-    /// The number of trials.
-    #[arg(long, value_name = "N", default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..))]
+    /// The number of trials, 1 to 10^10 (summarised as they run, in constant memory).
+    #[arg(long, value_name = "N", default_value_t = 100, value_parser = clap::value_parser!(u64).range(1..=MAX_SIMULATED_TRIALS))]
     trials: u64,
     /// The seed of the simulator's noise.
     #[arg(long, value_name = "S", default_value_t = 1)]
@@ -206,8 +212,8 @@ struct EvolveArgs {
     /// Individuals in the population. [paper: 90]
     #[arg(long, value_name = "N", default_value_t = 90)]
     population: usize,
-    /// Births before the run stops. [paper: 4410]
-    #[arg(long, value_name = "N", default_value_t = 4410)]
+    /// Births before the run stops, at most 10^8. [paper: 4410]
+    #[arg(long, value_name = "N", default_value_t = 4410, value_parser = clap::value_parser!(u64).range(..=islands::protocol::MAX_BIRTHS))]
     births: u64,
     /// The run stops once its best individual's fitness exceeds this. [paper: 325]
     #[arg(long, value_name = "F", default_value_t = PAPER_TARGET_FITNESS)]

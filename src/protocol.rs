@@ -67,6 +67,11 @@ pub const SEEDED_RUNS: u32 = 5;
 /// \[paper: the fittest controller "is averaged over 100 trials"\]
 pub const FINAL_TRIALS: u32 = 100;
 
+/// The largest birth budget of one population (an island, a phase, a standard run): a row of
+/// the run's fitness history is kept per birth, so this bounds its memory (about 5 GB), far
+/// beyond the paper's 4,410. [default]
+pub const MAX_BIRTHS: u64 = 100_000_000;
+
 /// What every arm of an experiment shares: the EA, the network, the final evaluation. Its
 /// fields are named as the experiment file's top-level keys.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -74,7 +79,8 @@ pub const FINAL_TRIALS: u32 = 100;
 pub struct Setup {
     pub ea: EaParams,
     pub network: Topology,
-    /// Fresh trials per position of a run's final best (see [`FINAL_TRIALS`]).
+    /// Fresh trials per position of a run's final best (see [`FINAL_TRIALS`]), 1 to
+    /// [`crate::evolve::MAX_TRIALS`].
     pub final_trials: u32,
 }
 
@@ -83,9 +89,13 @@ pub struct Setup {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Evolution {
+    /// 2 to [`crate::evolve::MAX_POPULATION`] individuals.
     pub population: usize,
+    /// Distinct positions, at least one.
     pub positions: Vec<usize>,
+    /// 0 to [`MAX_BIRTHS`].
     pub max_births: u64,
+    /// Any number (infinity: never stop early); not NaN.
     pub target: f64,
 }
 
@@ -93,8 +103,11 @@ pub struct Evolution {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Phase2 {
+    /// Distinct positions, at least one.
     pub positions: Vec<usize>,
+    /// 0 to [`MAX_BIRTHS`].
     pub max_births: u64,
+    /// Any number; not NaN.
     pub target: f64,
 }
 
@@ -102,17 +115,20 @@ pub struct Phase2 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Islands {
-    /// Each island's positions: any non-empty set, one position each in the paper.
+    /// Each island's positions: any non-empty set, one position each in the paper; 1 to
+    /// 65,536 islands.
     pub islands: Vec<Vec<usize>>,
-    /// Individuals per island.
+    /// Individuals per island: at least 2, and all islands together at most
+    /// [`crate::evolve::MAX_POPULATION`].
     pub size: usize,
-    /// An island stops once it has generated this many new individuals.
+    /// An island stops once it has generated this many new individuals: 0 to
+    /// [`MAX_BIRTHS`].
     pub max_births: u64,
-    /// An island stops once one of its individuals exceeds this fitness.
+    /// An island stops once one of its individuals exceeds this fitness; not NaN.
     pub target: f64,
     /// The chance that a newborn moves to another island still evolving (0: no hopping).
     pub hop_probability: f64,
-    /// The best of each island taken into the merged population.
+    /// The best of each island taken into the merged population: 1 to the island size.
     pub merge_best: usize,
     pub phase2: Phase2,
 }
@@ -161,8 +177,12 @@ impl Setup {
         self.network
             .validate()
             .map_err(|_| refuse("network.hidden", self.network.hidden, "must be 1 to 32"))?;
-        if self.final_trials == 0 {
-            return Err(refuse("final_trials", 0, "must be at least 1"));
+        if !(1..=crate::evolve::MAX_TRIALS).contains(&self.final_trials) {
+            return Err(refuse(
+                "final_trials",
+                self.final_trials,
+                format!("must be 1 to {}", crate::evolve::MAX_TRIALS),
+            ));
         }
         Ok(())
     }
@@ -199,12 +219,31 @@ impl Checker<'_> {
         Ok(())
     }
 
-    /// A population of `size`: at least 2, and large enough for the EA.
+    /// A population of `size`: at least 2, at most the EA's largest, and large enough for
+    /// the EA's tournament and crowding.
     fn population(&self, key: &str, size: usize) -> Result<(), ParamError> {
         if size < 2 {
             return Err(refuse(self.key(key), size, "must be at least 2"));
         }
+        if size > crate::evolve::MAX_POPULATION {
+            return Err(refuse(
+                self.key(key),
+                size,
+                format!("must be at most {}", crate::evolve::MAX_POPULATION),
+            ));
+        }
         self.fits(&format!("{} = {size}", self.key(key)), size)
+    }
+
+    fn births(&self, key: &str, births: u64) -> Result<(), ParamError> {
+        if births > MAX_BIRTHS {
+            return Err(refuse(
+                self.key(key),
+                births,
+                format!("must be at most {MAX_BIRTHS}"),
+            ));
+        }
+        Ok(())
     }
 
     /// A population of `size`, `what` in messages, large enough for a tournament and for
@@ -237,6 +276,7 @@ impl Checker<'_> {
 
     fn evolution(&self, at: &str, e: &Evolution) -> Result<(), ParamError> {
         self.population(&format!("{at}population"), e.population)?;
+        self.births(&format!("{at}max_births"), e.max_births)?;
         self.positions(&format!("{at}positions"), &e.positions)?;
         self.target(&format!("{at}target"), e.target)
     }
@@ -254,6 +294,18 @@ impl Checker<'_> {
             self.positions(&format!("islands[{i}]"), positions)?;
         }
         self.population("size", p.size)?;
+        if count.saturating_mul(p.size) > crate::evolve::MAX_POPULATION {
+            return Err(refuse(
+                self.key("size"),
+                p.size,
+                format!(
+                    "{count} islands of it exceed {} individuals",
+                    crate::evolve::MAX_POPULATION
+                ),
+            ));
+        }
+        self.births("max_births", p.max_births)?;
+        self.births("phase2.max_births", p.phase2.max_births)?;
         self.target("target", p.target)?;
         if !(0.0..=1.0).contains(&p.hop_probability) {
             return Err(refuse(
@@ -1374,8 +1426,27 @@ mod tests {
         };
         assert_eq!(
             bad_setup.validate().unwrap_err().to_string(),
-            "final_trials = 0: must be at least 1"
+            "final_trials = 0: must be 1 to 100000"
         );
+        // Sizes that would not fit in memory are refused before anything runs.
+        let huge = Setup {
+            final_trials: 3_000_000_000,
+            ..setup.clone()
+        };
+        assert_eq!(huge.validate().unwrap_err().key, "final_trials");
+        assert_eq!(
+            refused(standard(3_000_000_000, 10, 325.0)),
+            "arms.x.population = 3000000000: must be at most 100000"
+        );
+        assert_eq!(
+            refused(standard(10, u64::MAX, 325.0)),
+            "arms.x.max_births = 18446744073709551615: must be at most 100000000"
+        );
+        let many = Protocol::Islands(Islands {
+            islands: (0..5000).map(|k| vec![k % 4]).collect(),
+            ..islands(25, 10, 325.0, 0.0)
+        });
+        assert!(refused(many).contains("5000 islands of it exceed 100000"));
         let bad_ea = Setup {
             ea: EaParams {
                 connectivity_flip_probability: 1.5,

@@ -29,9 +29,16 @@ struct ExperimentFile {
     arms: BTreeMap<String, Arm>,
 }
 
+/// The most runs of an arm. [default]
+pub const MAX_RUNS: u32 = 10_000;
+
+/// The longest name of an arm (it names a directory). [default]
+pub const MAX_ARM_NAME: usize = 64;
+
 /// One arm of an experiment: a protocol and how many runs of it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Arm {
+    /// 1 to [`MAX_RUNS`].
     pub runs: u32,
     #[serde(flatten)]
     pub protocol: Protocol,
@@ -54,6 +61,19 @@ impl std::fmt::Debug for Experiment {
             .field("origin", &self.origin)
             .field("file", &self.file)
             .finish_non_exhaustive()
+    }
+}
+
+/// `runs` if it is 1 to [`MAX_RUNS`].
+fn runs_in_range(runs: u32) -> Result<(), ParamError> {
+    if (1..=MAX_RUNS).contains(&runs) {
+        Ok(())
+    } else {
+        Err(ParamError::new(
+            "runs",
+            runs,
+            format!("must be 1 to {MAX_RUNS}"),
+        ))
     }
 }
 
@@ -105,33 +125,32 @@ impl Experiment {
         setup.validate().map_err(invalid)?;
         let world = World::new(&file.world).map_err(|e| invalid(e.under("world.")))?;
         if file.arms.is_empty() {
-            return Err(invalid(ParamError {
-                key: "arms".into(),
-                value: "{}".into(),
-                expected: "must hold at least one arm, as [arms.NAME]".into(),
-            }));
+            return Err(invalid(ParamError::new(
+                "arms",
+                "{}",
+                "must hold at least one arm, as [arms.NAME]",
+            )));
         }
         for (name, arm) in &file.arms {
             let named = !name.is_empty()
+                && name.len() <= MAX_ARM_NAME
                 && name
                     .chars()
                     .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
             if !named {
-                return Err(invalid(ParamError {
-                    key: format!("arms.{name:?}"),
-                    value: format!("{name:?}"),
-                    expected:
-                        "an arm's name must be letters, digits, '_' or '-': it names a directory"
-                            .into(),
-                }));
+                let shown: String = name.chars().take(MAX_ARM_NAME).collect();
+                return Err(invalid(ParamError::new(
+                    "arms",
+                    format!(
+                        "{shown:?}{}",
+                        if shown.len() < name.len() { "..." } else { "" }
+                    ),
+                    format!(
+                        "an arm's name must be 1 to {MAX_ARM_NAME} letters, digits, '_' or '-': it names a directory"
+                    ),
+                )));
             }
-            if arm.runs == 0 {
-                return Err(invalid(ParamError {
-                    key: format!("arms.{name}.runs"),
-                    value: "0".into(),
-                    expected: "must be at least 1".into(),
-                }));
-            }
+            runs_in_range(arm.runs).map_err(|e| invalid(e.under(&format!("arms.{name}."))))?;
             arm.protocol
                 .validate(&setup, StartPosition::COUNT, &format!("arms.{name}."))
                 .map_err(invalid)?;
@@ -146,14 +165,10 @@ impl Experiment {
 
     /// The same experiment with `runs` runs of every arm.
     pub fn with_runs(mut self, runs: u32) -> Result<Self, ExperimentError> {
-        if runs == 0 {
+        if let Err(error) = runs_in_range(runs) {
             return Err(ExperimentError::Invalid {
                 file: self.origin,
-                error: ParamError {
-                    key: "runs".into(),
-                    value: "0".into(),
-                    expected: "must be at least 1".into(),
-                },
+                error,
             });
         }
         for arm in self.file.arms.values_mut() {
@@ -394,7 +409,7 @@ mod tests {
         let e = refused(&edit(islands, "protocol", "protocol = \"island\""));
         assert!(e.contains("unknown variant `island`"), "{e}");
         let e = refused(&edit("arms.standard", "runs", "runs = 0"));
-        assert_eq!(e, "table1.toml: arms.standard.runs = 0: must be at least 1");
+        assert_eq!(e, "table1.toml: arms.standard.runs = 0: must be 1 to 10000");
         let e = refused(&edit("arms.standard", "population", "population = 1"));
         assert_eq!(
             e,
@@ -411,11 +426,25 @@ mod tests {
             "table1.toml: world.box_radius = -1: must be more than 2 and at most 100 mm"
         );
         let e = refused(&TABLE1.replace("[arms.standard]", "[arms.\"a b\"]"));
-        assert!(e.starts_with("table1.toml: arms.\"a b\""), "{e}");
+        assert!(
+            e.starts_with("table1.toml: arms = \"a b\": an arm's name"),
+            "{e}"
+        );
+        let long = "x".repeat(300);
+        let e = refused(&TABLE1.replace("[arms.standard]", &format!("[arms.{long}]")));
+        assert!(e.contains(&format!("arms = \"{}\"...", &long[..64])), "{e}");
         let e = refused(&edit("", "final_trials", "final_trials = 0"));
-        assert_eq!(e, "table1.toml: final_trials = 0: must be at least 1");
+        assert_eq!(e, "table1.toml: final_trials = 0: must be 1 to 100000");
         let e = Experiment::table1().with_runs(0).unwrap_err().to_string();
-        assert_eq!(e, "experiments/table1.toml: runs = 0: must be at least 1");
+        assert_eq!(e, "experiments/table1.toml: runs = 0: must be 1 to 10000");
+        let e = Experiment::table1()
+            .with_runs(u32::MAX)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "experiments/table1.toml: runs = 4294967295: must be 1 to 10000"
+        );
     }
 
     #[test]

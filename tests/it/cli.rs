@@ -3,7 +3,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-fn islands(args: &[&str], dir: &Path) -> Output {
+pub fn islands(args: &[&str], dir: &Path) -> Output {
     Command::new(env!("CARGO_BIN_EXE_islands"))
         .args(args)
         .current_dir(dir)
@@ -11,16 +11,16 @@ fn islands(args: &[&str], dir: &Path) -> Output {
         .expect("the binary runs")
 }
 
-fn stdout(o: &Output) -> String {
+pub fn stdout(o: &Output) -> String {
     String::from_utf8(o.stdout.clone()).unwrap()
 }
 
-fn stderr(o: &Output) -> String {
+pub fn stderr(o: &Output) -> String {
     String::from_utf8(o.stderr.clone()).unwrap()
 }
 
 /// A failure: exit code 2, one line on stderr that mentions `what`, nothing on stdout.
-fn assert_refused(o: &Output, what: &str) {
+pub fn assert_refused(o: &Output, what: &str) {
     let err = stderr(o);
     assert_eq!(o.status.code(), Some(2), "{err}");
     assert_eq!(err.trim_end().lines().count(), 1, "one line: {err}");
