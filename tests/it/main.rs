@@ -3,5 +3,6 @@
 mod cli;
 mod contract;
 mod experiment;
+mod golden;
 mod ksim;
 mod sim;
