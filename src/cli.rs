@@ -346,16 +346,9 @@ fn load_world_params(path: &Path) -> Result<WorldParams> {
     WorldParams::from_toml(&text).map_err(|e| toml_error(path, &text, &e))
 }
 
-/// A TOML error on one line: the file, the line and what is wrong.
+/// A TOML error on one line: the file, the line, the key and what is wrong.
 fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> anyhow::Error {
-    let line = e
-        .span()
-        .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
-    let message = e.message().replace('\n', " ");
-    match line {
-        Some(n) => anyhow::anyhow!("{}: line {n}: {}", path.display(), message.trim()),
-        None => anyhow::anyhow!("{}: {}", path.display(), message.trim()),
-    }
+    anyhow::anyhow!("{}: {}", path.display(), islands::files::toml_problem(text, e))
 }
 
 impl Cli {

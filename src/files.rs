@@ -130,6 +130,26 @@ pub fn lock_dir(dir: &Path) -> Result<DirLock, FileError> {
     }
 }
 
+/// What is wrong with a TOML file's text, on one line: `line N: ` where the parser knows it,
+/// then the key and value written on that line (when it holds one, so that a value of the
+/// wrong type is named by its key), then the parser's message.
+pub fn toml_problem(text: &str, e: &toml::de::Error) -> String {
+    let message = e.message().trim().replace('\n', " ");
+    let Some(start) = e.span().map(|s| s.start) else {
+        return message;
+    };
+    let before = text.get(..start).unwrap_or(text);
+    let line = before.matches('\n').count() + 1;
+    let written = text.lines().nth(line - 1).unwrap_or("").trim();
+    match written.split_once('=') {
+        Some((key, value)) if !written.starts_with(['[', '#']) => {
+            let value: String = value.trim().chars().take(40).collect();
+            format!("line {line}: {} = {value}: {message}", key.trim())
+        }
+        _ => format!("line {line}: {message}"),
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -193,6 +213,23 @@ mod tests {
         assert!(why.contains("in use"), "{why}");
         drop(held);
         lock_dir(dir.path()).unwrap();
+    }
+
+    #[test]
+    fn a_toml_problem_names_the_line_and_the_key_written_there() {
+        let text = "a = 1.0\nnoise = 12\n";
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct F {
+            a: f64,
+            noise: bool,
+        }
+        let e = toml::from_str::<F>(text).unwrap_err();
+        let p = toml_problem(text, &e);
+        assert!(p.starts_with("line 2: noise = 12: invalid type"), "{p}");
+        assert!(!p.contains('\n'));
+        let e = toml::from_str::<F>("a = [\n").unwrap_err();
+        assert!(toml_problem("a = [\n", &e).starts_with("line "), "{e}");
     }
 
     #[test]

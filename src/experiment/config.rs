@@ -87,13 +87,9 @@ impl Experiment {
     /// Parses and validates an experiment file's text; `origin` (its path) names it in errors.
     pub fn parse(origin: &str, text: &str) -> Result<Self, ExperimentError> {
         let file: ExperimentFile = toml::from_str(text).map_err(|e| {
-            let line = e
-                .span()
-                .map(|s| text[..s.start.min(text.len())].lines().count().max(1));
             ExperimentError::Syntax {
                 file: origin.to_owned(),
-                line,
-                message: e.message().trim().replace('\n', " "),
+                problem: crate::files::toml_problem(text, &e),
             }
         })?;
         Experiment::validated(origin, file)

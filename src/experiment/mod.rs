@@ -33,12 +33,10 @@ use crate::protocol::ParamError;
 pub enum ExperimentError {
     #[error(transparent)]
     File(#[from] FileError),
-    #[error("{file}: {}{message}", .line.map(|l| format!("line {l}: ")).unwrap_or_default())]
-    Syntax {
-        file: String,
-        line: Option<usize>,
-        message: String,
-    },
+    /// A file that is no TOML, or not an experiment's: `problem` is
+    /// [`crate::files::toml_problem`]'s.
+    #[error("{file}: {problem}")]
+    Syntax { file: String, problem: String },
     /// (`error` is not `source`: the message already holds it, and an error chain printed
     /// whole must not say it twice.)
     #[error("{file}: {error}")]

@@ -3,6 +3,7 @@
 mod cli;
 mod contract;
 mod experiment;
+mod fuzz;
 mod golden;
 mod ksim;
 mod sim;
