@@ -348,7 +348,11 @@ fn load_world_params(path: &Path) -> Result<WorldParams> {
 
 /// A TOML error on one line: the file, the line, the key and what is wrong.
 fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> anyhow::Error {
-    anyhow::anyhow!("{}: {}", path.display(), islands::files::toml_problem(text, e))
+    anyhow::anyhow!(
+        "{}: {}",
+        path.display(),
+        islands::files::toml_problem(text, e)
+    )
 }
 
 impl Cli {

@@ -613,7 +613,49 @@ fn mean_fitness<T: Task + ?Sized>(p: &Population<T>) -> f64 {
     p.members().iter().map(Individual::fitness).sum::<f64>() / p.members().len() as f64
 }
 
-const VALIDATED: &str = "the protocol was validated";
+const VALIDATED: &str = "a Plan holds a validated protocol";
+
+/// A protocol checked against a setup and against the number of instances of the task it
+/// will run on: what [`run`] takes, so that nothing in a run can fail. Only [`Plan::new`]
+/// makes one.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    setup: Setup,
+    protocol: Protocol,
+    instances: usize,
+}
+
+impl Plan {
+    /// Checks `setup` ([`Setup::validate`]) and `protocol` ([`Protocol::validate`]) for a
+    /// task of `instances` instances; the protocol's keys are written under `prefix`.
+    pub fn new(
+        setup: &Setup,
+        protocol: &Protocol,
+        instances: usize,
+        prefix: &str,
+    ) -> Result<Plan, ParamError> {
+        setup.validate()?;
+        protocol.validate(setup, instances, prefix)?;
+        Ok(Plan {
+            setup: setup.clone(),
+            protocol: protocol.clone(),
+            instances,
+        })
+    }
+
+    pub fn setup(&self) -> &Setup {
+        &self.setup
+    }
+
+    pub fn protocol(&self) -> &Protocol {
+        &self.protocol
+    }
+
+    /// The number of instances the plan was checked for.
+    pub fn instances(&self) -> usize {
+        self.instances
+    }
+}
 
 /// A run in progress: its totals so far, its history and its progress callback.
 struct Runner<'p> {
@@ -667,10 +709,29 @@ impl Runner<'_> {
     }
 }
 
-/// Runs `protocol` with `seed` on `task`. `setup` and `protocol` must have been validated
-/// against the task ([`Setup::validate`], [`Protocol::validate`]). `progress` sees the run's
-/// totals after every birth (after every round of births in phase 1).
+/// Runs `plan` with `seed` on `task`; refused only if the task has another number of
+/// instances than the plan was checked for. `progress` sees the run's totals after every
+/// birth (after every round of births in phase 1).
 pub fn run<T: Task + ?Sized>(
+    task: &T,
+    plan: &Plan,
+    seed: Seed,
+    progress: &mut dyn FnMut(Progress),
+) -> Result<Outcome, ParamError> {
+    if task.instances() != plan.instances {
+        return Err(ParamError::new(
+            "instances",
+            task.instances(),
+            format!(
+                "the plan was checked for a task of {} instances",
+                plan.instances
+            ),
+        ));
+    }
+    Ok(run_plan(task, &plan.setup, &plan.protocol, seed, progress))
+}
+
+fn run_plan<T: Task + ?Sized>(
     task: &T,
     setup: &Setup,
     protocol: &Protocol,
@@ -1036,9 +1097,8 @@ mod tests {
     }
 
     fn run_quietly(protocol: &Protocol, seed: u64) -> Outcome {
-        let setup = setup();
-        protocol.validate(&setup, 4, "").unwrap();
-        run(&Synthetic, &setup, protocol, Seed::new(seed), &mut |_| {})
+        let plan = Plan::new(&setup(), protocol, 4, "").unwrap();
+        run(&Synthetic, &plan, Seed::new(seed), &mut |_| {}).unwrap()
     }
 
     /// A runner that reports to no one (the closure is zero-sized: leaking it allocates nothing).
@@ -1337,15 +1397,29 @@ mod tests {
 
     #[test]
     fn progress_counts_every_birth_and_episode() {
-        let setup = setup();
         let p = Protocol::Islands(islands(6, 12, f64::INFINITY, 0.1));
+        let plan = Plan::new(&setup(), &p, 4, "").unwrap();
         let mut seen = Vec::new();
-        let o = run(&Synthetic, &setup, &p, Seed::new(12), &mut |g| seen.push(g));
+        let o = run(&Synthetic, &plan, Seed::new(12), &mut |g| seen.push(g)).unwrap();
         assert!(seen.windows(2).all(|w| w[0].births <= w[1].births));
         assert!(seen.windows(2).all(|w| w[0].episodes <= w[1].episodes));
         let last = seen.last().unwrap();
         assert_eq!((last.births, last.episodes), (o.births, o.episodes));
         assert_eq!(o.births, 4 * 12 + 30);
+    }
+
+    #[test]
+    fn a_plan_runs_only_on_a_task_of_the_instances_it_was_checked_for() {
+        let p = standard(10, 5, 325.0);
+        let plan = Plan::new(&setup(), &p, 9, "").unwrap();
+        assert_eq!(Synthetic.instances(), 4);
+        let e = run(&Synthetic, &plan, Seed::new(1), &mut |_| {}).unwrap_err();
+        assert_eq!(e.key, "instances");
+        let bad = Setup {
+            final_trials: 0,
+            ..setup()
+        };
+        assert_eq!(Plan::new(&bad, &p, 4, "").unwrap_err().key, "final_trials");
     }
 
     #[test]

@@ -5,7 +5,7 @@ use super::ExperimentError;
 use crate::evolve::EaParams;
 use crate::khepera::{StartPosition, World, WorldParams};
 use crate::network::Topology;
-use crate::protocol::{ParamError, Protocol, Setup};
+use crate::protocol::{ParamError, Plan, Protocol, Setup};
 use crate::seed::Seed;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -52,6 +52,8 @@ pub struct Experiment {
     file: ExperimentFile,
     setup: Setup,
     world: World,
+    /// Each arm's protocol, checked: by arm name, the same names as `file.arms`.
+    plans: BTreeMap<String, Plan>,
 }
 
 /// Its origin and parameters; not the built world, whose bitmap is 31 KB.
@@ -86,11 +88,9 @@ fn arm_key(name: &str) -> u64 {
 impl Experiment {
     /// Parses and validates an experiment file's text; `origin` (its path) names it in errors.
     pub fn parse(origin: &str, text: &str) -> Result<Self, ExperimentError> {
-        let file: ExperimentFile = toml::from_str(text).map_err(|e| {
-            ExperimentError::Syntax {
-                file: origin.to_owned(),
-                problem: crate::files::toml_problem(text, &e),
-            }
+        let file: ExperimentFile = toml::from_str(text).map_err(|e| ExperimentError::Syntax {
+            file: origin.to_owned(),
+            problem: crate::files::toml_problem(text, &e),
         })?;
         Experiment::validated(origin, file)
     }
@@ -127,6 +127,7 @@ impl Experiment {
                 "must hold at least one arm, as [arms.NAME]",
             )));
         }
+        let mut plans = BTreeMap::new();
         for (name, arm) in &file.arms {
             let named = !name.is_empty()
                 && name.len() <= MAX_ARM_NAME
@@ -147,15 +148,21 @@ impl Experiment {
                 )));
             }
             runs_in_range(arm.runs).map_err(|e| invalid(e.under(&format!("arms.{name}."))))?;
-            arm.protocol
-                .validate(&setup, StartPosition::COUNT, &format!("arms.{name}."))
-                .map_err(invalid)?;
+            let plan = Plan::new(
+                &setup,
+                &arm.protocol,
+                StartPosition::COUNT,
+                &format!("arms.{name}."),
+            )
+            .map_err(invalid)?;
+            plans.insert(name.clone(), plan);
         }
         Ok(Experiment {
             origin: origin.to_owned(),
             file,
             setup,
             world,
+            plans,
         })
     }
 
@@ -183,7 +190,9 @@ impl Experiment {
     /// The same experiment with only the arm `name`; `None` if it has no such arm.
     pub fn only_arm(mut self, name: &str) -> Option<Self> {
         let arm = self.file.arms.remove(name)?;
+        let plan = self.plans.remove(name)?;
         self.file.arms = BTreeMap::from([(name.to_owned(), arm)]);
+        self.plans = BTreeMap::from([(name.to_owned(), plan)]);
         Some(self)
     }
 
@@ -222,6 +231,15 @@ impl Experiment {
 
     pub fn arm(&self, name: &str) -> Option<&Arm> {
         self.file.arms.get(name)
+    }
+
+    /// The arms with their checked protocols, by name.
+    pub fn plans(&self) -> impl Iterator<Item = (&str, &Arm, &Plan)> {
+        self.file
+            .arms
+            .iter()
+            .zip(self.plans.values())
+            .map(|((n, a), p)| (n.as_str(), a, p))
     }
 
     /// Runs of every arm together.

@@ -6,6 +6,7 @@ use crate::files::{
     FileError, is_bookkeeping, lock_dir, read_text, sweep_temporaries, write_atomic,
 };
 use crate::protocol;
+use crate::protocol::Plan;
 use crate::task::BoxPushing;
 use rayon::prelude::*;
 use std::fs;
@@ -201,13 +202,13 @@ pub fn run(
         sweep_temporaries(&dir.join(name))?;
     }
     let up_to_date = check_dir(experiment, dir)?;
-    let mut jobs: Vec<(&str, &Arm, u32)> = Vec::new();
+    let mut jobs: Vec<(&str, &Plan, u32)> = Vec::new();
     let mut reused = 0;
-    for (name, arm) in experiment.arms() {
+    for (name, arm, plan) in experiment.plans() {
         for run in 0..arm.runs {
             match find(dir, name, run, run_id(experiment, name, run))? {
                 Found::Done(_) => reused += 1,
-                Found::Missing | Found::Damaged(_) => jobs.push((name, arm, run)),
+                Found::Missing | Found::Damaged(_) => jobs.push((name, plan, run)),
             }
         }
     }
@@ -226,7 +227,7 @@ pub fn run(
     }
 
     let task = BoxPushing::new(experiment.world().clone());
-    let max_births = jobs.iter().map(|(_, a, _)| a.protocol.max_births()).sum();
+    let max_births = jobs.iter().map(|(_, p, _)| p.protocol().max_births()).sum();
     let (runs_done, births, episodes) = (AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0));
     let report = || {
         progress(&Progress {
@@ -241,37 +242,35 @@ pub fn run(
     report();
     let spent = jobs
         .par_iter()
-        .map(|&(name, arm, run)| {
+        .map(|&(name, plan, run)| {
             let id = run_id(experiment, name, run);
             let mut last = protocol::Progress {
                 births: 0,
                 episodes: 0,
             };
-            let outcome = protocol::run(
-                &task,
-                experiment.setup(),
-                &arm.protocol,
-                experiment.run_seed(name, run),
-                &mut |p| {
-                    births.fetch_add(p.births - last.births, Ordering::Relaxed);
-                    episodes.fetch_add(p.episodes - last.episodes, Ordering::Relaxed);
-                    last = p;
-                    report();
-                },
-            );
+            let outcome = protocol::run(&task, plan, experiment.run_seed(name, run), &mut |p| {
+                births.fetch_add(p.births - last.births, Ordering::Relaxed);
+                episodes.fetch_add(p.episodes - last.episodes, Ordering::Relaxed);
+                last = p;
+                report();
+            })
+            .map_err(|error| ExperimentError::Invalid {
+                file: experiment.origin().to_owned(),
+                error,
+            })?;
             let history = record::history_csv(&outcome);
             let controller = record::controller(id, &outcome).to_json();
             let files = Companions {
                 history: digest(history.as_bytes()),
                 controller: digest(controller.as_bytes()),
             };
-            let record = RunRecord::new(id, &arm.protocol, &outcome, files);
+            let record = RunRecord::new(id, plan.protocol(), &outcome, files);
             write_atomic(&history_path(dir, name, run), history.as_bytes())?;
             write_atomic(&controller_path(dir, name, run), controller.as_bytes())?;
             // Last: a record on disk means the run is done.
             write_atomic(&record_path(dir, name, run), record.to_json().as_bytes())?;
             births.fetch_add(
-                arm.protocol.max_births() - outcome.births,
+                plan.protocol().max_births() - outcome.births,
                 Ordering::Relaxed,
             );
             episodes.fetch_add(record.final_episodes, Ordering::Relaxed);
