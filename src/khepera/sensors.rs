@@ -99,6 +99,46 @@ const RAY_BOUNDS: [(f64, f64, f64, f64); 3] = [
     (2.0, 9.0, 2.0, 20.0),
 ];
 
+/// A robot's pose with the cosines and sines a step of the sensors needs: of the heading,
+/// and KSim's of each sensor's direction (of the normalised angle `alpha + a_k`), each
+/// computed when a sensor first needs it. Sensors 2 and 3 look along the heading itself;
+/// 6 and 7 share one direction.
+struct Heading {
+    pose: Pose,
+    sin_a: f64,
+    cos_a: f64,
+    directions: [Option<(f64, f64)>; 5],
+}
+
+/// Which of [`Heading`]'s cached directions each sensor uses; `None`: the heading's own.
+const DIRECTION: [Option<usize>; SENSORS] =
+    [Some(0), Some(1), None, None, Some(2), Some(3), Some(4), Some(4)];
+
+impl Heading {
+    fn new(pose: Pose) -> Self {
+        let (sin_a, cos_a) = pose.alpha.sin_cos();
+        Heading {
+            pose,
+            sin_a,
+            cos_a,
+            directions: [None; 5],
+        }
+    }
+
+    /// (sine, cosine) of sensor `k`'s direction, exactly as KSim computes them.
+    #[inline(always)]
+    fn direction(&mut self, k: usize) -> (f64, f64) {
+        let alpha = self.pose.alpha;
+        match DIRECTION[k] {
+            // alpha + 0 is alpha itself, already normalised by the kinematics.
+            None if (-PI..=PI).contains(&alpha) => (self.sin_a, self.cos_a),
+            None => wrap(alpha).sin_cos(),
+            Some(d) => *self.directions[d]
+                .get_or_insert_with(|| wrap(alpha + POSES[k].2).sin_cos()),
+        }
+    }
+}
+
 /// The pixel of sample (sx, sy) of a sensor on pixel (px, py) whose direction has cosine
 /// `c` and sine `s`: KSim's `x + (short)(sy * cos a + sx * sin a)` and
 /// `y + (short)(sx * cos a - sy * sin a)`. The offset is truncated toward zero, then added
@@ -164,8 +204,7 @@ const WALL_REACH: u8 = 29;
 /// farther than the box's radius plus this from its centre cannot see the box.
 const CENTRE_SLACK: f64 = 1.5 * std::f64::consts::SQRT_2 + 1e-9;
 
-/// The noiseless sum of sensor `k`'s three rays, for a robot at `pose` whose heading has
-/// sine `sin_a` and cosine `cos_a`.
+/// The noiseless sum of sensor `k`'s three rays, for a robot at `heading`'s pose.
 ///
 /// The result is exactly KSim's rule (`InitSensors`, `IRSensorDistanceValue`): the sensor's
 /// position truncated to whole mm and halved to a pixel, its direction `alpha + a_k`
@@ -174,15 +213,9 @@ const CENTRE_SLACK: f64 = 1.5 * std::f64::consts::SQRT_2 + 1e-9;
 /// nearer to the sensor than the walls' clearance test no wall pixel, and samples far from
 /// the box (measured in the sample frame, where the table's offsets are exact) test no box.
 #[inline(always)]
-pub fn raw_reading(
-    bitmap: &Bitmap,
-    the_box: &Disc,
-    pose: Pose,
-    sin_a: f64,
-    cos_a: f64,
-    k: usize,
-) -> u32 {
-    let (xi, yi, turn) = POSES[k];
+fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize) -> u32 {
+    let (pose, sin_a, cos_a) = (heading.pose, heading.sin_a, heading.cos_a);
+    let (xi, yi, _) = POSES[k];
     let xs = pose.x - yi * sin_a + xi * cos_a;
     let ys = pose.y - yi * cos_a - xi * sin_a;
     let (px, py) = pixel_of(xs, ys);
@@ -201,7 +234,7 @@ pub fn raw_reading(
         return 0;
     }
     // KSim's direction, for the samples: cosine and sine of the normalised angle.
-    let (exact_s, exact_c) = wrap(pose.alpha + turn).sin_cos();
+    let (exact_s, exact_c) = heading.direction(k);
     let mut sum = 0;
     for (r, ray) in RAYS.iter().enumerate() {
         let (x0, x1, y0, y1) = RAY_BOUNDS[r];
@@ -276,7 +309,7 @@ pub fn read(
     pose: Pose,
     mut rng: Option<&mut Rng>,
 ) -> [u16; SENSORS] {
-    let (sin_a, cos_a) = pose.alpha.sin_cos();
+    let mut heading = Heading::new(pose);
     let (ri, rj) = pixel_of(pose.x, pose.y);
     let walls = bitmap.clearance(ri, rj) <= ROBOT_SENSE_REACH;
     let (dx, dy) = (the_box.x - pose.x, the_box.y - pose.y);
@@ -284,7 +317,7 @@ pub fn read(
     let mut readings = [0; SENSORS];
     for (k, reading) in readings.iter_mut().enumerate() {
         let sum = if walls || sees_box {
-            raw_reading(bitmap, the_box, pose, sin_a, cos_a, k)
+            raw_reading(bitmap, the_box, &mut heading, k)
         } else {
             0
         };
@@ -340,7 +373,7 @@ mod tests {
                 let (xi, _, _) = POSES[k];
                 let (px, _) = pixel_of(x + xi, 500.0);
                 let want = expected_from_table(px, 310);
-                let got = raw_reading(w.bitmap(), &FAR_BOX, pose, 0.0, 1.0, k);
+                let got = raw_reading(w.bitmap(), &FAR_BOX, &mut Heading::new(pose), k);
                 assert_eq!(got, want, "sensor {k} at gap {gap} mm");
                 seen.insert(got);
             }
@@ -444,12 +477,11 @@ mod tests {
                 y: pose.y + d * a.sin(),
                 r: rng.random_range(10.0..35.0),
             };
-            let (sin_a, cos_a) = pose.alpha.sin_cos();
             let fast = read(w.bitmap(), &the_box, pose, None);
             for (k, &reading) in fast.iter().enumerate() {
                 let plain = plain_reading(w.bitmap(), &the_box, pose, k);
                 assert_eq!(
-                    raw_reading(w.bitmap(), &the_box, pose, sin_a, cos_a, k),
+                    raw_reading(w.bitmap(), &the_box, &mut Heading::new(pose), k),
                     plain,
                     "sensor {k} at {pose:?}, box {the_box:?}"
                 );
