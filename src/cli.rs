@@ -277,7 +277,7 @@ fn parse_motors(s: &str) -> Result<Motors, String> {
             .trim()
             .parse()
             .map_err(|_| format!("'{v}' is not a whole number"))?;
-        if n.abs() > Motors::MAX {
+        if !(-Motors::MAX..=Motors::MAX).contains(&n) {
             return Err(format!("speed {n} is outside -10..10"));
         }
         Ok(n)

@@ -66,9 +66,13 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
         Err(e) => return Err(FileError::io(path, e)),
     }
     let result = (|| {
-        let mut tmp = tempfile::Builder::new()
-            .prefix(TEMPORARY_PREFIX)
-            .tempfile_in(dir)?;
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(TEMPORARY_PREFIX);
+        // Read and write for all, less the umask, as a plain create gives (tempfile's own
+        // default is the owner's only).
+        #[cfg(unix)]
+        builder.permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666));
+        let mut tmp = builder.tempfile_in(dir)?;
         tmp.write_all(bytes)?;
         tmp.as_file().sync_all()?;
         tmp.persist(path).map_err(|e| e.error)?;
@@ -111,15 +115,25 @@ pub struct DirLock {
 }
 
 /// Take the exclusive lock of `dir` (an advisory lock on its file [`LOCK_FILE`], created if
-/// missing), or fail at once if another process holds it.
+/// missing), or fail at once if another process holds it. The lock file must be a regular
+/// file: a symbolic link is not followed and a pipe is not waited on.
 pub fn lock_dir(dir: &Path) -> Result<DirLock, FileError> {
     let path = dir.join(LOCK_FILE);
-    let file = fs::OpenOptions::new()
-        .create(true)
-        .truncate(false)
-        .write(true)
-        .open(&path)
-        .map_err(|e| FileError::io(&path, e))?;
+    let mut options = fs::OpenOptions::new();
+    options.create(true).truncate(false).write(true);
+    #[cfg(unix)]
+    std::os::unix::fs::OpenOptionsExt::custom_flags(
+        &mut options,
+        libc::O_NOFOLLOW | libc::O_NONBLOCK,
+    );
+    let file = options.open(&path).map_err(|e| FileError::io(&path, e))?;
+    let regular = file.metadata().is_ok_and(|m| m.is_file());
+    if !regular {
+        return Err(FileError::io(
+            &path,
+            std::io::Error::other("not a regular file"),
+        ));
+    }
     match file.try_lock() {
         Ok(()) => Ok(DirLock { _file: file }),
         Err(fs::TryLockError::WouldBlock) => Err(FileError::io(
@@ -135,9 +149,14 @@ pub fn lock_dir(dir: &Path) -> Result<DirLock, FileError> {
 /// wrong type is named by its key), then the parser's message.
 pub fn toml_problem(text: &str, e: &toml::de::Error) -> String {
     let message = e.message().trim().replace('\n', " ");
+    // A missing key has no place in the text: the parser points at the start of the
+    // file (or of its table), which names nothing.
     let Some(start) = e.span().map(|s| s.start) else {
         return message;
     };
+    if message.starts_with("missing field") {
+        return message;
+    }
     let before = text.get(..start).unwrap_or(text);
     let line = before.matches('\n').count() + 1;
     let written = text.lines().nth(line - 1).unwrap_or("").trim();
@@ -190,6 +209,39 @@ mod tests {
         assert_eq!(names.len(), 3, "{names:?}");
     }
 
+    #[cfg(unix)]
+    #[test]
+    fn a_written_file_has_a_plain_files_permissions() {
+        use std::os::unix::fs::PermissionsExt;
+        let dir = tempfile::tempdir().unwrap();
+        let plain = dir.path().join("plain.txt");
+        fs::File::create(&plain).unwrap();
+        let ours = dir.path().join("ours.txt");
+        write_atomic(&ours, b"x").unwrap();
+        let mode = |p: &Path| fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode(&ours), mode(&plain));
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_lock_file_that_is_a_link_or_a_pipe_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let elsewhere = dir.path().join("elsewhere");
+        std::os::unix::fs::symlink(&elsewhere, dir.path().join(LOCK_FILE)).unwrap();
+        assert!(lock_dir(dir.path()).is_err());
+        assert!(!elsewhere.exists());
+        let piped = tempfile::tempdir().unwrap();
+        let fifo = piped.path().join(LOCK_FILE);
+        assert!(
+            std::process::Command::new("mkfifo")
+                .arg(&fifo)
+                .status()
+                .unwrap()
+                .success()
+        );
+        assert!(lock_dir(piped.path()).is_err());
+    }
+
     #[test]
     fn a_sweep_removes_temporaries_and_nothing_else() {
         let dir = tempfile::tempdir().unwrap();
@@ -230,6 +282,9 @@ mod tests {
         assert!(!p.contains('\n'));
         let e = toml::from_str::<F>("a = [\n").unwrap_err();
         assert!(toml_problem("a = [\n", &e).starts_with("line "), "{e}");
+        // A missing key names no other key.
+        let e = toml::from_str::<F>("a = 1.0\n").unwrap_err();
+        assert_eq!(toml_problem("a = 1.0\n", &e), "missing field `noise`");
     }
 
     #[test]

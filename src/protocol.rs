@@ -67,9 +67,9 @@ pub const SEEDED_RUNS: u32 = 5;
 /// \[paper: the fittest controller "is averaged over 100 trials"\]
 pub const FINAL_TRIALS: u32 = 100;
 
-/// The largest birth budget of one population (an island, a phase, a standard run): a row of
-/// the run's fitness history is kept per birth, so this bounds its memory (about 5 GB), far
-/// beyond the paper's 4,410. [default]
+/// The largest birth budget of a run, all its populations together (and so of each island,
+/// phase or standard run): a row of the run's fitness history is kept per birth, so this
+/// bounds its memory (about 5 GB), far beyond the paper's 4,410. [default]
 pub const MAX_BIRTHS: u64 = 100_000_000;
 
 /// What every arm of an experiment shares: the EA, the network, the final evaluation. Its
@@ -115,8 +115,8 @@ pub struct Phase2 {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Islands {
-    /// Each island's positions: any non-empty set, one position each in the paper; 1 to
-    /// 65,536 islands.
+    /// Each island's positions: any non-empty set, one position each in the paper; at least
+    /// one island (and, with `size`, at most [`crate::evolve::MAX_POPULATION`] individuals).
     pub islands: Vec<Vec<usize>>,
     /// Individuals per island: at least 2, and all islands together at most
     /// [`crate::evolve::MAX_POPULATION`].
@@ -204,6 +204,9 @@ impl Checker<'_> {
         let bad = |expected: String| Err(refuse(self.key(key), list(positions), expected));
         if positions.is_empty() {
             return bad("must name at least one position".into());
+        }
+        if self.instances == 0 {
+            return bad("the task has no instances".into());
         }
         if let Some(p) = positions.iter().find(|&&p| p >= self.instances) {
             return bad(format!(
@@ -411,7 +414,16 @@ impl Protocol {
                 check.evolution("seed.", &s.seed)?;
                 check.evolution("standard.", &s.standard)
             }
+        }?;
+        // A run keeps a row of history per birth of every population it runs.
+        if self.max_births() > MAX_BIRTHS {
+            return Err(refuse(
+                check.key("max_births"),
+                self.max_births(),
+                format!("is the run's total of births, which must be at most {MAX_BIRTHS}"),
+            ));
         }
+        Ok(())
     }
 
     /// The protocol's name as an experiment file writes it (`protocol = "islands"`).
@@ -649,11 +661,6 @@ impl Plan {
 
     pub fn protocol(&self) -> &Protocol {
         &self.protocol
-    }
-
-    /// The number of instances the plan was checked for.
-    pub fn instances(&self) -> usize {
-        self.instances
     }
 }
 
@@ -1521,6 +1528,12 @@ mod tests {
             ..islands(25, 10, 325.0, 0.0)
         });
         assert!(refused(many).contains("5000 islands of it exceed 100000"));
+        let long = Protocol::Islands(Islands {
+            max_births: MAX_BIRTHS,
+            ..islands(8, 10, 325.0, 0.0)
+        });
+        let e = refused(long);
+        assert!(e.contains("the run's total of births"), "{e}");
         let bad_ea = Setup {
             ea: EaParams {
                 connectivity_flip_probability: 1.5,

@@ -93,11 +93,6 @@ impl Running {
         self.max = self.max.max(other.max);
     }
 
-    /// The number of values so far.
-    pub fn count(&self) -> u64 {
-        self.n
-    }
-
     /// The summary so far; `None` before the first value.
     pub fn summary(&self) -> Option<Summary> {
         (self.n > 0).then(|| Summary {

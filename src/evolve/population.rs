@@ -122,12 +122,25 @@ pub struct Population<'a, T: Task + ?Sized> {
 }
 
 /// `k` distinct indices below `n` (all of them if `k >= n`), by Floyd's algorithm.
+/// Membership is looked up in the list for the paper's few draws, in a set beyond
+/// `LIST_LOOKUP` (a tournament may be as large as the population); the draws are the same.
 fn sample_distinct(n: usize, k: usize, rng: &mut Rng) -> Vec<usize> {
+    const LIST_LOOKUP: usize = 32;
     let k = k.min(n);
     let mut chosen = Vec::with_capacity(k);
+    let mut seen = std::collections::HashSet::new();
     for j in n - k..n {
         let t = rng.random_range(0..=j);
-        chosen.push(if chosen.contains(&t) { j } else { t });
+        let taken = if k <= LIST_LOOKUP {
+            chosen.contains(&t)
+        } else {
+            !seen.insert(t)
+        };
+        let pick = if taken { j } else { t };
+        if taken && k > LIST_LOOKUP {
+            seen.insert(j);
+        }
+        chosen.push(pick);
     }
     chosen
 }
@@ -859,6 +872,13 @@ mod tests {
 
     #[test]
     fn sample_distinct_draws_distinct_indices_uniformly() {
+        // Large draws (a set for lookups) are distinct and cover everything when k = n.
+        let mut all = sample_distinct(5000, 5000, &mut Seed::new(2).rng());
+        all.sort_unstable();
+        assert_eq!(all, (0..5000).collect::<Vec<_>>());
+        let some = sample_distinct(5000, 100, &mut Seed::new(3).rng());
+        let distinct: std::collections::HashSet<_> = some.iter().collect();
+        assert_eq!(distinct.len(), 100);
         let mut rng = Seed::new(1).rng();
         let mut counts = [0u32; 6];
         for _ in 0..6000 {

@@ -286,16 +286,22 @@ impl RunRecord {
         s
     }
 
-    /// Parses a record and checks that it is the record of run `id`; the error says what
-    /// is wrong.
-    pub fn parse(text: &str, id: RunId) -> Result<Self, String> {
-        let r: RunRecord = serde_json::from_str(text).map_err(|e| e.to_string())?;
-        if r.format != FORMAT || r.version != VERSION {
+    /// Parses a record and checks that it is the record of run `id` of an arm running
+    /// `protocol`, shaped as that protocol's records are; the error says what is wrong.
+    pub fn parse(text: &str, id: RunId, protocol: &Protocol) -> Result<Self, String> {
+        #[derive(Deserialize)]
+        struct Header {
+            format: String,
+            version: u32,
+        }
+        let h: Header = serde_json::from_str(text).map_err(|e| e.to_string())?;
+        if h.format != FORMAT || h.version != VERSION {
             return Err(format!(
                 "format {:?} version {}: this build reads {FORMAT:?} version {VERSION}",
-                r.format, r.version
+                h.format, h.version
             ));
         }
+        let r: RunRecord = serde_json::from_str(text).map_err(|e| e.to_string())?;
         let found = (r.arm.as_str(), r.run, r.experiment_seed, r.seed);
         let expected = (id.arm, id.run, id.experiment_seed, id.seed);
         if found != expected {
@@ -304,7 +310,72 @@ impl RunRecord {
                 found.0, found.1, found.2, found.3, expected.0, expected.1, expected.2, expected.3
             ));
         }
+        r.fits(protocol)?;
         Ok(r)
+    }
+
+    /// Whether the record has the shape a run of `protocol` gives its record: the protocol's
+    /// name, a gene source for each of its sources, known positions, and for an island run
+    /// a record of each island, merged members from those islands, and for a seeded run its
+    /// seed's record.
+    fn fits(&self, protocol: &Protocol) -> Result<(), String> {
+        fn known(mut positions: impl Iterator<Item = usize>, what: &str) -> Result<(), String> {
+            match positions.find(|&p| p >= crate::khepera::StartPosition::COUNT) {
+                Some(p) => Err(format!("{what} names position {p}, beyond 8")),
+                None => Ok(()),
+            }
+        }
+        if self.protocol != protocol.name() {
+            return Err(format!(
+                "its protocol is {:?}, not {:?}",
+                self.protocol,
+                protocol.name()
+            ));
+        }
+        if self.gene_sources.len() != protocol.sources() {
+            return Err(format!(
+                "it has {} gene sources, not {}",
+                self.gene_sources.len(),
+                protocol.sources()
+            ));
+        }
+        known(
+            self.final_per_position.iter().map(|f| f.position),
+            "final_per_position",
+        )?;
+        known(self.evolved_on.iter().copied(), "evolved_on")?;
+        match (protocol, &self.islands, &self.seeded) {
+            (Protocol::Standard(_), None, None) => Ok(()),
+            (Protocol::Islands(p), Some(i), None) => {
+                let n = p.islands.len();
+                if i.islands.len() != n || i.islands.iter().enumerate().any(|(k, r)| r.island != k)
+                {
+                    return Err(format!("its islands are not the {n} of the arm, in order"));
+                }
+                if let Some(m) = i.merged.iter().find(|m| m.island >= n) {
+                    return Err(format!(
+                        "a merged member comes from island {}, beyond {}",
+                        m.island,
+                        n - 1
+                    ));
+                }
+                for r in &i.islands {
+                    known(r.positions.iter().copied(), "an island")?;
+                    known(
+                        r.best_per_position.iter().map(|f| f.position),
+                        "an island's best",
+                    )?;
+                }
+                Ok(())
+            }
+            (Protocol::Seeded(_), None, Some(s)) => {
+                known(s.seed_positions.iter().copied(), "the seed")
+            }
+            _ => Err(format!(
+                "its details are not those of a {} run",
+                protocol.name()
+            )),
+        }
     }
 }
 

@@ -6,7 +6,7 @@ use crate::files::{
     FileError, is_bookkeeping, lock_dir, read_text, sweep_temporaries, write_atomic,
 };
 use crate::protocol;
-use crate::protocol::Plan;
+use crate::protocol::{Plan, Protocol};
 use crate::task::BoxPushing;
 use rayon::prelude::*;
 use std::fs;
@@ -86,16 +86,25 @@ enum Found {
     Done(Box<RunRecord>),
 }
 
-/// What `dir` holds of run `run` of arm `arm`; a corrupt record is an error naming it.
-fn find(dir: &Path, arm: &str, run: u32, id: RunId) -> Result<Found, ExperimentError> {
+/// What `dir` holds of run `run` of arm `arm` (which runs `protocol`); a corrupt record is
+/// an error naming it.
+fn find(
+    dir: &Path,
+    arm: &str,
+    run: u32,
+    id: RunId,
+    protocol: &Protocol,
+) -> Result<Found, ExperimentError> {
     let path = record_path(dir, arm, run);
     if !path.exists() {
         return Ok(Found::Missing);
     }
     let text = read_text(&path)?;
-    let record = RunRecord::parse(&text, id).map_err(|message| ExperimentError::CorruptRecord {
-        path: path.display().to_string(),
-        message,
+    let record = RunRecord::parse(&text, id, protocol).map_err(|message| {
+        ExperimentError::CorruptRecord {
+            path: path.display().to_string(),
+            message,
+        }
     })?;
     for (companion, want) in [
         (history_path(dir, arm, run), &record.files.history),
@@ -206,7 +215,13 @@ pub fn run(
     let mut reused = 0;
     for (name, arm, plan) in experiment.plans() {
         for run in 0..arm.runs {
-            match find(dir, name, run, run_id(experiment, name, run))? {
+            match find(
+                dir,
+                name,
+                run,
+                run_id(experiment, name, run),
+                plan.protocol(),
+            )? {
                 Found::Done(_) => reused += 1,
                 Found::Missing | Found::Damaged(_) => jobs.push((name, plan, run)),
             }
@@ -313,7 +328,13 @@ pub fn read_results(dir: &Path) -> Result<Results, ExperimentError> {
         let mut records = Vec::new();
         let mut missing = Vec::new();
         for run in 0..arm.runs {
-            match find(dir, name, run, run_id(&experiment, name, run))? {
+            match find(
+                dir,
+                name,
+                run,
+                run_id(&experiment, name, run),
+                &arm.protocol,
+            )? {
                 Found::Done(r) => records.push(*r),
                 Found::Missing => missing.push(run),
                 Found::Damaged(path) => {

@@ -76,8 +76,9 @@ pub struct WorldParams {
     /// Refuse a wall slide that would leave a collision probe of the robot on a wall: the
     /// robot keeps its old position (with its new heading) instead. KSim keeps such a slide,
     /// which lets a robot creep into a corner a millimetre at a time [ksim]; `false`, KSim's
-    /// rule, is the default. `true` is the rule this simulator used before it was matched
-    /// against KSim's code, kept as an option for comparison. [default]
+    /// rule, is the default. `true` is the slide rule this simulator used before it was
+    /// matched against KSim's code (which also undid a move on other probes than KSim's),
+    /// kept as an option for comparison. [default]
     pub refuse_blocked_slides: bool,
 }
 

@@ -111,8 +111,16 @@ struct Heading {
 }
 
 /// Which of [`Heading`]'s cached directions each sensor uses; `None`: the heading's own.
-const DIRECTION: [Option<usize>; SENSORS] =
-    [Some(0), Some(1), None, None, Some(2), Some(3), Some(4), Some(4)];
+const DIRECTION: [Option<usize>; SENSORS] = [
+    Some(0),
+    Some(1),
+    None,
+    None,
+    Some(2),
+    Some(3),
+    Some(4),
+    Some(4),
+];
 
 impl Heading {
     fn new(pose: Pose) -> Self {
@@ -133,8 +141,9 @@ impl Heading {
             // alpha + 0 is alpha itself, already normalised by the kinematics.
             None if (-PI..=PI).contains(&alpha) => (self.sin_a, self.cos_a),
             None => wrap(alpha).sin_cos(),
-            Some(d) => *self.directions[d]
-                .get_or_insert_with(|| wrap(alpha + POSES[k].2).sin_cos()),
+            Some(d) => {
+                *self.directions[d].get_or_insert_with(|| wrap(alpha + POSES[k].2).sin_cos())
+            }
         }
     }
 }
@@ -289,14 +298,14 @@ fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
 }
 
 /// No sample of any sensor can land farther from the robot's pixel than this many pixels
-/// along either axis: sensors sit within 25.1 mm of the centre, samples within 58 mm of
+/// along either axis: sensors sit within 25.2 mm of the centre, samples within 58 mm of
 /// their sensor, and truncation adds 2.5 pixels.
 const ROBOT_SENSE_REACH: u8 = 45;
 /// No sample's pixel centre can lie farther than this from the robot's centre, mm, so a box
-/// farther than this plus its radius is seen by none: sensors sit within 25.1 mm of the
+/// farther than this plus its radius is seen by none: sensors sit within 25.2 mm of the
 /// centre, samples within 58 mm of their sensor, and the truncations of the sensor's and the
 /// sample's position and the step to the pixel's centre add under 5 mm along each axis.
-const ROBOT_SENSE_RADIUS: f64 = 25.1 + 58.0 + 7.1;
+const ROBOT_SENSE_RADIUS: f64 = 25.2 + 58.0 + 7.1;
 
 /// All 8 readings for a robot at `pose`, with noise when a generator is given.
 ///

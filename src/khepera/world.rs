@@ -410,6 +410,17 @@ impl World {
             probes_clear(&self.bitmap, x, robot.y)
                 && !self.bitmap.disc_hits_wall(x, robot.y, ROBOT_RADIUS)
         };
+        // Nothing of this radius fits across the corridor: its width is to blame.
+        let narrow = |r: f64, what: &str| {
+            ParamError::new(
+                "corridor_right",
+                params.corridor_right,
+                format!("leaves the corridor too narrow for the {what} ({r} mm radius)"),
+            )
+        };
+        if !inside(centre, params.corridor_top + ROBOT_RADIUS, ROBOT_RADIUS).0 {
+            return Err(narrow(ROBOT_RADIUS, "robot"));
+        }
         let (across, along) = inside(robot.x, robot.y, ROBOT_RADIUS);
         let robot_keys = (
             ("robot_slot_offset", params.robot_slot_offset),
@@ -425,6 +436,13 @@ impl World {
             ));
         }
         let r = params.box_radius;
+        if !inside(centre, by, r).0 {
+            return Err(ParamError::new(
+                "box_radius",
+                r,
+                "is too large for the corridor's width",
+            ));
+        }
         let box_clear = |x: f64| !self.bitmap.disc_hits_wall(x, by, r);
         let (across, along) = inside(bx, by, r);
         if !(across && along && box_clear(bx)) {

@@ -20,15 +20,16 @@ pub struct Report {
     pub written: Vec<PathBuf>,
 }
 
-/// Report the results directory `dir`: read every record (a corrupt record or a damaged
-/// companion file is an error naming it), make the tables and the figures, and only then
-/// write them beside the results, each atomically, holding the directory's lock. A failure
-/// leaves the files there as they were.
+/// Report the results directory `dir`, holding its lock: read every record (a corrupt
+/// record or a damaged companion file is an error naming it), make the tables and the
+/// figures, and only then write them beside the results, each atomically. A bad input
+/// leaves the files there as they were; a failed write (a full disk) leaves each file
+/// whole, the old one or the new.
 pub fn write_report(dir: &Path) -> Result<Report, ReportError> {
+    let _lock = lock_dir(dir)?;
     let results = read_results(dir)?;
     let mut outputs = table::tables(dir, &results)?.to_vec();
     outputs.extend(figures::figures(dir, &results)?);
-    let _lock = lock_dir(dir)?;
     let mut written = Vec::new();
     for (name, text) in &outputs {
         let path = dir.join(name);

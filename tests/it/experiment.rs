@@ -170,7 +170,9 @@ fn a_run_writes_a_copy_and_each_runs_record_history_and_controller() {
                 experiment_seed: 7,
                 seed: tiny().run_seed(arm, run).value(),
             };
-            let r = record::RunRecord::parse(&std::fs::read_to_string(&path).unwrap(), id).unwrap();
+            let protocol = tiny().arm(arm).unwrap().protocol.clone();
+            let text = std::fs::read_to_string(&path).unwrap();
+            let r = record::RunRecord::parse(&text, id, &protocol).unwrap();
             episodes += r.episodes + r.final_episodes;
             assert_eq!(r.protocol, arm);
             assert_eq!(r.final_per_position.len(), 9);
@@ -264,6 +266,29 @@ fn a_corrupt_record_is_reported_by_name_and_left_in_place() {
         message.contains("run-001.json: corrupt record"),
         "{message}"
     );
+}
+
+#[test]
+fn a_record_of_the_wrong_shape_is_corrupt_not_a_panic() {
+    let dir = restore(tiny_results(), |_| true);
+    let record = dir.path().join("islands/run-000.json");
+    let text = std::fs::read_to_string(&record).unwrap();
+    for (from, to) in [
+        ("\"island\": 1,", "\"island\": 9,"),
+        ("\"protocol\": \"islands\"", "\"protocol\": \"standard\""),
+        (
+            "\"source\": \"island 2\"",
+            "\"source\": \"island 2\"}, {\"source\": \"x\", \"population\": 0.0, \"best\": 0.0",
+        ),
+        ("\"position\": 3,", "\"position\": 30,"),
+    ] {
+        assert!(text.contains(from), "{from}");
+        std::fs::write(&record, text.replacen(from, to, 1)).unwrap();
+        let e = islands::report::write_report(dir.path())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("run-000.json: corrupt record"), "{from}: {e}");
+    }
 }
 
 #[test]
