@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 pub struct WallParams {
     /// How far a rough brick is turned out of line, in degrees. [default] KSim's world editor
     /// turns bricks in 15 degree steps; SPEC's guess was 15 (a 20 x 50 mm brick then juts
-    /// about 6 mm into the corridor), the calibration chose 27 (about 10 mm).
+    /// about 6 mm into the corridor), the calibration chose 24 (about 9 mm).
     pub tilt_deg: f64,
     /// The wall's bricks from the top end of the corridor down, one character each: `.` a
     /// straight brick, `+` turned counter-clockwise (on screen) by `tilt_deg`, `-` clockwise.
@@ -47,23 +47,23 @@ pub struct WorldParams {
     pub corridor_top: f64,
     /// y of the closed near (lower) end's inner face, mm. [default] 940.
     pub corridor_bottom: f64,
-    /// The left wall. [default] friction 0.24 (calibrated; SPEC's guess 0.25).
+    /// The left wall. [default] friction 0.10 (calibrated; SPEC's guess 0.25).
     pub left_wall: WallParams,
     /// The right wall, the rougher one [paper]: more of its bricks are turned. [default]
-    /// friction 0.14 (calibrated; SPEC's guess 0.5).
+    /// friction 0.13 (calibrated; SPEC's guess 0.5).
     pub right_wall: WallParams,
-    /// Radius of the movable circular box, mm. [default] 25.5 (calibrated; SPEC's guess 20).
+    /// Radius of the movable circular box, mm. [default] 26 (calibrated; SPEC's guess 20).
     pub box_radius: f64,
     /// Friction between the robot and the box: a robot pushing the box off-centre drags it
     /// along its own motion by up to this many times the depth of the push (Coulomb's rule,
     /// quasi-static). 0 is SPEC's frictionless contact, where the box is pushed only along
-    /// the line of centres. [default] 0.3 (calibrated; SPEC's rule is 0).
+    /// the line of centres. [default] 0.25 (calibrated; SPEC's rule is 0).
     pub box_grip: f64,
     /// Lateral distance of the robot's left and right slots from the corridor's centre line,
-    /// mm. [default] 25 (calibrated, the same for robot and box; SPEC's guess 70).
+    /// mm. [default] 24 (calibrated, the same for robot and box; SPEC's guess 70).
     pub robot_slot_offset: f64,
     /// Lateral distance of the box's left and right slots from the centre line, mm.
-    /// [default] 25, the robot's (calibrated; SPEC's guess 70).
+    /// [default] 24, the robot's (calibrated; SPEC's guess 70).
     pub box_slot_offset: f64,
     /// y of the robot's centre at the start, mm (it faces up the corridor). [default] 850.
     pub robot_start_y: f64,
@@ -95,19 +95,19 @@ impl Default for WorldParams {
             corridor_top: 60.0,
             corridor_bottom: 940.0,
             left_wall: WallParams {
-                tilt_deg: 27.0,
+                tilt_deg: 24.0,
                 pattern: LEFT_PATTERN.to_owned(),
-                friction: 0.24,
+                friction: 0.10,
             },
             right_wall: WallParams {
-                tilt_deg: 27.0,
+                tilt_deg: 24.0,
                 pattern: RIGHT_PATTERN.to_owned(),
-                friction: 0.14,
+                friction: 0.13,
             },
-            box_radius: 25.5,
-            box_grip: 0.3,
-            robot_slot_offset: 25.0,
-            box_slot_offset: 25.0,
+            box_radius: 26.0,
+            box_grip: 0.25,
+            robot_slot_offset: 24.0,
+            box_slot_offset: 24.0,
             robot_start_y: 850.0,
             start_gap: 158.0,
             noise: true,
