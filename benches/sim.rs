@@ -1,14 +1,25 @@
 //! Simulator speed: robot-steps per second for whole trials, and the parts of a step.
 //!
 //! `cargo bench --bench sim`. Throughput is reported in robot-steps (elements) per second.
+//! The evolved controller is `benches/fixtures/evolved.json`, a controller file.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use islands::controller::ControllerFile;
 use islands::khepera::sensors::{Disc, read};
 use islands::khepera::{
     Constant, Controller, Motors, Pose, SENSORS, STEPS, StartPosition, World, WorldParams, trial,
 };
+use islands::network::MirroredController;
 use islands::seed::Seed;
 use std::hint::black_box;
+
+/// The controller `islands evolve --positions 0-8 --seed 1` evolves at the paper's settings
+/// (overall fitness 325.5): it runs along walls and pushes the box, as evolved ones do.
+fn evolved() -> MirroredController {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/fixtures/evolved.json");
+    let file = ControllerFile::load(std::path::Path::new(path)).unwrap();
+    MirroredController::new(&file.genome)
+}
 
 /// A controller that reacts to its sensors like an early evolved one: it steers by the
 /// difference between its left and right sensors and backs off from what is close ahead.
@@ -52,6 +63,7 @@ fn trials(c: &mut Criterion) {
         Box::new(Constant(Motors::new(10, 8)))
     });
     bench("reactive, all positions", &|| Box::new(Reactive));
+    bench("evolved, all positions", &|| Box::new(evolved()));
     group.finish();
 }
 

@@ -197,16 +197,25 @@ impl Bitmap {
     /// The rows of pixels a disc may cover, each with the first and last pixel whose centre
     /// may lie inside it: (row, first, last).
     fn disc_rows(x: f64, y: f64, r: f64) -> impl Iterator<Item = (i32, i32, i32)> {
-        let (j0, j1) = (
-            ((y - r) / PIXEL).floor() as i32,
-            ((y + r) / PIXEL).floor() as i32,
-        );
+        let (j0, j1) = (floor_i32((y - r) / PIXEL), floor_i32((y + r) / PIXEL));
         (j0..=j1).map(move |j| {
             let dy = pixel_centre(0, j).1 - y;
             let half = (r * r - dy * dy).max(0.0).sqrt();
-            let lo = ((x - half) / PIXEL - 0.5).floor() as i32;
-            let hi = ((x + half) / PIXEL - 0.5).ceil() as i32;
+            let lo = floor_i32((x - half) / PIXEL - 0.5);
+            let hi = ceil_i32((x + half) / PIXEL - 0.5);
             (j, lo, hi)
+        })
+    }
+
+    /// Whether row `j` has a wall pixel from `lo` to `hi` (all inside the world).
+    #[inline(always)]
+    fn row_has_wall(&self, j: i32, lo: i32, hi: i32) -> bool {
+        let row = &self.bits[j as usize * WORDS_PER_ROW..(j as usize + 1) * WORDS_PER_ROW];
+        let (w0, w1) = (lo as usize >> 6, hi as usize >> 6);
+        (w0..=w1).any(|w| {
+            let from = if w == w0 { lo as u32 & 63 } else { 0 };
+            let to = if w == w1 { hi as u32 & 63 } else { 63 };
+            row[w] & (u64::MAX >> (63 - to)) & (u64::MAX << from) != 0
         })
     }
 
@@ -227,7 +236,14 @@ impl Bitmap {
                 .fold((0, 0), |(n, sum), i| (n + 1, sum + i64::from(i)))
         };
         let in_world = lo >= 0 && hi < PIXELS && (0..PIXELS).contains(&j);
-        if hi - lo < 4 || !in_world {
+        if !in_world {
+            return tally(&mut (lo..=hi));
+        }
+        // Most rows of a disc beside a wall hold none of it: one test of their words.
+        if !self.row_has_wall(j, lo, hi) {
+            return (0, 0);
+        }
+        if hi - lo < 4 {
             return tally(&mut (lo..=hi));
         }
         let (mut n, mut sum) = tally(&mut [lo, lo + 1, hi - 1, hi].into_iter());
@@ -288,6 +304,29 @@ impl Bitmap {
         let (dx, dy) = (x - sx / n, y - sy / n);
         let len = dx.hypot(dy);
         (len > 1e-9).then(|| (dx / len, dy / len))
+    }
+}
+
+/// `v.floor() as i32`, without a call to the C library (which baseline x86-64 makes for
+/// `floor`): the same value for every input, NaN and the saturated ends included.
+#[inline(always)]
+fn floor_i32(v: f64) -> i32 {
+    let t = v as i32;
+    if f64::from(t) > v {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
+/// `v.ceil() as i32`, as [`floor_i32`] is `floor`.
+#[inline(always)]
+fn ceil_i32(v: f64) -> i32 {
+    let t = v as i32;
+    if f64::from(t) < v {
+        t.saturating_add(1)
+    } else {
+        t
     }
 }
 
@@ -760,6 +799,36 @@ mod tests {
         };
         let e = World::new(&p).unwrap_err();
         assert_eq!(e.key, "box_slot_offset");
+    }
+
+    #[test]
+    fn the_fast_floor_and_ceil_are_the_library_ones() {
+        let mut rng = crate::seed::Seed::new(4).rng();
+        let specials = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2.5,
+            -2.5,
+            1e-300,
+            -1e-300,
+            2147483647.5,
+            -2147483648.5,
+            1e20,
+            -1e20,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ];
+        use rand::RngExt;
+        let randoms = (0..100_000).map(|_| rng.random_range(-3000.0..3000.0));
+        for v in specials.into_iter().chain(randoms) {
+            assert_eq!(floor_i32(v), v.floor() as i32, "{v}");
+            assert_eq!(ceil_i32(v), v.ceil() as i32, "{v}");
+        }
     }
 
     #[test]
