@@ -194,17 +194,28 @@ impl Bitmap {
         (word >> (i & 63)) & 1 == 1
     }
 
-    /// The rows of pixels a disc may cover, each with the first and last pixel whose centre
-    /// may lie inside it: (row, first, last).
-    fn disc_rows(x: f64, y: f64, r: f64) -> impl Iterator<Item = (i32, i32, i32)> {
+    /// The rows of pixels a disc may cover that may hold wall inside it, each with the first
+    /// and last pixel whose centre may lie inside the disc: (row, first, last). A row of the
+    /// world with no wall bit across the disc's whole width is left out before its exact
+    /// width (a square root) is worked out: it can hold no wall pixel inside the disc.
+    fn disc_rows(&self, x: f64, y: f64, r: f64) -> impl Iterator<Item = (i32, i32, i32)> + '_ {
         let (j0, j1) = (floor_i32((y - r) / PIXEL), floor_i32((y + r) / PIXEL));
-        (j0..=j1).map(move |j| {
-            let dy = pixel_centre(0, j).1 - y;
-            let half = (r * r - dy * dy).max(0.0).sqrt();
-            let lo = floor_i32((x - half) / PIXEL - 0.5);
-            let hi = ceil_i32((x + half) / PIXEL - 0.5);
-            (j, lo, hi)
-        })
+        let (wide_lo, wide_hi) = (
+            floor_i32((x - r) / PIXEL - 0.5),
+            ceil_i32((x + r) / PIXEL - 0.5),
+        );
+        let in_world = wide_lo >= 0 && wide_hi < PIXELS;
+        (j0..=j1)
+            .filter(move |&j| {
+                !(in_world && (0..PIXELS).contains(&j)) || self.row_has_wall(j, wide_lo, wide_hi)
+            })
+            .map(move |j| {
+                let dy = pixel_centre(0, j).1 - y;
+                let half = (r * r - dy * dy).max(0.0).sqrt();
+                let lo = floor_i32((x - half) / PIXEL - 0.5);
+                let hi = ceil_i32((x + half) / PIXEL - 0.5);
+                (j, lo, hi)
+            })
     }
 
     /// Whether row `j` has a wall pixel from `lo` to `hi` (all inside the world).
@@ -270,7 +281,9 @@ impl Bitmap {
     /// Whether a disc overlaps wall: some wall pixel's centre lies strictly inside it.
     pub fn disc_hits_wall(&self, x: f64, y: f64, r: f64) -> bool {
         !self.clear_of(x, y, r)
-            && Self::disc_rows(x, y, r).any(|(j, lo, hi)| self.row_hits((x, y, r), j, lo, hi).0 > 0)
+            && self
+                .disc_rows(x, y, r)
+                .any(|(j, lo, hi)| self.row_hits((x, y, r), j, lo, hi).0 > 0)
     }
 
     /// Whether a disc is provably clear of wall: every pixel it can touch lies within
@@ -289,7 +302,7 @@ impl Bitmap {
             return None;
         }
         let (mut n, mut sum_i, mut sum_j) = (0i64, 0i64, 0i64);
-        for (j, lo, hi) in Self::disc_rows(x, y, r) {
+        for (j, lo, hi) in self.disc_rows(x, y, r) {
             let (count, sum) = self.row_hits((x, y, r), j, lo, hi);
             n += i64::from(count);
             sum_i += sum;
