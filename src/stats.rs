@@ -109,6 +109,23 @@ impl Running {
     }
 }
 
+/// Holm's step-down correction of a family of p-values (Holm 1979): the adjusted p-values,
+/// in the order given. The k-th smallest of m is multiplied by m - k + 1 (k from 1), kept
+/// at least as large as the adjusted one before it, and capped at 1; rejecting where the
+/// adjusted value is below alpha holds the family-wise error rate at alpha.
+pub fn holm(p: &[f64]) -> Vec<f64> {
+    let m = p.len();
+    let mut order: Vec<usize> = (0..m).collect();
+    order.sort_by(|&a, &b| p[a].total_cmp(&p[b]));
+    let mut adjusted = vec![0.0; m];
+    let mut running: f64 = 0.0;
+    for (k, &i) in order.iter().enumerate() {
+        running = running.max(((m - k) as f64 * p[i]).min(1.0));
+        adjusted[i] = running;
+    }
+    adjusted
+}
+
 /// Ranks of `values`, 1-based, ties given the mean of the ranks they span.
 fn ranks(values: &[f64]) -> Vec<f64> {
     let mut order: Vec<usize> = (0..values.len()).collect();
@@ -269,6 +286,18 @@ fn normal_upper_tail(z: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn holm_adjusts_step_down_and_keeps_the_order() {
+        // Sorted 0.01, 0.02, 0.03, 0.5 of four: 0.04, 0.06, 0.06 (kept monotone), 0.5.
+        let adjusted = holm(&[0.03, 0.5, 0.01, 0.02]);
+        let want = [0.06, 0.5, 0.04, 0.06];
+        for (a, w) in adjusted.iter().zip(want) {
+            assert!((a - w).abs() < 1e-12, "{adjusted:?}");
+        }
+        assert_eq!(holm(&[0.9, 0.8]), vec![1.0, 1.0]);
+        assert_eq!(holm(&[]), Vec::<f64>::new());
+    }
 
     #[test]
     fn a_running_summary_agrees_with_the_whole_sample_and_merges() {

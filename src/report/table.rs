@@ -21,7 +21,7 @@ use crate::experiment::runner::{ArmResults, Results};
 use crate::experiment::{ExperimentError, RunRecord};
 use crate::files::FileError;
 use crate::protocol::Protocol;
-use crate::stats::{Summary, mann_whitney, vargha_delaney};
+use crate::stats::{Summary, holm, mann_whitney, vargha_delaney};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -467,24 +467,44 @@ pub fn comparison_markdown(results: &Results) -> Option<String> {
          position and overall: the runs' final fitness compared by a two-sided Mann-Whitney U \
          test, and A12, the probability that an island run beats a standard run (0.5: no \
          difference; 0.71 or more, or 0.29 or less, is a large effect by Vargha and \
-         Delaney's thresholds).\n\n| position | A (standard) | E (islands) | U | p | A12 |\n\
-         |---|---|---|---|---|---|\n",
+         Delaney's thresholds). p (Holm): the nine per-position p-values corrected together \
+         by Holm's step-down method; the overall test is a single one.\n\n| position | A \
+         (standard) | E (islands) | U | p | p (Holm) | A12 |\n|---|---|---|---|---|---|---|\n",
         islands.name,
         islands.records.len(),
         standard.name,
         standard.records.len()
     );
-    let rows = (0..PAPER_POSITIONS.len()).map(Some).chain([None]);
-    for k in rows {
-        let (e, a) = (at(islands, k), at(standard, k));
-        let (Some(test), Some(a12)) = (mann_whitney(&e, &a), vargha_delaney(&e, &a)) else {
-            continue;
+    let rows: Vec<_> = (0..PAPER_POSITIONS.len())
+        .map(Some)
+        .chain([None])
+        .filter_map(|k| {
+            let (e, a) = (at(islands, k), at(standard, k));
+            let tests = (mann_whitney(&e, &a), vargha_delaney(&e, &a));
+            let (Some(test), Some(a12)) = tests else {
+                return None;
+            };
+            Some((k, mean(&a), mean(&e), test, a12))
+        })
+        .collect();
+    let positions: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.0.is_some())
+        .map(|r| r.3.p)
+        .collect();
+    let mut corrected = holm(&positions).into_iter();
+    for (k, a, e, test, a12) in rows {
+        let holm = match k {
+            Some(_) => corrected
+                .next()
+                .map_or_else(String::new, |p| format!("{p:.3}")),
+            None => "–".to_owned(),
         };
-        let label = label(k);
         s.push_str(&format!(
-            "| {label} | {} | {} | {:.1} | {:.3}{} | {a12:.2} |\n",
-            decimals(mean(&a), 1),
-            decimals(mean(&e), 1),
+            "| {} | {} | {} | {:.1} | {:.3}{} | {holm} | {a12:.2} |\n",
+            label(k),
+            decimals(a, 1),
+            decimals(e, 1),
             test.u,
             test.p,
             if test.exact { "" } else { " (normal approx.)" }
@@ -673,12 +693,16 @@ mod tests {
             .map(|r| record("islands", "islands", r, [200.0 + f64::from(r); 9]))
             .collect();
         let md = comparison_markdown(&results(standard, islands)).unwrap();
-        // Complete separation of 4 and 4: exact p = 2 / C(8, 4) = 0.029; A12 = 1.
+        // Complete separation of 4 and 4: exact p = 2 / C(8, 4) = 0.029; A12 = 1. Nine
+        // such positions, corrected by Holm's method: 9 x 0.029 = 0.257 for every one.
         assert!(
-            md.contains("| 0 | 101.5 | 201.5 | 16.0 | 0.029 | 1.00 |"),
+            md.contains("| 0 | 101.5 | 201.5 | 16.0 | 0.029 | 0.257 | 1.00 |"),
             "{md}"
         );
-        assert!(md.contains("| overall |"), "{md}");
+        assert!(
+            md.contains("| overall | 101.5 | 201.5 | 16.0 | 0.029 | – | 1.00 |"),
+            "{md}"
+        );
         assert_eq!(comparison_markdown(&results(vec![], vec![])), None);
     }
 
