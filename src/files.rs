@@ -154,12 +154,18 @@ pub fn toml_problem(text: &str, e: &toml::de::Error) -> String {
     let Some(start) = e.span().map(|s| s.start) else {
         return message;
     };
-    if message.starts_with("missing field") {
-        return message;
-    }
     let before = text.get(..start).unwrap_or(text);
     let line = before.matches('\n').count() + 1;
     let written = text.lines().nth(line - 1).unwrap_or("").trim();
+    // A missing key has no line of its own: the parser points at its table's header, or
+    // at the start of the file for a top-level key, which names nothing.
+    if message.starts_with("missing field") {
+        return if written.starts_with('[') {
+            format!("line {line} ({written}): {message}")
+        } else {
+            message
+        };
+    }
     match written.split_once('=') {
         Some((key, value)) if !written.starts_with(['[', '#']) => {
             let value: String = value.trim().chars().take(40).collect();
@@ -282,9 +288,21 @@ mod tests {
         assert!(!p.contains('\n'));
         let e = toml::from_str::<F>("a = [\n").unwrap_err();
         assert!(toml_problem("a = [\n", &e).starts_with("line "), "{e}");
-        // A missing key names no other key.
+        // A missing key names no other key; in a table, its table.
         let e = toml::from_str::<F>("a = 1.0\n").unwrap_err();
         assert_eq!(toml_problem("a = 1.0\n", &e), "missing field `noise`");
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct Outer {
+            top: u32,
+            inner: F,
+        }
+        let text = "top = 1\n\n[inner]\na = 2.0\n";
+        let e = toml::from_str::<Outer>(text).unwrap_err();
+        assert_eq!(
+            toml_problem(text, &e),
+            "line 3 ([inner]): missing field `noise`"
+        );
     }
 
     #[test]

@@ -416,9 +416,13 @@ impl Protocol {
             }
         }?;
         // A run keeps a row of history per birth of every population it runs.
+        let key = match self {
+            Protocol::Seeded(_) => "standard.max_births",
+            Protocol::Standard(_) | Protocol::Islands(_) => "max_births",
+        };
         if self.max_births() > MAX_BIRTHS {
             return Err(refuse(
-                check.key("max_births"),
+                check.key(key),
                 self.max_births(),
                 format!("is the run's total of births, which must be at most {MAX_BIRTHS}"),
             ));

@@ -879,6 +879,19 @@ mod tests {
         let some = sample_distinct(5000, 100, &mut Seed::new(3).rng());
         let distinct: std::collections::HashSet<_> = some.iter().collect();
         assert_eq!(distinct.len(), 100);
+        // The set gives the draws of Floyd's algorithm with a list, exactly.
+        let by_list = |n: usize, k: usize, rng: &mut Rng| {
+            let mut chosen: Vec<usize> = Vec::new();
+            for j in n - k..n {
+                let t = rng.random_range(0..=j);
+                chosen.push(if chosen.contains(&t) { j } else { t });
+            }
+            chosen
+        };
+        for (n, k, seed) in [(5000, 100, 3), (200, 200, 4), (90, 40, 5)] {
+            let set = sample_distinct(n, k, &mut Seed::new(seed).rng());
+            assert_eq!(set, by_list(n, k, &mut Seed::new(seed).rng()), "{n} {k}");
+        }
         let mut rng = Seed::new(1).rng();
         let mut counts = [0u32; 6];
         for _ in 0..6000 {

@@ -462,17 +462,6 @@ impl World {
             probes_clear(&self.bitmap, x, robot.y)
                 && !self.bitmap.disc_hits_wall(x, robot.y, ROBOT_RADIUS)
         };
-        // Nothing of this radius fits across the corridor: its width is to blame.
-        let narrow = |r: f64, what: &str| {
-            ParamError::new(
-                "corridor_right",
-                params.corridor_right,
-                format!("leaves the corridor too narrow for the {what} ({r} mm radius)"),
-            )
-        };
-        if !inside(centre, params.corridor_top + ROBOT_RADIUS, ROBOT_RADIUS).0 {
-            return Err(narrow(ROBOT_RADIUS, "robot"));
-        }
         let (across, along) = inside(robot.x, robot.y, ROBOT_RADIUS);
         let robot_keys = (
             ("robot_slot_offset", params.robot_slot_offset),

@@ -7,6 +7,7 @@ pub mod figures;
 pub mod table;
 
 use crate::experiment::read_results;
+use crate::experiment::runner::EXPERIMENT_COPY;
 use crate::files::{lock_dir, write_atomic};
 use std::path::{Path, PathBuf};
 pub use table::ReportError;
@@ -26,6 +27,10 @@ pub struct Report {
 /// leaves the files there as they were; a failed write (a full disk) leaves each file
 /// whole, the old one or the new.
 pub fn write_report(dir: &Path) -> Result<Report, ReportError> {
+    // What is no results directory is refused by name, and gets no lock file.
+    if !dir.join(EXPERIMENT_COPY).is_file() {
+        read_results(dir)?;
+    }
     let _lock = lock_dir(dir)?;
     let results = read_results(dir)?;
     let mut outputs = table::tables(dir, &results)?.to_vec();

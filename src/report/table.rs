@@ -457,7 +457,7 @@ pub fn comparison_markdown(results: &Results) -> Option<String> {
         a.records
             .iter()
             .map(|r| match k {
-                Some(k) => r.final_per_position.get(k).map_or(f64::NAN, |p| p.fitness),
+                Some(k) => final_at(r, k).unwrap_or(f64::NAN),
                 None => r.final_fitness,
             })
             .collect()

@@ -273,21 +273,44 @@ fn a_record_of_the_wrong_shape_is_corrupt_not_a_panic() {
     let dir = restore(tiny_results(), |_| true);
     let record = dir.path().join("islands/run-000.json");
     let text = std::fs::read_to_string(&record).unwrap();
-    for (from, to) in [
-        ("\"island\": 1,", "\"island\": 9,"),
-        ("\"protocol\": \"islands\"", "\"protocol\": \"standard\""),
+    let merged = text.find("\"merged\": [").unwrap();
+    let extra = "\"gene_sources\": [\n    {\"source\": \"x\", \"population\": 0.0, \"best\": 0.0},";
+    let cases: [(String, &str); 5] = [
         (
-            "\"source\": \"island 2\"",
-            "\"source\": \"island 2\"}, {\"source\": \"x\", \"population\": 0.0, \"best\": 0.0",
+            text.replacen("\"gene_sources\": [", extra, 1),
+            "it has 4 gene sources, not 3",
         ),
-        ("\"position\": 3,", "\"position\": 30,"),
-    ] {
-        assert!(text.contains(from), "{from}");
-        std::fs::write(&record, text.replacen(from, to, 1)).unwrap();
+        (
+            format!(
+                "{}{}",
+                &text[..merged],
+                text[merged..].replacen("\"island\": 1,", "\"island\": 7,", 1)
+            ),
+            "a merged member comes from island 7, beyond 2",
+        ),
+        (
+            text.replacen("\"island\": 1,", "\"island\": 9,", 1),
+            "its islands are not the 3 of the arm, in order",
+        ),
+        (
+            text.replacen("\"protocol\": \"islands\"", "\"protocol\": \"standard\"", 1),
+            "its protocol is \"standard\", not \"islands\"",
+        ),
+        (
+            text.replacen("\"position\": 3,", "\"position\": 30,", 1),
+            "names position 30, beyond 8",
+        ),
+    ];
+    for (damaged, why) in cases {
+        assert_ne!(damaged, text, "{why}: the edit took");
+        std::fs::write(&record, damaged).unwrap();
         let e = islands::report::write_report(dir.path())
             .unwrap_err()
             .to_string();
-        assert!(e.contains("run-000.json: corrupt record"), "{from}: {e}");
+        assert!(
+            e.contains("run-000.json: corrupt record: ") && e.contains(why),
+            "{why}: {e}"
+        );
     }
 }
 
