@@ -149,8 +149,6 @@ pub fn lock_dir(dir: &Path) -> Result<DirLock, FileError> {
 /// wrong type is named by its key), then the parser's message.
 pub fn toml_problem(text: &str, e: &toml::de::Error) -> String {
     let message = e.message().trim().replace('\n', " ");
-    // A missing key has no place in the text: the parser points at the start of the
-    // file (or of its table), which names nothing.
     let Some(start) = e.span().map(|s| s.start) else {
         return message;
     };

@@ -153,10 +153,6 @@ pub enum Protocol {
 
 pub use crate::param::ParamError;
 
-fn refuse(key: impl Into<String>, value: impl ToString, expected: impl Into<String>) -> ParamError {
-    ParamError::new(key, value.to_string(), expected)
-}
-
 fn list(values: &[usize]) -> String {
     let items: Vec<String> = values.iter().map(usize::to_string).collect();
     format!("[{}]", items.join(", "))
@@ -174,11 +170,11 @@ impl Setup {
 
     pub fn validate(&self) -> Result<(), ParamError> {
         self.ea.validate().map_err(|e| e.under("ea."))?;
-        self.network
-            .validate()
-            .map_err(|_| refuse("network.hidden", self.network.hidden, "must be 1 to 32"))?;
+        self.network.validate().map_err(|_| {
+            ParamError::new("network.hidden", self.network.hidden, "must be 1 to 32")
+        })?;
         if !(1..=crate::evolve::MAX_TRIALS).contains(&self.final_trials) {
-            return Err(refuse(
+            return Err(ParamError::new(
                 "final_trials",
                 self.final_trials,
                 format!("must be 1 to {}", crate::evolve::MAX_TRIALS),
@@ -201,7 +197,7 @@ impl Checker<'_> {
     }
 
     fn positions(&self, key: &str, positions: &[usize]) -> Result<(), ParamError> {
-        let bad = |expected: String| Err(refuse(self.key(key), list(positions), expected));
+        let bad = |expected: String| Err(ParamError::new(self.key(key), list(positions), expected));
         if positions.is_empty() {
             return bad("must name at least one position".into());
         }
@@ -226,10 +222,10 @@ impl Checker<'_> {
     /// the EA's tournament and crowding.
     fn population(&self, key: &str, size: usize) -> Result<(), ParamError> {
         if size < 2 {
-            return Err(refuse(self.key(key), size, "must be at least 2"));
+            return Err(ParamError::new(self.key(key), size, "must be at least 2"));
         }
         if size > crate::evolve::MAX_POPULATION {
-            return Err(refuse(
+            return Err(ParamError::new(
                 self.key(key),
                 size,
                 format!("must be at most {}", crate::evolve::MAX_POPULATION),
@@ -240,7 +236,7 @@ impl Checker<'_> {
 
     fn births(&self, key: &str, births: u64) -> Result<(), ParamError> {
         if births > MAX_BIRTHS {
-            return Err(refuse(
+            return Err(ParamError::new(
                 self.key(key),
                 births,
                 format!("must be at most {MAX_BIRTHS}"),
@@ -254,14 +250,14 @@ impl Checker<'_> {
     fn fits(&self, what: &str, size: usize) -> Result<(), ParamError> {
         let ea = &self.setup.ea;
         if ea.tournament_size > size {
-            return Err(refuse(
+            return Err(ParamError::new(
                 "ea.tournament_size",
                 ea.tournament_size,
                 format!("must not exceed the population, {what}"),
             ));
         }
         if ea.crowding_factor >= size {
-            return Err(refuse(
+            return Err(ParamError::new(
                 "ea.crowding_factor",
                 ea.crowding_factor,
                 format!("must be less than the population, {what}, whose best is never drawn"),
@@ -272,7 +268,7 @@ impl Checker<'_> {
 
     fn target(&self, key: &str, target: f64) -> Result<(), ParamError> {
         if target.is_nan() {
-            return Err(refuse(self.key(key), target, "must be a number"));
+            return Err(ParamError::new(self.key(key), target, "must be a number"));
         }
         Ok(())
     }
@@ -287,7 +283,7 @@ impl Checker<'_> {
     fn islands(&self, p: &Islands) -> Result<(), ParamError> {
         let count = p.islands.len();
         if count == 0 || count > usize::from(IslandTag::MAX) + 1 {
-            return Err(refuse(
+            return Err(ParamError::new(
                 self.key("islands"),
                 format!("{count} islands"),
                 format!("must hold 1 to {} islands", usize::from(IslandTag::MAX) + 1),
@@ -298,7 +294,7 @@ impl Checker<'_> {
         }
         self.population("size", p.size)?;
         if count.saturating_mul(p.size) > crate::evolve::MAX_POPULATION {
-            return Err(refuse(
+            return Err(ParamError::new(
                 self.key("size"),
                 p.size,
                 format!(
@@ -311,21 +307,21 @@ impl Checker<'_> {
         self.births("phase2.max_births", p.phase2.max_births)?;
         self.target("target", p.target)?;
         if !(0.0..=1.0).contains(&p.hop_probability) {
-            return Err(refuse(
+            return Err(ParamError::new(
                 self.key("hop_probability"),
                 p.hop_probability,
                 "must be a probability in [0, 1]",
             ));
         }
         if p.hop_probability > 0.0 && count < 2 {
-            return Err(refuse(
+            return Err(ParamError::new(
                 self.key("hop_probability"),
                 p.hop_probability,
                 "must be 0 with a single island: there is nowhere to hop to",
             ));
         }
         if !(1..=p.size).contains(&p.merge_best) {
-            return Err(refuse(
+            return Err(ParamError::new(
                 self.key("merge_best"),
                 p.merge_best,
                 format!("must be 1 to the island size, {}", p.size),
@@ -333,7 +329,7 @@ impl Checker<'_> {
         }
         let merged = count * p.merge_best;
         if merged < 2 {
-            return Err(refuse(
+            return Err(ParamError::new(
                 self.key("merge_best"),
                 p.merge_best,
                 "must be at least 2 with a single island: a population needs 2 members",
@@ -421,7 +417,7 @@ impl Protocol {
             Protocol::Standard(_) | Protocol::Islands(_) => "max_births",
         };
         if self.max_births() > MAX_BIRTHS {
-            return Err(refuse(
+            return Err(ParamError::new(
                 check.key(key),
                 self.max_births(),
                 format!("is the run's total of births, which must be at most {MAX_BIRTHS}"),

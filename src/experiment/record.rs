@@ -320,8 +320,9 @@ impl RunRecord {
     /// seed's record.
     fn fits(&self, protocol: &Protocol) -> Result<(), String> {
         fn known(mut positions: impl Iterator<Item = usize>, what: &str) -> Result<(), String> {
-            match positions.find(|&p| p >= crate::khepera::StartPosition::COUNT) {
-                Some(p) => Err(format!("{what} names position {p}, beyond 8")),
+            let count = crate::khepera::StartPosition::COUNT;
+            match positions.find(|&p| p >= count) {
+                Some(p) => Err(format!("{what} names position {p}, beyond {}", count - 1)),
                 None => Ok(()),
             }
         }

@@ -151,14 +151,9 @@ fn foreign(dir: &Path) -> Result<bool, ExperimentError> {
 
 /// Whether `dir` holds a copy of `experiment` with as many runs of every arm (true), or must
 /// take a new copy (false): it is new or empty, or holds the same experiment with fewer runs
-/// of some arm. A different experiment, fewer runs than the directory holds, or anything
-/// else in the directory is refused.
+/// of some arm. A different experiment, or fewer runs than the directory holds, is refused;
+/// [`run`] has refused a directory of other files ([`foreign`]) before it took the lock.
 fn check_dir(experiment: &Experiment, dir: &Path) -> Result<bool, ExperimentError> {
-    if foreign(dir)? {
-        return Err(ExperimentError::NotAnExperimentDir {
-            dir: dir.display().to_string(),
-        });
-    }
     let copy = dir.join(EXPERIMENT_COPY);
     if !copy.exists() {
         return Ok(false);

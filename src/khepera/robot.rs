@@ -142,9 +142,8 @@ fn undoing_probes(alpha: f64) -> (usize, usize) {
 /// slides, taking its old position shifted 1 mm away from the probe's side and keeping its
 /// new heading. [ksim] KSim keeps the slid position even when a probe of it lies on a wall,
 /// which lets the robot creep into a corner a millimetre at a time. With
-/// `refuse_blocked_slides` such a slide is refused instead and the robot keeps its old
-/// position with the new heading (a departure from KSim, off by default: a world option,
-/// `refuse_blocked_slides`).
+/// `refuse_blocked_slides` (a world option, off by default: a departure from KSim) such a
+/// slide is refused instead and the robot keeps its old position with the new heading.
 #[inline(always)]
 pub fn collide(bitmap: &Bitmap, old: Pose, new: Pose, refuse_blocked_slides: bool) -> Pose {
     let Some(hit) = first_hit(bitmap, new.x, new.y) else {

@@ -218,16 +218,23 @@ impl Bitmap {
             })
     }
 
+    /// The words of row `j` that hold pixels `lo` to `hi` (all inside the world), each with
+    /// its index in the row and only those pixels' bits kept.
+    #[inline(always)]
+    fn row_words(&self, j: i32, lo: i32, hi: i32) -> impl Iterator<Item = (usize, u64)> + '_ {
+        let row = &self.bits[j as usize * WORDS_PER_ROW..(j as usize + 1) * WORDS_PER_ROW];
+        let (w0, w1) = (lo as usize >> 6, hi as usize >> 6);
+        (w0..=w1).map(move |w| {
+            let from = if w == w0 { lo as u32 & 63 } else { 0 };
+            let to = if w == w1 { hi as u32 & 63 } else { 63 };
+            (w, row[w] & (u64::MAX >> (63 - to)) & (u64::MAX << from))
+        })
+    }
+
     /// Whether row `j` has a wall pixel from `lo` to `hi` (all inside the world).
     #[inline(always)]
     fn row_has_wall(&self, j: i32, lo: i32, hi: i32) -> bool {
-        let row = &self.bits[j as usize * WORDS_PER_ROW..(j as usize + 1) * WORDS_PER_ROW];
-        let (w0, w1) = (lo as usize >> 6, hi as usize >> 6);
-        (w0..=w1).any(|w| {
-            let from = if w == w0 { lo as u32 & 63 } else { 0 };
-            let to = if w == w1 { hi as u32 & 63 } else { 63 };
-            row[w] & (u64::MAX >> (63 - to)) & (u64::MAX << from) != 0
-        })
+        self.row_words(j, lo, hi).any(|(_, bits)| bits != 0)
     }
 
     /// The wall pixels of row `j`, from `lo` to `hi`, whose centres lie strictly inside the
@@ -258,13 +265,7 @@ impl Bitmap {
             return tally(&mut (lo..=hi));
         }
         let (mut n, mut sum) = tally(&mut [lo, lo + 1, hi - 1, hi].into_iter());
-        let (i0, i1) = (lo + 2, hi - 2);
-        let row = &self.bits[j as usize * WORDS_PER_ROW..(j as usize + 1) * WORDS_PER_ROW];
-        let (w0, w1) = (i0 as usize >> 6, i1 as usize >> 6);
-        for (w, &word) in row.iter().enumerate().take(w1 + 1).skip(w0) {
-            let from = if w == w0 { i0 as u32 & 63 } else { 0 };
-            let to = if w == w1 { i1 as u32 & 63 } else { 63 };
-            let bits = word & (u64::MAX >> (63 - to)) & (u64::MAX << from);
+        for (w, bits) in self.row_words(j, lo + 2, hi - 2) {
             let count = bits.count_ones();
             // The sum of the set bits' positions, one binary digit of the position at a time.
             let positions: u32 = INDEX_BITS
@@ -468,7 +469,8 @@ impl World {
             ("robot_start_y", params.robot_start_y),
         );
         if !(across && along && robot_clear(robot.x)) {
-            let centred = inside(centre, robot.y, ROBOT_RADIUS).0 && robot_clear(centre);
+            // (The robot fits across the centre: `validate` makes the corridor wide enough.)
+            let centred = robot_clear(centre);
             let (key, value) = blame(p.robot_slot(), along && centred, robot_keys.0, robot_keys.1);
             return Err(ParamError::new(
                 key,
@@ -487,7 +489,7 @@ impl World {
         let box_clear = |x: f64| !self.bitmap.disc_hits_wall(x, by, r);
         let (across, along) = inside(bx, by, r);
         if !(across && along && box_clear(bx)) {
-            let centred = inside(centre, by, r).0 && box_clear(centre);
+            let centred = box_clear(centre);
             let (key, value) = blame(
                 p.box_slot(),
                 along && centred,
