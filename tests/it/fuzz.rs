@@ -155,7 +155,8 @@ proptest! {
     #[test]
     fn a_damaged_controller_file_drives_sanely_or_is_refused_by_name(edit in edits()) {
         let text = controller_text();
-        let (bytes, key) = apply(text, &edit, ':');
+        // JSON errors name a line and column, not always the key: the key is not checked.
+        let (bytes, _) = apply(text, &edit, ':');
         let dir = tempfile::tempdir().unwrap();
         std::fs::write(dir.path().join("c.json"), &bytes).unwrap();
         let o = islands(
@@ -166,8 +167,6 @@ proptest! {
             let v: serde_json::Value = serde_json::from_str(stdout(&o).trim()).unwrap();
             prop_assert!(v["mean"].as_f64().unwrap().is_finite());
         } else {
-            // JSON errors name a line and column, not always the key.
-            let _ = key;
             check_refusal(&o, "c.json", None)?;
         }
     }
