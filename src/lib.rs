@@ -18,6 +18,7 @@ pub mod evolve;
 pub mod experiment;
 pub mod files;
 pub mod khepera;
+pub mod math;
 pub mod network;
 pub mod param;
 pub mod protocol;

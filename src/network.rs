@@ -614,7 +614,7 @@ fn motor(activation: f64) -> i32 {
         0
     } else {
         let span = f64::from(2 * MOTOR_MAX);
-        (span / (1.0 + (-activation).exp()) - f64::from(MOTOR_MAX)).round() as i32
+        (span / (1.0 + crate::math::exp(-activation)) - f64::from(MOTOR_MAX)).round() as i32
     }
 }
 

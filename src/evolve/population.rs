@@ -557,7 +557,7 @@ mod tests {
         assert_eq!(digest, GOLDEN_RUN);
     }
     /// The best fitness's bits (312.0325) and the episodes. Motor commands go through `exp`
-    /// from the platform's libm, which could differ in the last bit on another platform.
+    /// of [`crate::math`], the same bits on every platform.
     const GOLDEN_RUN: (u64, u64) = (4_644_196_949_983_515_116, 1880);
 
     #[test]

@@ -5,6 +5,7 @@
 
 use super::robot::{Pose, probes_clear};
 use super::world::World;
+use crate::math::{hypot, sin_cos};
 
 /// A box sliding along a wall may be lifted off it, along the wall's normal, by up to
 /// `DEPENETRATION_STEPS` steps of this many mm, to follow the wall past pixel steps and
@@ -40,14 +41,15 @@ pub fn push(world: &World, old: Pose, old_box: (f64, f64), robot: Pose) -> (Pose
     let (ux, uy) = if d > 1e-9 {
         (dx / d, dy / d)
     } else {
-        (robot.alpha.cos(), -robot.alpha.sin())
+        let (s, c) = sin_cos(robot.alpha);
+        (c, -s)
     };
     // Friction at the contact drags the box along the robot's motion across the line of
     // centres, by at most box_grip times the depth of the push.
     let (mx, my) = (robot.x - old.x, robot.y - old.y);
     let normal = mx * ux + my * uy;
     let (tx, ty) = (mx - normal * ux, my - normal * uy);
-    let t = tx.hypot(ty);
+    let t = hypot(tx, ty);
     let drag = if t > 1e-12 {
         (world.box_grip() * (touching - d) / t).min(1.0)
     } else {
@@ -60,7 +62,7 @@ pub fn push(world: &World, old: Pose, old_box: (f64, f64), robot: Pose) -> (Pose
     let the_box = slide(world, old_box, target);
 
     let (ex, ey) = (robot.x - the_box.0, robot.y - the_box.1);
-    let e = ex.hypot(ey);
+    let e = hypot(ex, ey);
     if e >= touching {
         return (robot, the_box);
     }
@@ -76,7 +78,7 @@ pub fn push(world: &World, old: Pose, old_box: (f64, f64), robot: Pose) -> (Pose
         alpha: robot.alpha,
         ..old
     };
-    let gap = (kept.x - the_box.0).hypot(kept.y - the_box.1);
+    let gap = hypot(kept.x - the_box.0, kept.y - the_box.1);
     if gap >= touching - OVERLAP_TOLERANCE {
         (kept, the_box)
     } else {

@@ -2,6 +2,7 @@
 //! of its ring of 8 probe points.
 
 use super::world::{Bitmap, pixel_of};
+use crate::math::sin_cos;
 use crate::seed::Rng;
 use rand::RngExt;
 use std::f64::consts::PI;
@@ -98,7 +99,7 @@ pub fn kinematics(pose: Pose, m: Motors, rng: Option<&mut Rng>) -> Pose {
     let dtheta = f64::from(m.right - m.left) / TURN_DIVISOR * n3;
     let mut alpha = wrap(pose.alpha + dtheta);
     let forward = f64::from(m.right + m.left);
-    let (s, c) = alpha.sin_cos();
+    let (s, c) = sin_cos(alpha);
     // KSim's order of operations, ((m0 + m1) * n1 * cos) / 4, for the same bits.
     let x = pose.x + forward * n1 * c / SPEED_DIVISOR;
     let y = pose.y - forward * n2 * s / SPEED_DIVISOR;

@@ -7,6 +7,7 @@
 use super::robot::Pose;
 use super::robot::{factor, wrap};
 use super::world::{Bitmap, PIXEL, pixel_centre, pixel_of};
+use crate::math::sin_cos;
 use crate::seed::Rng;
 use rand::RngExt;
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, FRAC_PI_4, PI};
@@ -124,7 +125,7 @@ const DIRECTION: [Option<usize>; SENSORS] = [
 
 impl Heading {
     fn new(pose: Pose) -> Self {
-        let (sin_a, cos_a) = pose.alpha.sin_cos();
+        let (sin_a, cos_a) = sin_cos(pose.alpha);
         Heading {
             pose,
             sin_a,
@@ -140,10 +141,8 @@ impl Heading {
         match DIRECTION[k] {
             // alpha + 0 is alpha itself, already normalised by the kinematics.
             None if (-PI..=PI).contains(&alpha) => (self.sin_a, self.cos_a),
-            None => wrap(alpha).sin_cos(),
-            Some(d) => {
-                *self.directions[d].get_or_insert_with(|| wrap(alpha + POSES[k].2).sin_cos())
-            }
+            None => sin_cos(wrap(alpha)),
+            Some(d) => *self.directions[d].get_or_insert_with(|| sin_cos(wrap(alpha + POSES[k].2))),
         }
     }
 }
@@ -431,8 +430,9 @@ mod tests {
     /// and sine taken of the normalised angle.
     fn plain_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u32 {
         let (xi, yi, turn) = POSES[k];
-        let xc = (pose.x - yi * pose.alpha.sin() + xi * pose.alpha.cos()) as i32;
-        let yc = (pose.y - yi * pose.alpha.cos() - xi * pose.alpha.sin()) as i32;
+        let (sin_a, cos_a) = sin_cos(pose.alpha);
+        let xc = (pose.x - yi * sin_a + xi * cos_a) as i32;
+        let yc = (pose.y - yi * cos_a - xi * sin_a) as i32;
         let (px, py) = (xc / 2, yc / 2);
         let mut a = pose.alpha + turn;
         while a > PI {
@@ -441,7 +441,7 @@ mod tests {
         while a < -PI {
             a += 2.0 * PI;
         }
-        let (c, s) = (a.cos(), a.sin());
+        let (s, c) = sin_cos(a);
         RAYS.iter()
             .map(|ray| {
                 ray.iter()

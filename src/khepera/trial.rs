@@ -4,6 +4,7 @@ use super::pushing::push;
 use super::robot::{Motors, Pose, collide, kinematics};
 use super::sensors::{self, Disc, SENSORS};
 use super::world::{StartPosition, World};
+use crate::math::hypot;
 use crate::seed::Seed;
 
 /// Steps in one trial. [paper]
@@ -116,8 +117,8 @@ fn run<C: Controller + ?Sized>(
             t.record(robot, the_box);
         }
     }
-    let box_displacement = (the_box.0 - start_box.0).hypot(the_box.1 - start_box.1);
-    let final_distance = (robot.x - the_box.0).hypot(robot.y - the_box.1);
+    let box_displacement = hypot(the_box.0 - start_box.0, the_box.1 - start_box.1);
+    let final_distance = hypot(robot.x - the_box.0, robot.y - the_box.1);
     Outcome {
         fitness: box_displacement - DISTANCE_WEIGHT * final_distance,
         box_displacement,

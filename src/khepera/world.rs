@@ -6,6 +6,7 @@
 use super::params::{ParamError, WallParams, WorldParams};
 use super::robot::{Pose, probes_clear};
 use super::{ROBOT_RADIUS, START_HEADING};
+use crate::math::hypot;
 
 /// The world is a square of this side, mm. [ksim]
 pub const WORLD_SIZE: f64 = 1000.0;
@@ -33,7 +34,7 @@ pub struct Brick {
 impl Brick {
     /// The four corners, in order around the rectangle.
     pub fn corners(&self) -> [(f64, f64); 4] {
-        let (s, c) = self.angle_deg.to_radians().sin_cos();
+        let (s, c) = crate::math::sin_cos(self.angle_deg.to_radians());
         let (hl, ht) = (BRICK_LENGTH / 2.0, BRICK_THICKNESS / 2.0);
         // Along the long side: (c, -s) in the y-down frame; across it: (s, c).
         [(hl, ht), (-hl, ht), (-hl, -ht), (hl, -ht)]
@@ -42,7 +43,7 @@ impl Brick {
 
     /// Whether a point lies inside the rectangle (its boundary included).
     fn contains(&self, px: f64, py: f64) -> bool {
-        let (s, c) = self.angle_deg.to_radians().sin_cos();
+        let (s, c) = crate::math::sin_cos(self.angle_deg.to_radians());
         let (dx, dy) = (px - self.x, py - self.y);
         let u = dx * c - dy * s;
         let v = dx * s + dy * c;
@@ -316,7 +317,7 @@ impl Bitmap {
         let n = n as f64;
         let (sx, sy) = ((2 * sum_i) as f64 + n, (2 * sum_j) as f64 + n);
         let (dx, dy) = (x - sx / n, y - sy / n);
-        let len = dx.hypot(dy);
+        let len = hypot(dx, dy);
         (len > 1e-9).then(|| (dx / len, dy / len))
     }
 }
@@ -753,7 +754,7 @@ mod tests {
             assert_eq!(b.disc_hits_wall(x, y, r), n > 0, "({x}, {y}), r = {r}");
             let normal = (n > 0).then(|| {
                 let (dx, dy) = (x - sx / f64::from(n), y - sy / f64::from(n));
-                let len = dx.hypot(dy);
+                let len = hypot(dx, dy);
                 (dx / len, dy / len)
             });
             assert_eq!(b.wall_normal(x, y, r), normal, "({x}, {y}), r = {r}");

@@ -70,14 +70,14 @@ fn a_tiny_experiment_is_the_golden_one() {
 }
 
 const GOLDEN_TRIALS: [(u64, u64); 9] = [
-    (0xa193b72133794261, 0xa5270455bdcf6e16),
+    (0xa193b72133794261, 0xdf1945607ed07c83),
     (0xf20d5edb0109c7f2, 0xfce48a477627ea26),
     (0xeddfad3c214dbee2, 0x69cb60f7f4b149ea),
     (0x16ab85485c3dd017, 0xe683e408e5526c36),
     (0x9b2b2f5d10870f06, 0x375daa33ad32ca12),
     (0x171e4dd883cf335f, 0x4994f47382ddd9f9),
     (0x8616e0e16c26fcf0, 0x46c7f5fd82d86b0c),
-    (0x5777a161b18172bb, 0x38586407cddc0cc0),
-    (0x90f3f9404c83aeab, 0x9692db064dafce7),
+    (0x5777a161b18172bb, 0x695f1c46e549b253),
+    (0x90f3f9404c83aeab, 0x73db5787cea2bb7f),
 ];
-const GOLDEN_EXPERIMENT: u64 = 0x181861e3a7fbff1b;
+const GOLDEN_EXPERIMENT: u64 = 0x9c4b2ab579975f5b;

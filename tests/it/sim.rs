@@ -69,7 +69,7 @@ fn a_trace_has_every_step_and_ends_at_the_outcome() {
     assert_eq!(t.robot.len(), islands::khepera::STEPS + 1);
     assert_eq!(t.boxes.len(), islands::khepera::STEPS + 1);
     let (r, b) = (t.robot[100], t.boxes[100]);
-    assert_eq!(o.final_distance, (r.x - b.0).hypot(r.y - b.1));
+    assert_eq!(o.final_distance, islands::math::hypot(r.x - b.0, r.y - b.1));
     assert_eq!(
         o,
         trial(&w, &mut constant(10, 9), position(2), Seed::new(1))

@@ -14,11 +14,16 @@ OUT=$ROOT/tests/fixtures/ksim
 W=$(mktemp -d)
 trap 'rm -rf "$W"' EXIT
 
-# No fused multiply-adds: KSim's sums must round as two operations, as islands' do.
-CFLAGS="-O2 -w -ffp-contract=off -I$KSIM_SRC"
+# No fused multiply-adds: KSim's sums must round as two operations, as islands' do. No
+# built-in sin or cos: every call goes to the functions linked below.
+CFLAGS="-O2 -w -ffp-contract=off -fno-builtin-sin -fno-builtin-cos -I$KSIM_SRC"
 gcc $CFLAGS -c "$KSIM_SRC/robot.c" -o "$W/robot.o"
 gcc $CFLAGS -c "$HERE/ksim_fixture.c" -o "$W/driver.o"
-gcc "$W/driver.o" "$W/robot.o" -lm -o "$W/ksim_fixture"
+# islands' own sin and cos (the libm crate, src/math.rs), linked ahead of the C library's.
+cargo build --release --quiet --manifest-path "$HERE/portable-math/Cargo.toml" \
+  --target-dir "$W/portable-math"
+gcc "$W/driver.o" "$W/robot.o" "$W/portable-math/release/libportable_math.a" -lm \
+  -o "$W/ksim_fixture"
 (cd "$ROOT" && cargo build --release --quiet --example ksim_fixture_input)
 INPUT=$ROOT/target/release/examples/ksim_fixture_input
 
