@@ -555,46 +555,54 @@ impl Relabelling {
     }
 }
 
-/// A key whose integer order is `f64::total_cmp`'s order; [`from_order_key`] undoes it.
+/// A value of the left copy and of the right copy, side by side: the two copies run in
+/// lockstep on the same weights, so each operation is one of two lanes.
+type Pair = [f64; 2];
+
+/// `a` and `b` in increasing order. Only the sign of a zero can depend on which was which
+/// (`-0.0` and `0.0` compare equal), and a term's zero sign can only change the sign of a
+/// zero sum (see the module docs). Terms are never NaN: they are products of finite weights
+/// and finite hidden values.
 #[inline(always)]
-fn order_key(x: f64) -> i64 {
-    let bits = x.to_bits() as i64;
-    bits ^ ((((bits >> 63) as u64) >> 1) as i64)
+fn ordered(a: f64, b: f64) -> (f64, f64) {
+    if b < a { (b, a) } else { (a, b) }
 }
 
+/// For each lane, the sum of `terms` as a function of their multiset alone, with
+/// `sum(-t) = -sum(t)` exactly (up to the sign of a zero result; see the module docs): the
+/// terms sorted by value, then added pairwise from both ends. Sorts `terms` in place.
 #[inline(always)]
-fn from_order_key(key: i64) -> f64 {
-    f64::from_bits((key ^ ((((key >> 63) as u64) >> 1) as i64)) as u64)
-}
-
-/// The sum of `terms` as a function of their multiset alone, with `sum(-t) = -sum(t)` exactly
-/// (up to the sign of a zero result; see the module docs). Sorts `terms` in place.
-#[inline(always)]
-fn symmetric_sum<const N: usize>(terms: &mut [f64; N]) -> f64 {
+fn symmetric_sum<const N: usize>(terms: &mut [Pair; N]) -> Pair {
     if N == 4 {
-        // The paper's 4 hidden nodes: the optimal sorting network on integer keys, free of
-        // data-dependent branches.
-        let mut k = terms.map(order_key);
-        for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3), (1, 2)] {
-            (k[i], k[j]) = (k[i].min(k[j]), k[i].max(k[j]));
+        // The paper's 4 hidden nodes: the sorting network without its last exchange, free of
+        // data-dependent branches (a minimum and a maximum per exchange, both lanes at once).
+        // It puts the least term first and the greatest last; the middle two may stay out of
+        // order, but they are added to each other, which does not depend on their order.
+        for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3)] {
+            for lane in 0..2 {
+                (terms[i][lane], terms[j][lane]) = ordered(terms[i][lane], terms[j][lane]);
+            }
         }
-        *terms = k.map(from_order_key);
     } else {
         // Insertion sort: a network has few hidden nodes.
-        for i in 1..N {
-            let mut j = i;
-            while j > 0 && order_key(terms[j - 1]) > order_key(terms[j]) {
-                terms.swap(j - 1, j);
-                j -= 1;
+        for lane in 0..2 {
+            for i in 1..N {
+                let mut j = i;
+                while j > 0 && terms[j][lane] < terms[j - 1][lane] {
+                    (terms[j - 1][lane], terms[j][lane]) = (terms[j][lane], terms[j - 1][lane]);
+                    j -= 1;
+                }
             }
         }
     }
-    let mut sum = 0.0;
-    for i in 0..N / 2 {
-        sum += terms[i] + terms[N - 1 - i];
-    }
-    if N % 2 == 1 {
-        sum += terms[N / 2];
+    let mut sum = [0.0; 2];
+    for lane in 0..2 {
+        for i in 0..N / 2 {
+            sum[lane] += terms[i][lane] + terms[N - 1 - i][lane];
+        }
+        if N % 2 == 1 {
+            sum[lane] += terms[N / 2][lane];
+        }
     }
     sum
 }
@@ -660,25 +668,32 @@ impl<const H: usize> Weights<H> {
         }
     }
 
-    /// One step: updates the hidden `state` (the previous step's values) from `inputs` and
-    /// returns the output activation.
+    /// One step of both copies: updates their hidden `state` (the previous step's values)
+    /// from their `inputs` and returns their output activations. Each lane computes what one
+    /// copy alone would, operation for operation.
     #[inline(always)]
-    fn step(&self, inputs: &[f64; MAX_INPUTS], state: &mut [f64; H]) -> f64 {
-        let mut next = self.bias;
-        for (row, &x) in self.input[..self.inputs].iter().zip(inputs) {
+    fn step(&self, inputs: &[Pair; MAX_INPUTS], state: &mut [Pair; H]) -> Pair {
+        let mut next: [Pair; H] = self.bias.map(|b| [b; 2]);
+        for (row, x) in self.input[..self.inputs].iter().zip(inputs) {
             for k in 0..H {
-                next[k] += row[k] * x;
+                for lane in 0..2 {
+                    next[k][lane] += row[k] * x[lane];
+                }
             }
         }
         if self.recurrent {
             for (value, weights) in next.iter_mut().zip(&self.recurrent_weights) {
-                let mut terms: [f64; H] = std::array::from_fn(|j| weights[j] * state[j]);
-                *value += symmetric_sum(&mut terms);
+                let mut terms: [Pair; H] =
+                    std::array::from_fn(|j| state[j].map(|h| weights[j] * h));
+                let sum = symmetric_sum(&mut terms);
+                for lane in 0..2 {
+                    value[lane] += sum[lane];
+                }
             }
         }
-        *state = next.map(sanitise);
-        let mut terms: [f64; H] = std::array::from_fn(|j| self.output[j] * state[j]);
-        self.output_bias + symmetric_sum(&mut terms)
+        *state = next.map(|v| v.map(sanitise));
+        let mut terms: [Pair; H] = std::array::from_fn(|j| state[j].map(|h| self.output[j] * h));
+        symmetric_sum(&mut terms).map(|sum| self.output_bias + sum)
     }
 }
 
@@ -687,23 +702,24 @@ fn scale(sensors: &[u16; SENSORS]) -> [f64; SENSORS] {
     sensors.map(|s| f64::from(s.min(SENSOR_MAX)) / f64::from(SENSOR_MAX))
 }
 
-/// Fills `inputs` from scaled readings seen through `view` (the identity, or [`MIRROR`]).
-fn fill_inputs(scaled: &[f64; SENSORS], view: &[usize; SENSORS], inputs: &mut [f64]) {
-    let scaled: [f64; SENSORS] = std::array::from_fn(|k| scaled[view[k]]);
-    inputs[..SENSORS].copy_from_slice(&scaled);
+/// The inputs of both copies from scaled readings: the left copy's lane sees them as they
+/// are, the right copy's through [`MIRROR`].
+fn fill_inputs(scaled: &[f64; SENSORS]) -> [Pair; MAX_INPUTS] {
+    let seen: [Pair; SENSORS] = std::array::from_fn(|k| [scaled[k], scaled[MIRROR[k]]]);
+    let mut inputs = [[0.0; 2]; MAX_INPUTS];
+    inputs[..SENSORS].copy_from_slice(&seen);
     for (x, &(a, b)) in inputs[SENSORS..].iter_mut().zip(&EDGE_PAIRS) {
-        *x = scaled[a] - scaled[b];
+        *x = [seen[a][0] - seen[b][0], seen[a][1] - seen[b][1]];
     }
+    inputs
 }
 
-const IDENTITY: [usize; SENSORS] = [0, 1, 2, 3, 4, 5, 6, 7];
-
-/// The two copies of a network with `H` hidden nodes and their recurrent states.
+/// The two copies of a network with `H` hidden nodes and their recurrent states, left
+/// and right side by side.
 #[derive(Clone, Debug)]
 struct Mirrored<const H: usize> {
     weights: Weights<H>,
-    left: [f64; H],
-    right: [f64; H],
+    state: [Pair; H],
 }
 
 /// What [`MirroredController`] needs of a [`Mirrored`] network of any size.
@@ -711,29 +727,28 @@ trait Copies: std::fmt::Debug + Send + Sync {
     fn reset(&mut self);
     fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64);
     #[cfg(test)]
-    fn state(&self) -> (&[f64], &[f64]);
+    fn state(&self) -> (Vec<f64>, Vec<f64>);
     fn boxed_clone(&self) -> Box<dyn Copies>;
 }
 
 impl<const H: usize> Copies for Mirrored<H> {
     fn reset(&mut self) {
-        self.left = [0.0; H];
-        self.right = [0.0; H];
+        self.state = [[0.0; 2]; H];
     }
 
     fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64) {
-        let mut inputs = [0.0; MAX_INPUTS];
-        let scaled = scale(sensors);
-        fill_inputs(&scaled, &IDENTITY, &mut inputs);
-        let left = self.weights.step(&inputs, &mut self.left);
-        fill_inputs(&scaled, &MIRROR, &mut inputs);
-        let right = self.weights.step(&inputs, &mut self.right);
+        let [left, right] = self
+            .weights
+            .step(&fill_inputs(&scale(sensors)), &mut self.state);
         (left, right)
     }
 
     #[cfg(test)]
-    fn state(&self) -> (&[f64], &[f64]) {
-        (&self.left, &self.right)
+    fn state(&self) -> (Vec<f64>, Vec<f64>) {
+        (
+            self.state.iter().map(|s| s[0]).collect(),
+            self.state.iter().map(|s| s[1]).collect(),
+        )
     }
 
     fn boxed_clone(&self) -> Box<dyn Copies> {
@@ -746,8 +761,7 @@ fn mirrored(genome: &Genome) -> Box<dyn Copies> {
     fn build<const H: usize>(genome: &Genome) -> Box<dyn Copies> {
         Box::new(Mirrored::<H> {
             weights: Weights::new(genome),
-            left: [0.0; H],
-            right: [0.0; H],
+            state: [[0.0; 2]; H],
         })
     }
     macro_rules! by_size {
@@ -803,7 +817,7 @@ impl MirroredController {
 
     /// The recurrent states of the left and right copies.
     #[cfg(test)]
-    fn state(&self) -> (&[f64], &[f64]) {
+    fn state(&self) -> (Vec<f64>, Vec<f64>) {
         self.copies.state()
     }
 }
@@ -1074,15 +1088,13 @@ mod tests {
     #[test]
     fn edge_detectors_are_differences_of_neighbours_and_readings_saturate() {
         let sensors = [1023, 0, 512, 100, 2000, 7, 300, 1];
-        let mut inputs = [0.0; MAX_INPUTS];
-        fill_inputs(&scale(&sensors), &IDENTITY, &mut inputs);
+        let both = fill_inputs(&scale(&sensors));
+        let (inputs, mirrored): (Vec<f64>, Vec<f64>) = both.iter().map(|&[l, r]| (l, r)).unzip();
         let s = |i: usize| f64::from(sensors[i].min(1023)) / 1023.0;
         assert_eq!(inputs[4], 1.0);
         for (e, &(a, b)) in EDGE_PAIRS.iter().enumerate() {
             assert_eq!(inputs[SENSORS + e], s(a) - s(b));
         }
-        let mut mirrored = [0.0; MAX_INPUTS];
-        fill_inputs(&scale(&sensors), &MIRROR, &mut mirrored);
         assert_eq!(
             &mirrored[..SENSORS],
             &[s(5), s(4), s(3), s(2), s(1), s(0), s(7), s(6)]
@@ -1191,12 +1203,30 @@ mod tests {
         // Left to right, these terms give 0 or 1 depending on their order.
         let naive = |t: &[f64]| t.iter().fold(0.0, |s, x| s + x);
         assert_ne!(naive(&[1e16, 1.0, -1e16]), naive(&[1e16, -1e16, 1.0]));
-        let mut a = [1e16, 1.0, -1e16, 3.5];
-        let mut b = [3.5, -1e16, 1.0, 1e16];
-        let mut neg = [-1e16, -1.0, 1e16, -3.5];
+        // Both lanes, and the general sort (5 terms) beside the network (4).
+        let mut a = [[1e16, 1e16], [1.0, 1.0], [-1e16, -1e16], [3.5, 3.5]];
+        let mut b = [[3.5, -1e16], [-1e16, 1.0], [1.0, 3.5], [1e16, 1e16]];
+        let mut neg = [[-1e16, 1e16], [-1.0, -1.0], [1e16, -1e16], [-3.5, -3.5]];
         let s = symmetric_sum(&mut a);
         assert_eq!(s, symmetric_sum(&mut b));
-        assert_eq!(-s, symmetric_sum(&mut neg));
+        assert_eq!(s.map(|x| -x), symmetric_sum(&mut neg));
+        let mut five = [
+            [1e16, 0.25],
+            [1.0, 1e16],
+            [-1e16, 3.5],
+            [3.5, -1e16],
+            [0.25, 1.0],
+        ];
+        let mut again = [
+            [0.25, 1.0],
+            [3.5, -1e16],
+            [1e16, 0.25],
+            [-1e16, 3.5],
+            [1.0, 1e16],
+        ];
+        let s5 = symmetric_sum(&mut five);
+        assert_eq!(s5, symmetric_sum(&mut again));
+        assert_eq!(s5[0], s5[1]);
     }
 
     fn weight() -> impl Strategy<Value = f64> {
@@ -1259,8 +1289,94 @@ mod tests {
         }
     }
 
+    /// The network one copy at a time, written out from the genome's connections: the
+    /// reference the two-lane step must reproduce. Sums over hidden nodes sort their terms by
+    /// `total_cmp` and add them pairwise from both ends; sums over inputs go in input order.
+    struct Reference {
+        genome: Genome,
+        left: Vec<f64>,
+        right: Vec<f64>,
+    }
+
+    impl Reference {
+        fn new(genome: &Genome) -> Self {
+            let h = genome.topology().hidden;
+            Reference {
+                genome: genome.clone(),
+                left: vec![0.0; h],
+                right: vec![0.0; h],
+            }
+        }
+
+        fn sum(mut terms: Vec<f64>) -> f64 {
+            terms.sort_by(f64::total_cmp);
+            let n = terms.len();
+            let mut sum = 0.0;
+            for i in 0..n / 2 {
+                sum += terms[i] + terms[n - 1 - i];
+            }
+            if n % 2 == 1 {
+                sum += terms[n / 2];
+            }
+            sum
+        }
+
+        fn copy(genome: &Genome, inputs: &[f64], state: &mut Vec<f64>) -> f64 {
+            let t = *genome.topology();
+            let w = |c| genome.effective(c);
+            let next: Vec<f64> = (0..t.hidden)
+                .map(|k| {
+                    let mut v = w(Connection::HiddenBias(k));
+                    for (input, &x) in inputs.iter().enumerate().take(t.inputs()) {
+                        v += w(Connection::InputToHidden { input, hidden: k }) * x;
+                    }
+                    if t.recurrent {
+                        let terms = (0..t.hidden)
+                            .map(|from| w(Connection::Recurrent { from, to: k }) * state[from])
+                            .collect();
+                        v += Self::sum(terms);
+                    }
+                    v
+                })
+                .collect();
+            *state = next.into_iter().map(sanitise).collect();
+            let terms = (0..t.hidden)
+                .map(|k| w(Connection::HiddenToOutput(k)) * state[k])
+                .collect();
+            w(Connection::OutputBias) + Self::sum(terms)
+        }
+
+        fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64) {
+            let scaled = scale(sensors);
+            let inputs = |view: [usize; SENSORS]| -> Vec<f64> {
+                let seen: Vec<f64> = view.iter().map(|&k| scaled[k]).collect();
+                let edges = EDGE_PAIRS.iter().map(|&(a, b)| seen[a] - seen[b]);
+                seen.iter().copied().chain(edges).collect()
+            };
+            let (l, r) = (inputs(std::array::from_fn(|k| k)), inputs(MIRROR));
+            (
+                Self::copy(&self.genome, &l, &mut self.left),
+                Self::copy(&self.genome, &r, &mut self.right),
+            )
+        }
+    }
+
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(512))]
+        #[test]
+        fn the_two_lane_step_is_the_reference_network(g in genome(), sequence in sensors()) {
+            let (mut fast, mut reference) = (MirroredController::new(&g), Reference::new(&g));
+            for (t, s) in sequence.iter().enumerate() {
+                let (l, r) = fast.activations(s);
+                let (rl, rr) = reference.activations(s);
+                prop_assert!(same(l, rl) && same(r, rr), "step {}: ({}, {}) != ({}, {})", t, l, r, rl, rr);
+                prop_assert_eq!((motor(l), motor(r)), (motor(rl), motor(rr)));
+                let (left, right) = fast.state();
+                prop_assert!(left.iter().zip(&reference.left).all(|(&a, &b)| same(a, b)));
+                prop_assert!(right.iter().zip(&reference.right).all(|(&a, &b)| same(a, b)));
+            }
+        }
+
 
         #[test]
         fn any_relabelling_gives_exactly_the_same_outputs(
@@ -1335,7 +1451,7 @@ mod tests {
                 let (l, r) = c.step(s);
                 prop_assert!((-MOTOR_MAX..=MOTOR_MAX).contains(&l));
                 prop_assert!((-MOTOR_MAX..=MOTOR_MAX).contains(&r));
-                prop_assert!(c.state().0.iter().chain(c.state().1).all(|h| h.is_finite()));
+                prop_assert!(c.state().0.iter().chain(&c.state().1).all(|h| h.is_finite()));
             }
         }
     }
