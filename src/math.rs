@@ -49,7 +49,7 @@ mod tests {
     /// (one that rounds some value differently) fails here first, not in the golden digests.
     #[test]
     fn the_values_are_pinned() {
-        let got: Vec<u64> = [0.3, 1.9, -2.7, 3.141592653589793]
+        let got: Vec<u64> = [0.3, 1.9, -2.7, std::f64::consts::PI]
             .iter()
             .flat_map(|&x| {
                 let (s, c) = sin_cos(x);

@@ -579,19 +579,24 @@ fn symmetric_sum<const N: usize>(terms: &mut [Pair; N]) -> Pair {
         // It puts the least term first and the greatest last; the middle two may stay out of
         // order, but they are added to each other, which does not depend on their order.
         for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3)] {
+            let [low, high] = [terms[i], terms[j]];
             for lane in 0..2 {
-                (terms[i][lane], terms[j][lane]) = ordered(terms[i][lane], terms[j][lane]);
+                (terms[i][lane], terms[j][lane]) = ordered(low[lane], high[lane]);
             }
         }
     } else {
-        // Insertion sort: a network has few hidden nodes.
+        // Insertion sort, a lane at a time: a network has few hidden nodes.
         for lane in 0..2 {
+            let mut column: [f64; N] = std::array::from_fn(|i| terms[i][lane]);
             for i in 1..N {
                 let mut j = i;
-                while j > 0 && terms[j][lane] < terms[j - 1][lane] {
-                    (terms[j - 1][lane], terms[j][lane]) = (terms[j][lane], terms[j - 1][lane]);
+                while j > 0 && column[j] < column[j - 1] {
+                    column.swap(j - 1, j);
                     j -= 1;
                 }
+            }
+            for (term, value) in terms.iter_mut().zip(column) {
+                term[lane] = value;
             }
         }
     }
@@ -616,14 +621,64 @@ fn sanitise(value: f64) -> f64 {
     }
 }
 
-/// The motor command for an output activation: `round(20 / (1 + e^-a) - 10)`, and 0 for NaN.
-fn motor(activation: f64) -> i32 {
+/// The motor command for an output activation by the output's sigmoid \[paper\]:
+/// `round(20 / (1 + e^-a) - 10)`, and 0 for NaN. This is the rule; [`motor`] gives the same
+/// commands without computing `e^-a`.
+fn sigmoid_motor(activation: f64) -> i32 {
     if activation.is_nan() {
         0
     } else {
         let span = f64::from(2 * MOTOR_MAX);
         (span / (1.0 + crate::math::exp(-activation)) - f64::from(MOTOR_MAX)).round() as i32
     }
+}
+
+/// A key whose integer order is the order of the doubles (for non-NaN values), and back.
+fn order_key(x: f64) -> i64 {
+    let bits = x.to_bits() as i64;
+    bits ^ ((((bits >> 63) as u64) >> 1) as i64)
+}
+
+fn from_order_key(key: i64) -> f64 {
+    f64::from_bits((key ^ ((((key >> 63) as u64) >> 1) as i64)) as u64)
+}
+
+/// Activations at which [`sigmoid_motor`] is -10 and +10: beyond these it stays there.
+const MOTOR_SATURATED: (f64, f64) = (-40.0, 40.0);
+
+/// The least activation at which [`sigmoid_motor`] gives `command` or more, by bisection over
+/// the doubles in order between the saturated ends.
+fn first_activation_for(command: i32) -> f64 {
+    // Invariant: sigmoid_motor(lo) < command <= sigmoid_motor(hi).
+    let (mut lo, mut hi) = (order_key(MOTOR_SATURATED.0), order_key(MOTOR_SATURATED.1));
+    while i128::from(hi) - i128::from(lo) > 1 {
+        let mid = ((i128::from(lo) + i128::from(hi)) / 2) as i64;
+        if sigmoid_motor(from_order_key(mid)) >= command {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    from_order_key(hi)
+}
+
+/// The steps of the motor command: the least activation at which [`sigmoid_motor`] gives
+/// -9, -8, ..., +10, found once.
+static MOTOR_STEPS: std::sync::LazyLock<[f64; 2 * MOTOR_MAX as usize]> =
+    std::sync::LazyLock::new(|| {
+        std::array::from_fn(|k| first_activation_for(k as i32 + 1 - MOTOR_MAX))
+    });
+
+/// The motor command for an output activation: [`sigmoid_motor`]'s, as -10 plus the number of
+/// its steps at or below the activation (the same for every activation, tested: the rule is
+/// non-decreasing, so its steps say all of it), and 0 for NaN.
+#[inline(always)]
+fn motor(activation: f64) -> i32 {
+    if activation.is_nan() {
+        return 0;
+    }
+    let steps = MOTOR_STEPS.iter().map(|&t| i32::from(activation >= t));
+    steps.sum::<i32>() - MOTOR_MAX
 }
 
 /// The effective weights (absent genes as 0) of a network with `H` hidden nodes, in fixed
@@ -1040,6 +1095,45 @@ mod tests {
         assert_eq!(motor(f64::INFINITY), 10);
         assert_eq!(motor(f64::NEG_INFINITY), -10);
         assert_eq!(motor(f64::NAN), 0);
+    }
+
+    #[test]
+    fn the_motor_steps_give_the_sigmoids_command_for_every_activation() {
+        // Around every step, where rounding decides, every double within 100,000 of it.
+        for &t in MOTOR_STEPS.iter() {
+            let k = order_key(t);
+            for a in (k - 100_000..=k + 100_000).map(from_order_key) {
+                assert_eq!(motor(a), sigmoid_motor(a), "{a:e}");
+            }
+        }
+        // Everywhere else, at random, the saturated ends and the special values included.
+        let mut rng = crate::seed::Seed::new(4).rng();
+        for _ in 0..1_000_000 {
+            let a = match rng.random_range(0..4) {
+                0 => rng.random_range(-12.0..12.0),
+                1 => rng.random_range(-60.0..60.0),
+                2 => from_order_key(rng.random_range(i64::MIN / 2..i64::MAX / 2)),
+                _ => f64::from(rng.random_range(-80..=80)) / 4.0,
+            };
+            assert_eq!(motor(a), sigmoid_motor(a), "{a:e}");
+        }
+        for a in [
+            0.0,
+            -0.0,
+            f64::MIN,
+            f64::MAX,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NAN,
+        ] {
+            assert_eq!(motor(a), sigmoid_motor(a), "{a:e}");
+        }
+        assert_eq!(sigmoid_motor(MOTOR_SATURATED.0), -MOTOR_MAX);
+        assert_eq!(sigmoid_motor(MOTOR_SATURATED.1), MOTOR_MAX);
+        // The steps lie between the saturated ends, in order, about the sigmoid's own.
+        assert!(MOTOR_STEPS.windows(2).all(|w| w[0] < w[1]));
+        // Command 1 from 20 / (1 + e^-a) - 10 = 0.5 on.
+        assert!((MOTOR_STEPS[10] - (10.5f64 / 9.5).ln()).abs() < 1e-9);
     }
 
     #[test]
