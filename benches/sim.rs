@@ -5,6 +5,7 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use islands::controller::ControllerFile;
+use islands::khepera::reference;
 use islands::khepera::sensors::{Disc, read};
 use islands::khepera::{
     Constant, Controller, Motors, Pose, SENSORS, STEPS, StartPosition, World, WorldParams, trial,
@@ -64,6 +65,22 @@ fn trials(c: &mut Criterion) {
     });
     bench("reactive, all positions", &|| Box::new(Reactive));
     bench("evolved, all positions", &|| Box::new(evolved()));
+    // The same trials by the plain rules (every ray cast, every pixel under the box tested,
+    // every step recorded), the reference the fast path reproduces bit for bit.
+    group.bench_function("evolved, all positions, reference rules", |b| {
+        let mut controller = evolved();
+        b.iter(|| {
+            seed += 1;
+            for &p in &positions {
+                black_box(reference::trial(
+                    &world,
+                    &mut controller,
+                    p,
+                    Seed::new(seed),
+                ));
+            }
+        })
+    });
     group.finish();
 }
 

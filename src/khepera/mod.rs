@@ -7,6 +7,7 @@
 
 mod params;
 mod pushing;
+pub mod reference;
 pub mod robot;
 pub mod sensors;
 mod trial;

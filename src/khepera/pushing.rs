@@ -4,6 +4,7 @@
 //! [default]).
 
 use super::robot::{Pose, probes_clear};
+use super::trial::Rules;
 use super::world::World;
 use crate::math::{hypot, sin_cos};
 
@@ -29,7 +30,12 @@ pub const OVERLAP_TOLERANCE: f64 = 1.0;
 /// Then a robot still overlapping the box is set back along the line of centres to touching
 /// distance, and if that would put the robot into a wall, it keeps its old position (and the
 /// box too, if the two would overlap). The robot's own wall collisions ignore the box.
-pub fn push(world: &World, old: Pose, old_box: (f64, f64), robot: Pose) -> (Pose, (f64, f64)) {
+pub(super) fn push<R: Rules>(
+    world: &World,
+    old: Pose,
+    old_box: (f64, f64),
+    robot: Pose,
+) -> (Pose, (f64, f64)) {
     let touching = world.touching();
     let (dx, dy) = (old_box.0 - robot.x, old_box.1 - robot.y);
     let d2 = dx * dx + dy * dy;
@@ -59,7 +65,7 @@ pub fn push(world: &World, old: Pose, old_box: (f64, f64), robot: Pose) -> (Pose
         robot.x + ux * touching + tx * drag,
         robot.y + uy * touching + ty * drag,
     );
-    let the_box = slide(world, old_box, target);
+    let the_box = slide::<R>(world, old_box, target);
 
     let (ex, ey) = (robot.x - the_box.0, robot.y - the_box.1);
     let e = hypot(ex, ey);
@@ -87,10 +93,10 @@ pub fn push(world: &World, old: Pose, old_box: (f64, f64), robot: Pose) -> (Pose
 }
 
 /// Where a box at `from`, pushed towards `target`, ends up against the walls.
-fn slide(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64, f64) {
+fn slide<R: Rules>(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64, f64) {
     let r = world.box_radius();
     let bitmap = world.bitmap();
-    let Some((nx, ny)) = bitmap.wall_normal(target.0, target.1, r) else {
+    let Some((nx, ny)) = R::wall_normal(bitmap, target.0, target.1, r) else {
         return target;
     };
     let (px, py) = (target.0 - from.0, target.1 - from.1);
@@ -107,7 +113,7 @@ fn slide(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64, f64) {
             let lift = f64::from(k) * DEPENETRATION_STEP;
             (moved.0 + lift * nx, moved.1 + lift * ny)
         })
-        .find(|&(x, y)| !bitmap.disc_hits_wall(x, y, r))
+        .find(|&(x, y)| !R::disc_hits_wall(bitmap, x, y, r))
         .unwrap_or(from)
 }
 
@@ -115,6 +121,7 @@ fn slide(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64, f64) {
 mod tests {
     use super::*;
     use crate::khepera::WorldParams;
+    use crate::khepera::trial::Fast;
     use std::f64::consts::FRAC_PI_2;
 
     /// Smooth walls of the given friction and a box of radius 20, so touching is 47.5 mm,
@@ -143,14 +150,14 @@ mod tests {
     #[test]
     fn a_robot_clear_of_the_box_leaves_it() {
         let w = world(0.5);
-        let (r, b) = push(&w, up(500.0, 600.0), (500.0, 500.0), up(500.0, 560.0));
+        let (r, b) = push::<Fast>(&w, up(500.0, 600.0), (500.0, 500.0), up(500.0, 560.0));
         assert_eq!((r, b), (up(500.0, 560.0), (500.0, 500.0)));
     }
 
     #[test]
     fn a_head_on_push_moves_the_box_to_touching_distance() {
         let w = world(0.5);
-        let (r, b) = push(&w, up(500.0, 550.0), (500.0, 500.0), up(500.0, 545.0));
+        let (r, b) = push::<Fast>(&w, up(500.0, 550.0), (500.0, 500.0), up(500.0, 545.0));
         assert_eq!(r, up(500.0, 545.0));
         assert!((b.0 - 500.0).abs() < 1e-12 && (b.1 - 497.5).abs() < 1e-12);
     }
@@ -158,7 +165,7 @@ mod tests {
     #[test]
     fn an_off_centre_push_sends_the_box_sideways() {
         let w = world(0.5);
-        let (_, b) = push(&w, up(490.0, 550.0), (500.0, 500.0), up(490.0, 545.0));
+        let (_, b) = push::<Fast>(&w, up(490.0, 550.0), (500.0, 500.0), up(490.0, 545.0));
         assert!(b.0 > 500.0 && b.1 < 500.0, "{b:?}");
         assert!(((b.0 - 490.0).hypot(b.1 - 545.0) - 47.5).abs() < 1e-9);
     }
@@ -169,7 +176,7 @@ mod tests {
         // deep, and the robot's motion across the line of centres about 3.4 mm.
         let (old, the_box) = (up(470.0, 545.0), (500.0, 508.0));
         let robot = up(470.0, 540.0);
-        let at = |grip: f64| push(&gripping(0.5, grip), old, the_box, robot).1;
+        let at = |grip: f64| push::<Fast>(&gripping(0.5, grip), old, the_box, robot).1;
         let free = at(0.0);
         let (dx, dy) = (the_box.0 - robot.x, the_box.1 - robot.y);
         let (d, touching) = (dx.hypot(dy), 47.5);
@@ -202,7 +209,7 @@ mod tests {
         let (bx, by) = (399.5, 500.0);
         let robot = up(bx + 20.0, by + 38.0);
         let old = up(robot.x, robot.y + 4.0);
-        let slid = |f: f64| push(&world(f), old, (bx, by), robot).1;
+        let slid = |f: f64| push::<Fast>(&world(f), old, (bx, by), robot).1;
         let free = slid(0.0);
         let rough = slid(0.5);
         assert!((free.0 - bx).abs() < 0.05, "{free:?}");
@@ -220,7 +227,7 @@ mod tests {
         let w = world(1.0);
         let the_box = (401.0, 81.0);
         let robot = up(420.0, 118.0);
-        let (r, b) = push(&w, up(420.0, 123.0), the_box, robot);
+        let (r, b) = push::<Fast>(&w, up(420.0, 123.0), the_box, robot);
         assert_eq!(b, the_box);
         assert!(((r.x - b.0).hypot(r.y - b.1) - w.touching()).abs() < 1e-9);
     }

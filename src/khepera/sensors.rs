@@ -21,7 +21,7 @@ pub const MAX_READING: u16 = 1023;
 /// Sensor poses in the robot frame (x forward, y to the robot's left), mm, and their
 /// directions: +90, +45, 0, 0, -45, -90, 180, 180 degrees, as KSim writes them (`M_PI/2.0`,
 /// `M_PI/4.0`, ...). [ksim]
-const POSES: [(f64, f64, f64); SENSORS] = [
+pub(super) const POSES: [(f64, f64, f64); SENSORS] = [
     (9.5, 23.0, FRAC_PI_2),
     (18.0, 17.5, FRAC_PI_4),
     (24.5, 5.5, 0.0),
@@ -87,7 +87,7 @@ pub struct Disc {
 
 impl Disc {
     #[inline(always)]
-    fn covers_pixel(&self, i: i32, j: i32) -> bool {
+    pub(super) fn covers_pixel(&self, i: i32, j: i32) -> bool {
         let (cx, cy) = pixel_centre(i, j);
         (cx - self.x).powi(2) + (cy - self.y).powi(2) < self.r * self.r
     }
@@ -282,7 +282,7 @@ fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize)
 /// KSim's noise on a sum of rays: background noise below 7, saturation above 1022, a
 /// multiplicative factor in between. Without a generator the sum is only capped.
 #[inline(always)]
-fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
+pub(super) fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
     let cap = u32::from(MAX_READING);
     let Some(rng) = rng else {
         return sum.min(cap) as u16;
@@ -425,37 +425,6 @@ mod tests {
         assert_eq!(none, [0; 8]);
     }
 
-    /// KSim's rule without any of the shortcuts, written out from `InitSensors` and
-    /// `IRSensorDistanceValue`: every sample of every ray, in order, the direction's cosine
-    /// and sine taken of the normalised angle.
-    fn plain_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u32 {
-        let (xi, yi, turn) = POSES[k];
-        let (sin_a, cos_a) = sin_cos(pose.alpha);
-        let xc = (pose.x - yi * sin_a + xi * cos_a) as i32;
-        let yc = (pose.y - yi * cos_a - xi * sin_a) as i32;
-        let (px, py) = (xc / 2, yc / 2);
-        let mut a = pose.alpha + turn;
-        while a > PI {
-            a -= 2.0 * PI;
-        }
-        while a < -PI {
-            a += 2.0 * PI;
-        }
-        let (s, c) = sin_cos(a);
-        RAYS.iter()
-            .map(|ray| {
-                ray.iter()
-                    .find(|&&(sx, sy, _)| {
-                        let (sx, sy) = (f64::from(sx), f64::from(sy));
-                        let i = px + (sy * c + sx * s) as i32;
-                        let j = py + (sx * c - sy * s) as i32;
-                        bitmap.occupied(i, j) || the_box.covers_pixel(i, j)
-                    })
-                    .map_or(0, |&(_, _, v)| u32::from(v))
-            })
-            .sum()
-    }
-
     #[test]
     fn the_shortcuts_change_no_reading() {
         use rand::RngExt;
@@ -488,7 +457,7 @@ mod tests {
             };
             let fast = read(w.bitmap(), &the_box, pose, None);
             for (k, &reading) in fast.iter().enumerate() {
-                let plain = plain_reading(w.bitmap(), &the_box, pose, k);
+                let plain = crate::khepera::reference::reading(w.bitmap(), &the_box, pose, k);
                 assert_eq!(
                     raw_reading(w.bitmap(), &the_box, &mut Heading::new(pose), k),
                     plain,

@@ -3,9 +3,9 @@
 use super::pushing::push;
 use super::robot::{Motors, Pose, collide, kinematics};
 use super::sensors::{self, Disc, SENSORS};
-use super::world::{StartPosition, World};
+use super::world::{Bitmap, StartPosition, World};
 use crate::math::hypot;
-use crate::seed::Seed;
+use crate::seed::{Rng, Seed};
 
 /// Steps in one trial. [paper]
 pub const STEPS: usize = 100;
@@ -59,6 +59,33 @@ impl Trace {
     }
 }
 
+/// The rules of a trial that have a fast implementation, with shortcuts that provably change
+/// no result, and a plain one to check it against ([`super::reference`]): the 8 readings and
+/// the box's tests against the walls. Everything else a trial does is shared.
+pub(crate) trait Rules {
+    fn read(b: &Bitmap, the_box: &Disc, pose: Pose, rng: Option<&mut Rng>) -> [u16; SENSORS];
+    fn wall_normal(b: &Bitmap, x: f64, y: f64, r: f64) -> Option<(f64, f64)>;
+    fn disc_hits_wall(b: &Bitmap, x: f64, y: f64, r: f64) -> bool;
+}
+
+/// The fast rules: what [`trial`] runs.
+pub(crate) struct Fast;
+
+impl Rules for Fast {
+    #[inline(always)]
+    fn read(b: &Bitmap, the_box: &Disc, pose: Pose, rng: Option<&mut Rng>) -> [u16; SENSORS] {
+        sensors::read(b, the_box, pose, rng)
+    }
+    #[inline(always)]
+    fn wall_normal(b: &Bitmap, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
+        b.wall_normal(x, y, r)
+    }
+    #[inline(always)]
+    fn disc_hits_wall(b: &Bitmap, x: f64, y: f64, r: f64) -> bool {
+        b.disc_hits_wall(x, y, r)
+    }
+}
+
 /// Run one trial. A pure function of (world, controller, position, seed): the only
 /// randomness is the simulator's noise, drawn from `seed` in a fixed order.
 pub fn trial<C: Controller + ?Sized>(
@@ -67,7 +94,7 @@ pub fn trial<C: Controller + ?Sized>(
     position: StartPosition,
     seed: Seed,
 ) -> Outcome {
-    run(world, controller, position, seed, None)
+    run::<C, Fast>(world, controller, position, seed, None)
 }
 
 /// Run one trial and record every step.
@@ -81,11 +108,12 @@ pub fn traced_trial<C: Controller + ?Sized>(
         robot: Vec::with_capacity(STEPS + 1),
         boxes: Vec::with_capacity(STEPS + 1),
     };
-    let outcome = run(world, controller, position, seed, Some(&mut trace));
+    let outcome = run::<C, Fast>(world, controller, position, seed, Some(&mut trace));
     (outcome, trace)
 }
 
-fn run<C: Controller + ?Sized>(
+/// A trial by the rules `R`, recorded in `trace` if one is given.
+pub(super) fn run<C: Controller + ?Sized, R: Rules>(
     world: &World,
     controller: &mut C,
     position: StartPosition,
@@ -108,11 +136,11 @@ fn run<C: Controller + ?Sized>(
             y: the_box.1,
             r,
         };
-        let readings = sensors::read(bitmap, &disc, robot, noise.then_some(&mut rng));
+        let readings = R::read(bitmap, &disc, robot, noise.then_some(&mut rng));
         let motors = controller.act(&readings).clamped();
         let moved = kinematics(robot, motors, noise.then_some(&mut rng));
         let moved = collide(bitmap, robot, moved, world.refuse_blocked_slides());
-        (robot, the_box) = push(world, robot, the_box, moved);
+        (robot, the_box) = push::<R>(world, robot, the_box, moved);
         if let Some(t) = trace.as_deref_mut() {
             t.record(robot, the_box);
         }

@@ -620,6 +620,7 @@ fn corridor_bricks(p: &WorldParams) -> Vec<Brick> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::khepera::reference;
 
     fn smooth() -> World {
         World::new(&WorldParams::default().with_smooth_walls()).unwrap()
@@ -714,29 +715,6 @@ mod tests {
         assert!(b.clearance(250, 250) > 50);
     }
 
-    /// The plain rule, pixel by pixel: the count of wall pixels whose centres lie strictly
-    /// inside the disc, and the sums of those centres.
-    fn reference(b: &Bitmap, x: f64, y: f64, r: f64) -> (u32, f64, f64) {
-        let (i0, i1) = (
-            ((x - r) / PIXEL).floor() as i32,
-            ((x + r) / PIXEL).floor() as i32,
-        );
-        let (j0, j1) = (
-            ((y - r) / PIXEL).floor() as i32,
-            ((y + r) / PIXEL).floor() as i32,
-        );
-        let (mut n, mut sx, mut sy) = (0, 0.0, 0.0);
-        for j in j0..=j1 {
-            for i in i0..=i1 {
-                let (cx, cy) = pixel_centre(i, j);
-                if (cx - x).powi(2) + (cy - y).powi(2) < r * r && b.occupied(i, j) {
-                    (n, sx, sy) = (n + 1, sx + cx, sy + cy);
-                }
-            }
-        }
-        (n, sx, sy)
-    }
-
     #[test]
     fn the_fast_disc_tests_agree_with_the_pixel_by_pixel_rule() {
         let w = World::new(&WorldParams::default()).unwrap();
@@ -750,20 +728,19 @@ mod tests {
                 rng.random_range(10.0..990.0),
             );
             let r = rng.random_range(3.0..40.0);
-            let (n, sx, sy) = reference(b, x, y, r);
-            assert_eq!(b.disc_hits_wall(x, y, r), n > 0, "({x}, {y}), r = {r}");
-            let normal = (n > 0).then(|| {
-                let (dx, dy) = (x - sx / f64::from(n), y - sy / f64::from(n));
-                let len = hypot(dx, dy);
-                (dx / len, dy / len)
-            });
+            let hit = reference::disc_hits_wall(b, x, y, r);
+            assert_eq!(b.disc_hits_wall(x, y, r), hit, "({x}, {y}), r = {r}");
+            let normal = reference::wall_normal(b, x, y, r);
             assert_eq!(b.wall_normal(x, y, r), normal, "({x}, {y}), r = {r}");
-            hits += usize::from(n > 0);
+            hits += usize::from(hit);
         }
         // Exact cases on pixel boundaries too.
         for x in [398.0, 398.5, 399.0, 401.0, 600.0, 601.0, 601.5, 602.0] {
             for y in [61.0, 80.0, 500.0, 919.0, 920.0] {
-                assert_eq!(b.disc_hits_wall(x, y, 20.0), reference(b, x, y, 20.0).0 > 0);
+                assert_eq!(
+                    b.disc_hits_wall(x, y, 20.0),
+                    reference::disc_hits_wall(b, x, y, 20.0)
+                );
             }
         }
         assert!(hits > 2_000 && hits < 18_000, "{hits}");

@@ -314,3 +314,78 @@ proptest! {
         }
     }
 }
+
+/// Every number of a trial, bit for bit.
+fn bits(o: &islands::khepera::Outcome, t: &islands::khepera::Trace) -> Vec<u64> {
+    let poses = t.robot.iter().flat_map(|p| [p.x, p.y, p.alpha]);
+    let boxes = t.boxes.iter().flat_map(|b| [b.0, b.1]);
+    let outcome = [o.fitness, o.box_displacement, o.final_distance];
+    poses
+        .chain(boxes)
+        .chain(outcome)
+        .map(f64::to_bits)
+        .collect()
+}
+
+/// The fast path (sensors' and the box's shortcuts) against the plain rules, over random
+/// networks, the evolved controller of the benchmarks and constant drives, from every
+/// position, in the default, a smooth and a rough world, with and without noise.
+#[test]
+fn the_fast_path_is_the_reference_bit_for_bit() {
+    use islands::evolve::{Chromosome, EaParams};
+    use islands::khepera::reference;
+    use islands::network::{MirroredController, Topology};
+    let mut rough = WorldParams::default();
+    rough.left_wall.tilt_deg = 40.0;
+    rough.right_wall.tilt_deg = 40.0;
+    let quiet = WorldParams {
+        noise: false,
+        ..WorldParams::default()
+    };
+    let worlds = [
+        WorldParams::default(),
+        WorldParams::default().with_smooth_walls(),
+        rough,
+        quiet,
+    ];
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/fixtures/evolved.json");
+    let evolved = islands::controller::ControllerFile::load(std::path::Path::new(path))
+        .unwrap()
+        .genome;
+    let mut rng = Seed::new(31).rng();
+    let mut genomes = vec![evolved];
+    for _ in 0..6 {
+        let c = Chromosome::random(Topology::default(), &EaParams::default(), 0, &mut rng);
+        genomes.push(c.unwrap().genome().clone());
+    }
+    let (mut steps, mut pushed) = (0, 0);
+    for (w, params) in worlds.iter().enumerate() {
+        let world = World::new(params).unwrap();
+        for p in StartPosition::all() {
+            let seed = Seed::new(1000 + 10 * w as u64 + p.index() as u64);
+            let mut drivers: Vec<Box<dyn Controller>> = genomes
+                .iter()
+                .map(|g| Box::new(MirroredController::new(g)) as Box<dyn Controller>)
+                .collect();
+            drivers.push(Box::new(constant(10, 10)));
+            drivers.push(Box::new(constant(10, 7)));
+            drivers.push(Box::new(constant(-3, 10)));
+            for (d, driver) in drivers.iter_mut().enumerate() {
+                let (o, t) = traced_trial(&world, driver.as_mut(), p, seed);
+                let (ro, rt) = reference::trial(&world, driver.as_mut(), p, seed);
+                assert_eq!(
+                    bits(&o, &t),
+                    bits(&ro, &rt),
+                    "world {w}, position {p}, driver {d}"
+                );
+                steps += t.robot.len() - 1;
+                pushed += usize::from(o.box_displacement > 1.0);
+            }
+        }
+    }
+    // The trials push the box as well as miss it.
+    assert!(
+        steps == 4 * 9 * 10 * 100 && pushed > 100 && pushed < 340,
+        "{pushed}"
+    );
+}

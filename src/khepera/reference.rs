@@ -1,0 +1,119 @@
+//! The simulator's plain rules, without any of the shortcuts that make the fast path fast:
+//! the reference the fast path must reproduce bit for bit, for tests and benchmarks (slow by
+//! design).
+//!
+//! Only the rules that have shortcuts have a plain version here: the 8 readings (every sample
+//! of every ray, in KSim's order) and the box's tests against the walls (every pixel under the
+//! disc). Kinematics, the robot's collisions and the pushing rule are shared: a trial here
+//! runs the same code as [`super::trial`], with these rules in place of the fast ones.
+
+use super::robot::{Pose, wrap};
+use super::sensors::{Disc, POSES, RAYS, SENSORS, noisy};
+use super::trial::{Controller, Outcome, Rules, Trace, run};
+use super::world::{Bitmap, PIXEL, StartPosition, World, pixel_centre};
+use crate::math::{hypot, sin_cos};
+use crate::seed::{Rng, Seed};
+
+/// The noiseless sum of sensor `k`'s three rays, by KSim's rule (`InitSensors`,
+/// `IRSensorDistanceValue`) written out: the sensor's position truncated to whole mm and
+/// halved to a pixel; its direction `alpha + a_k` normalised and its cosine and sine taken;
+/// each ray worth the value of its first sample (nearest first) whose pixel is wall or has its
+/// centre inside the box, the sample's pixel being the sensor's plus the truncated offset.
+pub fn reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u32 {
+    let (xi, yi, turn) = POSES[k];
+    let (sin_a, cos_a) = sin_cos(pose.alpha);
+    let xc = (pose.x - yi * sin_a + xi * cos_a) as i32;
+    let yc = (pose.y - yi * cos_a - xi * sin_a) as i32;
+    let (px, py) = (xc / 2, yc / 2);
+    let (s, c) = sin_cos(wrap(pose.alpha + turn));
+    RAYS.iter()
+        .map(|ray| {
+            ray.iter()
+                .find(|&&(sx, sy, _)| {
+                    let (sx, sy) = (f64::from(sx), f64::from(sy));
+                    let i = px + (sy * c + sx * s) as i32;
+                    let j = py + (sx * c - sy * s) as i32;
+                    bitmap.occupied(i, j) || the_box.covers_pixel(i, j)
+                })
+                .map_or(0, |&(_, _, v)| u32::from(v))
+        })
+        .sum()
+}
+
+/// All 8 readings, every ray cast, with KSim's noise when a generator is given (drawn in the
+/// same order as the fast path draws it).
+pub fn read(
+    bitmap: &Bitmap,
+    the_box: &Disc,
+    pose: Pose,
+    mut rng: Option<&mut Rng>,
+) -> [u16; SENSORS] {
+    std::array::from_fn(|k| noisy(reading(bitmap, the_box, pose, k), rng.as_deref_mut()))
+}
+
+/// The wall pixels whose centres lie strictly inside the disc, pixel by pixel (outside the
+/// world everything is wall): their count and the sums of their centres' coordinates, mm.
+pub fn wall_pixels(bitmap: &Bitmap, x: f64, y: f64, r: f64) -> (u32, f64, f64) {
+    let span = |v: f64| {
+        (
+            ((v - r) / PIXEL).floor() as i32,
+            ((v + r) / PIXEL).floor() as i32,
+        )
+    };
+    let ((i0, i1), (j0, j1)) = (span(x), span(y));
+    let (mut n, mut sx, mut sy) = (0, 0.0, 0.0);
+    for j in j0..=j1 {
+        for i in i0..=i1 {
+            let (cx, cy) = pixel_centre(i, j);
+            if (cx - x).powi(2) + (cy - y).powi(2) < r * r && bitmap.occupied(i, j) {
+                (n, sx, sy) = (n + 1, sx + cx, sy + cy);
+            }
+        }
+    }
+    (n, sx, sy)
+}
+
+/// Whether some wall pixel's centre lies strictly inside the disc.
+pub fn disc_hits_wall(bitmap: &Bitmap, x: f64, y: f64, r: f64) -> bool {
+    wall_pixels(bitmap, x, y, r).0 > 0
+}
+
+/// The unit vector from the centroid of the wall pixels inside the disc to its centre, or
+/// `None` if there are none or the centroid is the centre.
+pub fn wall_normal(bitmap: &Bitmap, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
+    let (n, sx, sy) = wall_pixels(bitmap, x, y, r);
+    if n == 0 {
+        return None;
+    }
+    let (dx, dy) = (x - sx / f64::from(n), y - sy / f64::from(n));
+    let len = hypot(dx, dy);
+    (len > 1e-9).then(|| (dx / len, dy / len))
+}
+
+/// The plain rules, for [`run`].
+pub(super) struct Plain;
+
+impl Rules for Plain {
+    fn read(b: &Bitmap, the_box: &Disc, pose: Pose, rng: Option<&mut Rng>) -> [u16; SENSORS] {
+        read(b, the_box, pose, rng)
+    }
+    fn wall_normal(b: &Bitmap, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
+        wall_normal(b, x, y, r)
+    }
+    fn disc_hits_wall(b: &Bitmap, x: f64, y: f64, r: f64) -> bool {
+        disc_hits_wall(b, x, y, r)
+    }
+}
+
+/// One trial by the plain rules, every step recorded: what [`super::traced_trial`] gives, bit
+/// for bit, for the same arguments.
+pub fn trial<C: Controller + ?Sized>(
+    world: &World,
+    controller: &mut C,
+    position: StartPosition,
+    seed: Seed,
+) -> (Outcome, Trace) {
+    let mut trace = Trace::default();
+    let outcome = run::<C, Plain>(world, controller, position, seed, Some(&mut trace));
+    (outcome, trace)
+}
