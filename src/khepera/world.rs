@@ -55,16 +55,6 @@ impl Brick {
 const BLOCK: i32 = 4;
 const BLOCKS: i32 = (PIXELS + BLOCK - 1) / BLOCK;
 
-/// Masks of the bits of a 64-bit word whose position has binary digit k set, k = 0 to 5.
-const INDEX_BITS: [u64; 6] = [
-    0xaaaa_aaaa_aaaa_aaaa,
-    0xcccc_cccc_cccc_cccc,
-    0xf0f0_f0f0_f0f0_f0f0,
-    0xff00_ff00_ff00_ff00,
-    0xffff_0000_ffff_0000,
-    0xffff_ffff_0000_0000,
-];
-
 /// Clearances are counted up to this many pixels; anything farther is "far".
 const CLEARANCE_CAP: u8 = 64;
 
@@ -242,40 +232,30 @@ impl Bitmap {
     /// disc: their count and the sum of their column indices. Pixels outside the world count
     /// as wall, at their would-be indices.
     ///
-    /// The two pixels at each end are tested one by one; those between them lie inside the
-    /// disc by a pixel's width or more, and are counted 64 at a time.
+    /// Only the row's wall pixels are visited, a set bit at a time. The two pixels at each
+    /// end are tested against the disc; those between them lie inside it by a pixel's width
+    /// or more.
     fn row_hits(&self, (x, y, r): (f64, f64, f64), j: i32, lo: i32, hi: i32) -> (u32, i64) {
-        let hit = |i: i32| {
+        let inside = |i: i32| {
             let (cx, cy) = pixel_centre(i, j);
-            (cx - x).powi(2) + (cy - y).powi(2) < r * r && self.occupied(i, j)
+            (cx - x).powi(2) + (cy - y).powi(2) < r * r
         };
-        let tally = |range: &mut dyn Iterator<Item = i32>| {
-            range
-                .filter(|&i| hit(i))
-                .fold((0, 0), |(n, sum), i| (n + 1, sum + i64::from(i)))
-        };
-        let in_world = lo >= 0 && hi < PIXELS && (0..PIXELS).contains(&j);
-        if !in_world {
-            return tally(&mut (lo..=hi));
+        let counted = |i: i32| (lo + 2..=hi - 2).contains(&i) || inside(i);
+        if !(lo >= 0 && hi < PIXELS && (0..PIXELS).contains(&j)) {
+            return (lo..=hi)
+                .filter(|&i| self.occupied(i, j) && inside(i))
+                .fold((0, 0), |(n, sum), i| (n + 1, sum + i64::from(i)));
         }
-        // Most rows of a disc beside a wall hold none of it: one test of their words.
-        if !self.row_has_wall(j, lo, hi) {
-            return (0, 0);
-        }
-        if hi - lo < 4 {
-            return tally(&mut (lo..=hi));
-        }
-        let (mut n, mut sum) = tally(&mut [lo, lo + 1, hi - 1, hi].into_iter());
-        for (w, bits) in self.row_words(j, lo + 2, hi - 2) {
-            let count = bits.count_ones();
-            // The sum of the set bits' positions, one binary digit of the position at a time.
-            let positions: u32 = INDEX_BITS
-                .iter()
-                .enumerate()
-                .map(|(k, m)| (bits & m).count_ones() << k)
-                .sum();
-            n += count;
-            sum += i64::from(count) * (w as i64 * 64) + i64::from(positions);
+        let (mut n, mut sum) = (0, 0);
+        for (w, mut bits) in self.row_words(j, lo, hi) {
+            while bits != 0 {
+                let i = (w * 64) as i32 + bits.trailing_zeros() as i32;
+                bits &= bits - 1;
+                if counted(i) {
+                    n += 1;
+                    sum += i64::from(i);
+                }
+            }
         }
         (n, sum)
     }
