@@ -286,6 +286,8 @@ mod tests {
 
     const HOPPING: &str = include_str!("../../experiments/hopping.toml");
     const SEEDED: &str = include_str!("../../experiments/seeded.toml");
+    const NO_TARGET: &str = include_str!("../../experiments/table1-no-target.toml");
+    const SEEDING: &str = include_str!("../../experiments/seeding.toml");
 
     #[test]
     fn an_experiment_can_move_to_another_world_and_keep_one_arm() {
@@ -343,6 +345,50 @@ mod tests {
             (arm.runs, &arm.protocol),
             (SEEDED_RUNS, &Protocol::paper_seeded())
         );
+    }
+
+    #[test]
+    fn the_variants_of_table1_change_only_what_they_say() {
+        let paper = Experiment::table1();
+        let no_target = Experiment::parse("table1-no-target.toml", NO_TARGET).unwrap();
+        assert_eq!(no_target.setup(), &Setup::paper());
+        let unbounded = |mut p: Protocol| {
+            match &mut p {
+                Protocol::Standard(e) => e.target = f64::INFINITY,
+                Protocol::Islands(i) => {
+                    i.target = f64::INFINITY;
+                    i.phase2.target = f64::INFINITY;
+                }
+                Protocol::Seeded(_) => unreachable!("table1 has no seeded arm"),
+            }
+            p
+        };
+        for (name, arm) in paper.arms() {
+            let variant = no_target.arm(name).unwrap();
+            assert_eq!(variant.runs, arm.runs);
+            assert_eq!(variant.protocol, unbounded(arm.protocol.clone()), "{name}");
+        }
+        assert_eq!(no_target.arms().count(), 2);
+
+        let seeding = Experiment::parse("seeding.toml", SEEDING).unwrap();
+        assert_eq!(seeding.setup(), &Setup::paper());
+        assert_eq!(seeding.arm("standard"), paper.arm("standard"));
+        for k in 0..9 {
+            let arm = seeding.arm(&format!("seeded-{k}")).unwrap();
+            let Protocol::Seeded(mut from_k) = arm.protocol.clone() else {
+                panic!("seeded-{k} is not seeded");
+            };
+            assert_eq!(from_k.seed.positions, [k]);
+            // From position 5 it is the paper's seeded arm.
+            from_k.seed.positions = vec![5];
+            assert_eq!(
+                Protocol::Seeded(from_k),
+                Protocol::paper_seeded(),
+                "seeded-{k}"
+            );
+            assert_eq!(arm.runs, SEEDED_RUNS);
+        }
+        assert_eq!(seeding.arms().count(), 10);
     }
 
     #[test]

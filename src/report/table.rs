@@ -17,6 +17,7 @@
 //! mean cannot exceed the mean of the per-position sds, 16.3 and 23.9. The Markdown gives the
 //! sd over runs of the overall mean as well.
 
+use crate::evolve::Termination;
 use crate::experiment::runner::{ArmResults, Results};
 use crate::experiment::{ExperimentError, RunRecord};
 use crate::files::FileError;
@@ -425,8 +426,61 @@ fn arms_markdown(results: &Results) -> String {
     s
 }
 
+/// `target / budget`: how many of `terminations` stopped at the target and how many on the
+/// birth budget.
+fn ended(terminations: impl Iterator<Item = Termination>) -> String {
+    let (mut target, mut budget) = (0, 0);
+    for t in terminations {
+        match t {
+            Termination::TargetReached => target += 1,
+            Termination::BirthBudget => budget += 1,
+        }
+    }
+    format!("{target} / {budget}")
+}
+
+/// How every arm's runs ended, phase by phase: at the target or on the birth budget. A run
+/// that stops at the target spends less than its budget, so arms that end differently did
+/// not spend the same; read their comparison with this beside it.
+fn endings_markdown(results: &Results) -> String {
+    let mut s = String::from(
+        "## How the runs ended
+
+Each cell: at the target / on the birth budget.
+
+         | arm | protocol | runs | last phase | phase 1, islands of all runs | seed phase |\n         |---|---|---|---|---|---|\n",
+    );
+    for a in results.arms.iter().filter(|a| !a.records.is_empty()) {
+        let last = ended(a.records.iter().map(|r| r.termination));
+        let islands = a.records.iter().filter_map(|r| r.islands.as_ref());
+        let phase1 = match a.arm.protocol {
+            Protocol::Islands(_) => {
+                ended(islands.flat_map(|i| i.islands.iter().map(|k| k.termination)))
+            }
+            _ => "-".to_owned(),
+        };
+        let seed = match a.arm.protocol {
+            Protocol::Seeded(_) => ended(
+                a.records
+                    .iter()
+                    .filter_map(|r| r.seeded.as_ref())
+                    .map(|d| d.seed_termination),
+            ),
+            _ => "-".to_owned(),
+        };
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {last} | {phase1} | {seed} |",
+            a.name,
+            a.arm.protocol.name(),
+            a.records.len()
+        );
+    }
+    s
+}
+
 /// The whole report of `results` as Markdown: Table 1, then each island arm's origins, each
-/// seeded arm's runs, and every arm's totals.
+/// seeded arm's runs, how every arm's runs ended, and every arm's totals.
 pub fn report_markdown(results: &Results) -> String {
     let mut s = Table1::build(results).to_markdown();
     if let Some(part) = comparison_markdown(results) {
@@ -442,6 +496,8 @@ pub fn report_markdown(results: &Results) -> String {
         s.push('\n');
         s.push_str(&part);
     }
+    s.push('\n');
+    s.push_str(&endings_markdown(results));
     s.push('\n');
     s.push_str(&arms_markdown(results));
     s
@@ -757,6 +813,27 @@ mod tests {
             "{grand} {sd}"
         );
         assert!(bound(5) < 24.0);
+    }
+
+    #[test]
+    fn the_endings_count_each_phase_at_the_target_and_on_the_budget() {
+        let mut standard: Vec<RunRecord> = (0..3)
+            .map(|k| record("standard", "standard", k, [300.0; 9]))
+            .collect();
+        standard[1].termination = Termination::TargetReached;
+        let mut islands: Vec<RunRecord> = (0..2).map(|k| island_run(k, 300.0, 310.0, 0)).collect();
+        if let Some(i) = islands[0].islands.as_mut() {
+            i.islands[4].termination = Termination::BirthBudget;
+        }
+        let s = endings_markdown(&results(standard, islands));
+        assert!(
+            s.contains("| islands | islands | 2 | 0 / 2 | 17 / 1 | - |"),
+            "{s}"
+        );
+        assert!(
+            s.contains("| standard | standard | 3 | 1 / 2 | - | - |"),
+            "{s}"
+        );
     }
 
     #[test]
