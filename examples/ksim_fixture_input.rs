@@ -32,7 +32,7 @@ fn wall_distance(bitmap: &Bitmap, x: f64, y: f64, limit: f64) -> f64 {
         for i in ci - reach..=ci + reach {
             if bitmap.occupied(i, j) {
                 let (px, py) = ((f64::from(i) + 0.5) * PIXEL, (f64::from(j) + 0.5) * PIXEL);
-                best = best.min((px - x).hypot(py - y));
+                best = best.min(islands::math::hypot(px - x, py - y));
             }
         }
     }

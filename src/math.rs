@@ -2,8 +2,9 @@
 //! crate (a port of musl's), pinned to one version in `Cargo.toml`.
 //!
 //! The platform's C library computes `sin`, `cos`, `exp` and `hypot` its own way (glibc and
-//! libm differ in the last bit of about 6% of sines and cosines), and a sensor sample's pixel
-//! is a truncation of such a value, so a trial's bits would depend on the machine it ran on.
+//! libm differ in the last bit of about 3% of sines and 3% of cosines), and a sensor
+//! sample's pixel is a truncation of such a value, so a trial's bits would depend on the
+//! machine it ran on.
 //! Everything the simulator and the controller compute goes through here instead; what
 //! remains is IEEE arithmetic and square roots, which are the same everywhere. The KSim
 //! fixtures are answered by KSim's own code linked against these same functions (see

@@ -22,8 +22,9 @@
 //!
 //! IEEE round-to-nearest is symmetric, so `fl(-a - b) = -fl(a + b)` and `(-a) * b = -(a * b)`
 //! exactly. The only asymmetry is the sign of a zero sum (`x + -x` is `+0` either way); a
-//! signed zero only ever reaches another sum, a product or `exp`, none of which lets it change
-//! a non-zero value, so the motor commands agree exactly.
+//! signed zero only ever reaches another sum, a product or the motor's steps (where `-0.0`
+//! and `0.0` are one activation), none of which lets it change a non-zero value, so the motor
+//! commands agree exactly.
 //!
 //! # Non-finite values
 //!
@@ -39,6 +40,7 @@
 //!
 //! Both rules commute with negation, so they keep the canonical form exact.
 
+use crate::math::exp;
 use serde::{Deserialize, Serialize};
 
 /// Number of IR proximity sensors of the Khepera. \[ksim\]
@@ -561,8 +563,9 @@ type Pair = [f64; 2];
 
 /// `a` and `b` in increasing order. Only the sign of a zero can depend on which was which
 /// (`-0.0` and `0.0` compare equal), and a term's zero sign can only change the sign of a
-/// zero sum (see the module docs). Terms are never NaN: they are products of finite weights
-/// and finite hidden values.
+/// zero sum (see the module docs). A NaN term (a non-finite weight, which `genes_mut` allows,
+/// times a zero hidden value) may land anywhere, but it makes the sum NaN in every order, and
+/// a NaN sum becomes 0 as a hidden value and stops the motor as an output.
 #[inline(always)]
 fn ordered(a: f64, b: f64) -> (f64, f64) {
     if b < a { (b, a) } else { (a, b) }
@@ -579,9 +582,9 @@ fn symmetric_sum<const N: usize>(terms: &mut [Pair; N]) -> Pair {
         // It puts the least term first and the greatest last; the middle two may stay out of
         // order, but they are added to each other, which does not depend on their order.
         for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3)] {
-            let [low, high] = [terms[i], terms[j]];
+            let [first, second] = [terms[i], terms[j]];
             for lane in 0..2 {
-                (terms[i][lane], terms[j][lane]) = ordered(low[lane], high[lane]);
+                (terms[i][lane], terms[j][lane]) = ordered(first[lane], second[lane]);
             }
         }
     } else {
@@ -629,7 +632,7 @@ fn sigmoid_motor(activation: f64) -> i32 {
         0
     } else {
         let span = f64::from(2 * MOTOR_MAX);
-        (span / (1.0 + crate::math::exp(-activation)) - f64::from(MOTOR_MAX)).round() as i32
+        (span / (1.0 + exp(-activation)) - f64::from(MOTOR_MAX)).round() as i32
     }
 }
 
@@ -643,7 +646,9 @@ fn from_order_key(key: i64) -> f64 {
     f64::from_bits((key ^ ((((key >> 63) as u64) >> 1) as i64)) as u64)
 }
 
-/// Activations at which [`sigmoid_motor`] is -10 and +10: beyond these it stays there.
+/// Activations at which [`sigmoid_motor`] is -10 and +10, beyond which it stays there: the
+/// bisection's ends. \[default\] Any ends beyond +-ln 39 (about 3.66, where the sigmoid's 20
+/// steps end) would do.
 const MOTOR_SATURATED: (f64, f64) = (-40.0, 40.0);
 
 /// The least activation at which [`sigmoid_motor`] gives `command` or more, by bisection over
@@ -670,8 +675,14 @@ static MOTOR_STEPS: std::sync::LazyLock<[f64; 2 * MOTOR_MAX as usize]> =
     });
 
 /// The motor command for an output activation: [`sigmoid_motor`]'s, as -10 plus the number of
-/// its steps at or below the activation (the same for every activation, tested: the rule is
-/// non-decreasing, so its steps say all of it), and 0 for NaN.
+/// its steps at or below the activation, and 0 for NaN.
+///
+/// This gives the sigmoid's command for every activation if the rule never steps back as the
+/// activation grows. Every operation of it but `exp` is monotone under round-to-nearest, and
+/// `exp` is within an ulp of the truth, so a step back could only lie within a few ulps of a
+/// step: the test checks every double within 100,000 of each step exactly, and doubles across
+/// the whole range at random (farther from a step, the sigmoid is at least 1e-11 away from a
+/// half-integer, far beyond what `exp`'s error can move).
 #[inline(always)]
 fn motor(activation: f64) -> i32 {
     if activation.is_nan() {
@@ -1112,7 +1123,7 @@ mod tests {
             let a = match rng.random_range(0..4) {
                 0 => rng.random_range(-12.0..12.0),
                 1 => rng.random_range(-60.0..60.0),
-                2 => from_order_key(rng.random_range(i64::MIN / 2..i64::MAX / 2)),
+                2 => from_order_key(rng.random_range(order_key(f64::MIN)..=order_key(f64::MAX))),
                 _ => f64::from(rng.random_range(-80..=80)) / 4.0,
             };
             assert_eq!(motor(a), sigmoid_motor(a), "{a:e}");
@@ -1132,6 +1143,7 @@ mod tests {
         assert_eq!(sigmoid_motor(MOTOR_SATURATED.1), MOTOR_MAX);
         // The steps lie between the saturated ends, in order, about the sigmoid's own.
         assert!(MOTOR_STEPS.windows(2).all(|w| w[0] < w[1]));
+        assert!(MOTOR_STEPS[0] > MOTOR_SATURATED.0 && MOTOR_STEPS[19] < MOTOR_SATURATED.1);
         // Command 1 from 20 / (1 + e^-a) - 10 = 0.5 on.
         assert!((MOTOR_STEPS[10] - (10.5f64 / 9.5).ln()).abs() < 1e-9);
     }
@@ -1459,18 +1471,22 @@ mod tests {
         #![proptest_config(ProptestConfig::with_cases(512))]
         #[test]
         fn the_two_lane_step_is_the_reference_network(g in genome(), sequence in sensors()) {
+            // Bit for bit, NaN aside: no sum of either ever comes out as -0.0, since each
+            // starts from a bias that is never -0.0, or from +0.0.
+            let bits = |a: f64, b: f64| a.to_bits() == b.to_bits() || a.is_nan() && b.is_nan();
             let (mut fast, mut reference) = (MirroredController::new(&g), Reference::new(&g));
             for (t, s) in sequence.iter().enumerate() {
                 let (l, r) = fast.activations(s);
                 let (rl, rr) = reference.activations(s);
-                prop_assert!(same(l, rl) && same(r, rr), "step {}: ({}, {}) != ({}, {})", t, l, r, rl, rr);
-                prop_assert_eq!((motor(l), motor(r)), (motor(rl), motor(rr)));
+                prop_assert!(
+                    bits(l, rl) && bits(r, rr),
+                    "step {}: ({}, {}) != ({}, {})", t, l, r, rl, rr
+                );
                 let (left, right) = fast.state();
-                prop_assert!(left.iter().zip(&reference.left).all(|(&a, &b)| same(a, b)));
-                prop_assert!(right.iter().zip(&reference.right).all(|(&a, &b)| same(a, b)));
+                prop_assert!(left.iter().zip(&reference.left).all(|(&a, &b)| bits(a, b)));
+                prop_assert!(right.iter().zip(&reference.right).all(|(&a, &b)| bits(a, b)));
             }
         }
-
 
         #[test]
         fn any_relabelling_gives_exactly_the_same_outputs(

@@ -556,8 +556,9 @@ mod tests {
         let digest = (p.best().fitness().to_bits(), p.episodes());
         assert_eq!(digest, GOLDEN_RUN);
     }
-    /// The best fitness's bits (312.0325) and the episodes. Motor commands go through `exp`
-    /// of [`crate::math`], the same bits on every platform.
+    /// The best fitness's bits (312.0325) and the episodes: IEEE arithmetic only (the motor
+    /// commands' steps were found once, with [`crate::math`]'s `exp`), the same bits on every
+    /// platform.
     const GOLDEN_RUN: (u64, u64) = (4_644_196_949_983_515_116, 1880);
 
     #[test]

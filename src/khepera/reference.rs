@@ -5,12 +5,12 @@
 //! Only the rules that have shortcuts have a plain version here: the 8 readings (every sample
 //! of every ray, in KSim's order) and the box's tests against the walls (every pixel under the
 //! disc). Kinematics, the robot's collisions and the pushing rule are shared: a trial here
-//! runs the same code as [`super::trial`], with these rules in place of the fast ones.
+//! runs the same code as [`super::trial()`], with these rules in place of the fast ones.
 
 use super::robot::{Pose, wrap};
 use super::sensors::{Disc, POSES, RAYS, SENSORS, noisy};
 use super::trial::{Controller, Outcome, Rules, Trace, run};
-use super::world::{Bitmap, PIXEL, StartPosition, World, pixel_centre};
+use super::world::{Bitmap, NORMAL_UNDEFINED, PIXEL, StartPosition, World, pixel_centre};
 use crate::math::{hypot, sin_cos};
 use crate::seed::{Rng, Seed};
 
@@ -87,7 +87,7 @@ pub fn wall_normal(bitmap: &Bitmap, x: f64, y: f64, r: f64) -> Option<(f64, f64)
     }
     let (dx, dy) = (x - sx / f64::from(n), y - sy / f64::from(n));
     let len = hypot(dx, dy);
-    (len > 1e-9).then(|| (dx / len, dy / len))
+    (len > NORMAL_UNDEFINED).then(|| (dx / len, dy / len))
 }
 
 /// The plain rules, for [`run`].

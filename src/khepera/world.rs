@@ -6,7 +6,7 @@
 use super::params::{ParamError, WallParams, WorldParams};
 use super::robot::{Pose, probes_clear};
 use super::{ROBOT_RADIUS, START_HEADING};
-use crate::math::hypot;
+use crate::math::{hypot, sin_cos};
 
 /// The world is a square of this side, mm. [ksim]
 pub const WORLD_SIZE: f64 = 1000.0;
@@ -34,7 +34,7 @@ pub struct Brick {
 impl Brick {
     /// The four corners, in order around the rectangle.
     pub fn corners(&self) -> [(f64, f64); 4] {
-        let (s, c) = crate::math::sin_cos(self.angle_deg.to_radians());
+        let (s, c) = sin_cos(self.angle_deg.to_radians());
         let (hl, ht) = (BRICK_LENGTH / 2.0, BRICK_THICKNESS / 2.0);
         // Along the long side: (c, -s) in the y-down frame; across it: (s, c).
         [(hl, ht), (-hl, ht), (-hl, -ht), (hl, -ht)]
@@ -43,7 +43,7 @@ impl Brick {
 
     /// Whether a point lies inside the rectangle (its boundary included).
     fn contains(&self, px: f64, py: f64) -> bool {
-        let (s, c) = crate::math::sin_cos(self.angle_deg.to_radians());
+        let (s, c) = sin_cos(self.angle_deg.to_radians());
         let (dx, dy) = (px - self.x, py - self.y);
         let u = dx * c - dy * s;
         let v = dx * s + dy * c;
@@ -298,9 +298,13 @@ impl Bitmap {
         let (sx, sy) = ((2 * sum_i) as f64 + n, (2 * sum_j) as f64 + n);
         let (dx, dy) = (x - sx / n, y - sy / n);
         let len = hypot(dx, dy);
-        (len > 1e-9).then(|| (dx / len, dy / len))
+        (len > NORMAL_UNDEFINED).then(|| (dx / len, dy / len))
     }
 }
+
+/// A wall normal is undefined when the centroid of the wall pixels inside a disc lies this
+/// near its centre, mm: the disc is then as much in the wall on every side. [default]
+pub(super) const NORMAL_UNDEFINED: f64 = 1e-9;
 
 /// `v.floor() as i32`, without a call to the C library (which baseline x86-64 makes for
 /// `floor`): the same value for every input, NaN and the saturated ends included.

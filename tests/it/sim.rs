@@ -315,16 +315,30 @@ proptest! {
     }
 }
 
-/// Every number of a trial, bit for bit.
-fn bits(o: &islands::khepera::Outcome, t: &islands::khepera::Trace) -> Vec<u64> {
+/// A controller that keeps every reading it is given.
+struct Recording<'a> {
+    inner: &'a mut dyn Controller,
+    readings: Vec<[u16; SENSORS]>,
+}
+
+impl Controller for Recording<'_> {
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+    fn act(&mut self, sensors: &[u16; SENSORS]) -> Motors {
+        self.readings.push(*sensors);
+        self.inner.act(sensors)
+    }
+}
+
+/// Every number of a trial, bit for bit, and every reading.
+fn bits(o: &islands::khepera::Outcome, t: &islands::khepera::Trace, r: &Recording) -> Vec<u64> {
     let poses = t.robot.iter().flat_map(|p| [p.x, p.y, p.alpha]);
     let boxes = t.boxes.iter().flat_map(|b| [b.0, b.1]);
     let outcome = [o.fitness, o.box_displacement, o.final_distance];
-    poses
-        .chain(boxes)
-        .chain(outcome)
-        .map(f64::to_bits)
-        .collect()
+    let numbers = poses.chain(boxes).chain(outcome).map(f64::to_bits);
+    let readings = r.readings.iter().flatten().map(|&v| u64::from(v));
+    numbers.chain(readings).collect()
 }
 
 /// The fast path (sensors' and the box's shortcuts) against the plain rules, over random
@@ -358,7 +372,7 @@ fn the_fast_path_is_the_reference_bit_for_bit() {
         let c = Chromosome::random(Topology::default(), &EaParams::default(), 0, &mut rng);
         genomes.push(c.unwrap().genome().clone());
     }
-    let (mut steps, mut pushed) = (0, 0);
+    let (mut pushed, mut rubbing, mut seen) = (0, 0, 0);
     for (w, params) in worlds.iter().enumerate() {
         let world = World::new(params).unwrap();
         for p in StartPosition::all() {
@@ -368,24 +382,45 @@ fn the_fast_path_is_the_reference_bit_for_bit() {
                 .map(|g| Box::new(MirroredController::new(g)) as Box<dyn Controller>)
                 .collect();
             drivers.push(Box::new(constant(10, 10)));
+            // Curves that take robot and box into the walls.
             drivers.push(Box::new(constant(10, 7)));
+            drivers.push(Box::new(constant(7, 10)));
             drivers.push(Box::new(constant(-3, 10)));
             for (d, driver) in drivers.iter_mut().enumerate() {
-                let (o, t) = traced_trial(&world, driver.as_mut(), p, seed);
-                let (ro, rt) = reference::trial(&world, driver.as_mut(), p, seed);
+                let mut fast = Recording {
+                    inner: driver.as_mut(),
+                    readings: Vec::new(),
+                };
+                let (o, t) = traced_trial(&world, &mut fast, p, seed);
+                let fast_bits = bits(&o, &t, &fast);
+                let mut plain = Recording {
+                    inner: driver.as_mut(),
+                    readings: Vec::new(),
+                };
+                let (ro, rt) = reference::trial(&world, &mut plain, p, seed);
                 assert_eq!(
-                    bits(&o, &t),
-                    bits(&ro, &rt),
+                    fast_bits,
+                    bits(&ro, &rt, &plain),
                     "world {w}, position {p}, driver {d}"
                 );
-                steps += t.robot.len() - 1;
                 pushed += usize::from(o.box_displacement > 1.0);
+                // Steps with the box within half a millimetre of a wall, where the box's
+                // wall tests decide.
+                let r = world.box_radius() + 0.5;
+                rubbing += t
+                    .boxes
+                    .iter()
+                    .filter(|b| reference::disc_hits_wall(world.bitmap(), b.0, b.1, r))
+                    .count();
+                seen += plain.readings.iter().flatten().filter(|&&v| v > 100).count();
             }
         }
     }
-    // The trials push the box as well as miss it.
-    assert!(
-        steps == 4 * 9 * 10 * 100 && pushed > 100 && pushed < 340,
-        "{pushed}"
-    );
+    // The trials push the box and miss it, rub it along walls and see walls and box. The
+    // evolved controller is the one that takes the box along a wall (constant drives lose it
+    // first); the box's wall tests are also checked one by one against the plain rule in
+    // `khepera::world`'s tests.
+    assert!(pushed > 100 && pushed < 360, "{pushed} trials pushed the box");
+    assert!(rubbing > 300, "{rubbing} steps with the box against a wall");
+    assert!(seen > 50_000, "{seen} readings above 100");
 }

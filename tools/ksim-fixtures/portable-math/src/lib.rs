@@ -13,8 +13,8 @@ pub extern "C" fn cos(x: f64) -> f64 {
     libm::cos(x)
 }
 
-/// GNU's `void sincos(double, double *, double *)`, which GCC calls in place of a `sin` and
-/// a `cos` of the same angle.
+/// GNU's `void sincos(double, double *, double *)`, which GCC may call in place of a `sin`
+/// and a `cos` of the same angle; `regenerate.sh` turns that off, and this is a safeguard.
 ///
 /// # Safety
 /// `s` and `c` must be valid for writes, as C's callers guarantee.
