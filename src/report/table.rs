@@ -444,11 +444,9 @@ fn ended(terminations: impl Iterator<Item = Termination>) -> String {
 /// not spend the same; read their comparison with this beside it.
 fn endings_markdown(results: &Results) -> String {
     let mut s = String::from(
-        "## How the runs ended
-
-Each cell: at the target / on the birth budget.
-
-         | arm | protocol | runs | last phase | phase 1, islands of all runs | seed phase |\n         |---|---|---|---|---|---|\n",
+        "## How the runs ended\n\nEach cell: at the target / on the birth budget.\n\n\
+         | arm | protocol | runs | last phase | phase 1, islands of all runs | seed phase |\n\
+         |---|---|---|---|---|---|\n",
     );
     for a in results.arms.iter().filter(|a| !a.records.is_empty()) {
         let last = ended(a.records.iter().map(|r| r.termination));
@@ -826,6 +824,10 @@ mod tests {
             i.islands[4].termination = Termination::BirthBudget;
         }
         let s = endings_markdown(&results(standard, islands));
+        assert!(
+            s.contains("budget.\n\n| arm | protocol | runs | last phase |"),
+            "{s}"
+        );
         assert!(
             s.contains("| islands | islands | 2 | 0 / 2 | 17 / 1 | - |"),
             "{s}"

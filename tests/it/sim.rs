@@ -412,7 +412,12 @@ fn the_fast_path_is_the_reference_bit_for_bit() {
                     .iter()
                     .filter(|b| reference::disc_hits_wall(world.bitmap(), b.0, b.1, r))
                     .count();
-                seen += plain.readings.iter().flatten().filter(|&&v| v > 100).count();
+                seen += plain
+                    .readings
+                    .iter()
+                    .flatten()
+                    .filter(|&&v| v > 100)
+                    .count();
             }
         }
     }
@@ -420,7 +425,10 @@ fn the_fast_path_is_the_reference_bit_for_bit() {
     // evolved controller is the one that takes the box along a wall (constant drives lose it
     // first); the box's wall tests are also checked one by one against the plain rule in
     // `khepera::world`'s tests.
-    assert!(pushed > 100 && pushed < 360, "{pushed} trials pushed the box");
+    assert!(
+        pushed > 100 && pushed < 360,
+        "{pushed} trials pushed the box"
+    );
     assert!(rubbing > 300, "{rubbing} steps with the box against a wall");
     assert!(seen > 50_000, "{seen} readings above 100");
 }
