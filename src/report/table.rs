@@ -478,7 +478,8 @@ fn endings_markdown(results: &Results) -> String {
 }
 
 /// The whole report of `results` as Markdown: Table 1, then each island arm's origins, each
-/// seeded arm's runs, how every arm's runs ended, and every arm's totals.
+/// seeded arm's runs, every pair of arms compared (three arms or more), how every arm's runs
+/// ended, and every arm's totals.
 pub fn report_markdown(results: &Results) -> String {
     let mut s = Table1::build(results).to_markdown();
     if let Some(part) = comparison_markdown(results) {
@@ -491,6 +492,10 @@ pub fn report_markdown(results: &Results) -> String {
             Protocol::Seeded(_) => seeded_markdown(a),
             Protocol::Standard(_) => continue,
         };
+        s.push('\n');
+        s.push_str(&part);
+    }
+    if let Some(part) = pairwise_markdown(results) {
         s.push('\n');
         s.push_str(&part);
     }
@@ -563,6 +568,65 @@ pub fn comparison_markdown(results: &Results) -> Option<String> {
             test.p,
             if test.exact { "" } else { " (normal approx.)" }
         ));
+    }
+    Some(s)
+}
+
+/// Every pair of arms, by their runs' final overall fitness (the 9-position mean over fresh
+/// trials): a two-sided Mann-Whitney U test, the p-values of all pairs corrected together by
+/// Holm's method, and A12 (the probability that a run of the first arm beats a run of the
+/// second). `None` with fewer than three arms with runs (two are compared position by
+/// position by [`comparison_markdown`] where they are islands and standard).
+pub fn pairwise_markdown(results: &Results) -> Option<String> {
+    let arms: Vec<&ArmResults> = results
+        .arms
+        .iter()
+        .filter(|a| !a.records.is_empty())
+        .collect();
+    if arms.len() < 3 {
+        return None;
+    }
+    let overall =
+        |a: &ArmResults| -> Vec<f64> { a.records.iter().map(|r| r.final_fitness).collect() };
+    let pairs: Vec<_> = arms
+        .iter()
+        .enumerate()
+        .flat_map(|(i, a)| arms[i + 1..].iter().map(move |b| (*a, *b)))
+        .filter_map(|(a, b)| {
+            let (x, y) = (overall(a), overall(b));
+            Some((
+                a,
+                b,
+                mean(&x)?,
+                mean(&y)?,
+                mann_whitney(&x, &y)?,
+                vargha_delaney(&x, &y)?,
+            ))
+        })
+        .collect();
+    let corrected = holm(&pairs.iter().map(|p| p.4.p).collect::<Vec<_>>());
+    let mut s = format!(
+        "## Every pair of arms
+
+The runs' final overall fitness, arm against arm: a two-sided \
+         Mann-Whitney U test, p (Holm) corrected over all {} pairs, and A12, the probability \
+         that a run of the first arm beats a run of the second (0.5: no difference).\n\n\
+         | first | second | mean | mean | U | p | p (Holm) | A12 |\n\
+         |---|---|---|---|---|---|---|---|\n",
+        pairs.len()
+    );
+    for ((a, b, ma, mb, test, a12), holm) in pairs.iter().zip(corrected) {
+        let _ = writeln!(
+            s,
+            "| {} ({}) | {} ({}) | {ma:.1} | {mb:.1} | {:.1} | {:.3}{} | {holm:.3} | {a12:.2} |",
+            a.name,
+            a.records.len(),
+            b.name,
+            b.records.len(),
+            test.u,
+            test.p,
+            if test.exact { "" } else { " (normal approx.)" }
+        );
     }
     Some(s)
 }
@@ -811,6 +875,44 @@ mod tests {
             "{grand} {sd}"
         );
         assert!(bound(5) < 24.0);
+    }
+
+    #[test]
+    fn every_pair_of_three_arms_is_tested_and_corrected_together() {
+        let experiment = Experiment::table1();
+        let arm = |name: &str, base: f64| ArmResults {
+            name: name.into(),
+            arm: experiment.arm("standard").unwrap().clone(),
+            missing: vec![],
+            records: (0..8)
+                .map(|k| record(name, "standard", k, [base + f64::from(k); 9]))
+                .collect(),
+        };
+        let mut r = results(vec![], vec![]);
+        assert_eq!(pairwise_markdown(&r), None, "two arms without runs");
+        r.arms = vec![arm("a", 300.0), arm("b", 310.0), arm("c", 300.0)];
+        let s = pairwise_markdown(&r).unwrap();
+        assert!(s.contains("over all 3 pairs"), "{s}");
+        // b beats a in every pair of runs: the exact p is 2 / C(16, 8), three times that after
+        // Holm's correction; a and c are the same runs.
+        let p = 2.0 / 12870.0;
+        let row = |a: &str, b: &str, rest: &str| format!("| {a} (8) | {b} (8) | {rest}");
+        assert!(
+            s.contains(&row(
+                "a",
+                "b",
+                &format!("303.5 | 313.5 | 0.0 | {p:.3} | {:.3} | 0.00 |", 3.0 * p)
+            )),
+            "{s}"
+        );
+        assert!(s.contains(&row("b", "c", "313.5 | 303.5 | 64.0 |")), "{s}");
+        assert!(
+            s.contains(&row("a", "c", "303.5 | 303.5 | 32.0 |")) && s.contains("| 1.000 | 0.50 |"),
+            "{s}"
+        );
+        // Two arms only are left to the position-by-position comparison.
+        r.arms.truncate(2);
+        assert_eq!(pairwise_markdown(&r), None);
     }
 
     #[test]
