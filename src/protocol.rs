@@ -25,7 +25,8 @@
 
 use crate::evolve::{
     Chromosome, EaParams, Evaluation, Individual, InstanceFitness, IslandTag, Population, Task,
-    Termination, fitness::evaluate_fresh,
+    Termination,
+    fitness::{evaluate_fresh, top_up},
 };
 use crate::network::Topology;
 use crate::seed::Seed;
@@ -538,7 +539,20 @@ pub struct MergedMember {
     pub trials: u32,
     /// Its rank in the merged population after re-evaluation, 0 the best.
     pub rank: usize,
+    /// Its fitness on phase 2's positions with at least [`MERGE_CHECK_TRIALS`] trials on
+    /// each, measured on a copy for the report (column D's second reading).
+    pub fitness_checked: f64,
 }
+
+/// After the merge, every merged member's fitness is also measured with at least this many
+/// trials per position, so that column D compares like with like: the merge itself gives 1
+/// trial a position, 10 above the re-trial threshold and 100 to the best, and the best of an
+/// island's members by one lucky trial is not the best by ten. [default: the paper's 10
+/// re-trials] The measure is taken on copies of the members' evaluations, for the report
+/// only: phase 2 starts from the members as the merge evaluated them, as in the paper, and
+/// its episodes are counted apart from the run's (a trial's seed is fixed by the individual,
+/// position and trial number, so the run's own draws are untouched).
+pub const MERGE_CHECK_TRIALS: u32 = 10;
 
 /// What the island protocol adds to an outcome.
 #[derive(Clone, Debug, PartialEq)]
@@ -547,6 +561,8 @@ pub struct IslandsOutcome {
     /// The merged population in member order: each island's best first, island by island.
     pub merged: Vec<MergedMember>,
     pub phase2_births: u64,
+    /// Episodes of the merge's check ([`MERGE_CHECK_TRIALS`]), beside the run's own.
+    pub check_episodes: u64,
 }
 
 /// What the seeded protocol adds to an outcome.
@@ -971,18 +987,32 @@ fn merge<'a, T: Task + ?Sized>(
         seed.child(MERGED),
     )
     .expect(VALIDATED);
+    let mut checked: Vec<Evaluation> = population
+        .members()
+        .iter()
+        .map(|m| m.evaluation().clone())
+        .collect();
+    let mut batch: Vec<_> = population
+        .members()
+        .iter()
+        .map(Individual::genome)
+        .zip(checked.iter_mut())
+        .collect();
+    let check_episodes = top_up(task, &mut batch, MERGE_CHECK_TRIALS);
     let merged = origins
         .into_iter()
         .zip(population.members())
         .zip(ranks(population.members()))
+        .zip(&checked)
         .map(
-            |(((island, island_rank, island_fitness), m), rank)| MergedMember {
+            |((((island, island_rank, island_fitness), m), rank), c)| MergedMember {
                 island,
                 island_rank,
                 island_fitness,
                 fitness: m.fitness(),
                 trials: m.evaluation().min_trials(),
                 rank,
+                fitness_checked: c.fitness(),
             },
         )
         .collect();
@@ -1011,6 +1041,7 @@ fn merge<'a, T: Task + ?Sized>(
         islands,
         merged,
         phase2_births: 0,
+        check_episodes,
     };
     (population, detail)
 }
@@ -1273,6 +1304,26 @@ mod tests {
         assert!(by_rank.windows(2).all(|w| w[0].fitness >= w[1].fitness));
         assert_eq!(by_rank[0].trials, setup.ea.best_trials);
         assert_eq!(merged.best().fitness(), by_rank[0].fitness);
+        // The check: each member brought to at least 10 trials a position on a copy, the
+        // members themselves untouched; a member that had 10 or more keeps its fitness.
+        let mut spent = 0;
+        for (m, entry) in merged.members().iter().zip(&d.merged) {
+            let mut copy = m.evaluation().clone();
+            let e = top_up(
+                &Synthetic,
+                &mut [(m.genome(), &mut copy)],
+                MERGE_CHECK_TRIALS,
+            );
+            spent += e;
+            assert_eq!(entry.fitness_checked, copy.fitness());
+            assert!(copy.min_trials() >= MERGE_CHECK_TRIALS);
+            assert_eq!(m.evaluation().min_trials(), entry.trials);
+            if entry.trials >= MERGE_CHECK_TRIALS {
+                assert_eq!((e, entry.fitness_checked), (0, entry.fitness));
+            }
+        }
+        assert_eq!(d.check_episodes, spent);
+        assert!(spent > 0 && d.merged.iter().any(|m| m.fitness_checked != m.fitness));
     }
 
     #[test]

@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 /// The `format` field of every run record.
 pub const FORMAT: &str = "islands-run";
 /// The version of the record format this build writes and reads. (2: the digests of the
-/// companion files.)
-pub const VERSION: u32 = 2;
+/// companion files; 3: the merge's check with at least 10 trials a position.)
+pub const VERSION: u32 = 3;
 
 /// The header of every history file.
 pub const HISTORY_HEADER: &str = "phase,population,births,episodes,best_fitness,mean_fitness";
@@ -91,6 +91,9 @@ pub struct IslandsRecord {
     /// The merged population in member order (each island's best, island by island).
     pub merged: Vec<MergedRecord>,
     pub phase2_births: u64,
+    /// Episodes of the merge's check (see [`crate::protocol::MERGE_CHECK_TRIALS`]), apart
+    /// from the run's.
+    pub check_episodes: u64,
 }
 
 /// One island at the end of phase 1.
@@ -116,6 +119,10 @@ pub struct IslandRecord {
     pub contributed_best: f64,
     /// The best rank, after the merge's re-evaluation, of the individuals it contributed.
     pub contributed_top_rank: usize,
+    /// Column D with every merged member given at least
+    /// [`crate::protocol::MERGE_CHECK_TRIALS`] trials a position: the best of the individuals
+    /// it contributed by that measure.
+    pub contributed_best_checked: f64,
 }
 
 /// A member of the merged population.
@@ -131,6 +138,8 @@ pub struct MergedRecord {
     pub fitness: f64,
     pub trials: u32,
     pub rank: usize,
+    /// Its fitness with at least [`crate::protocol::MERGE_CHECK_TRIALS`] trials a position.
+    pub fitness_checked: f64,
 }
 
 /// The seed of a seeded run.
@@ -220,6 +229,10 @@ impl RunRecord {
                                 .reduce(f64::max)
                                 .expect(CONTRIBUTES),
                             contributed_top_rank: mine().map(|m| m.rank).min().expect(CONTRIBUTES),
+                            contributed_best_checked: mine()
+                                .map(|m| m.fitness_checked)
+                                .reduce(f64::max)
+                                .expect(CONTRIBUTES),
                         }
                     })
                     .collect();
@@ -233,12 +246,14 @@ impl RunRecord {
                         fitness: m.fitness,
                         trials: m.trials,
                         rank: m.rank,
+                        fitness_checked: m.fitness_checked,
                     })
                     .collect();
                 let record = IslandsRecord {
                     islands,
                     merged,
                     phase2_births: d.phase2_births,
+                    check_episodes: d.check_episodes,
                 };
                 (Some(record), None)
             }

@@ -426,6 +426,52 @@ fn arms_markdown(results: &Results) -> String {
     s
 }
 
+/// Column D two ways, island by island: as Table 1 has it (the merge's re-evaluation: 1
+/// trial a position, 10 above the re-trial threshold, 100 for the best) and with every merged
+/// member given at least [`crate::protocol::MERGE_CHECK_TRIALS`] trials a position.
+fn checked_d_markdown(arm: &ArmResults) -> String {
+    let runs: Vec<_> = arm
+        .records
+        .iter()
+        .filter_map(|r| r.islands.as_ref())
+        .collect();
+    let mut s = format!(
+        "### Column D measured alike: arm `{}` ({} runs)\n\nD: the best, after the merge, of \
+         the individuals an island contributed, on all of phase 2's positions; as the merge \
+         measured them (Table 1), and with every merged member given at least {} trials a \
+         position. The check cost {} episodes a run, apart from the run's.\n\n\
+         | island | positions | D | D, at least {} trials |\n|---|---|---|---|\n",
+        arm.name,
+        runs.len(),
+        crate::protocol::MERGE_CHECK_TRIALS,
+        decimals(
+            mean(
+                &runs
+                    .iter()
+                    .map(|r| r.check_episodes as f64)
+                    .collect::<Vec<_>>()
+            ),
+            0
+        ),
+        crate::protocol::MERGE_CHECK_TRIALS,
+    );
+    let islands = runs.first().map_or(0, |r| r.islands.len());
+    for k in 0..islands {
+        let own: Vec<_> = runs.iter().filter_map(|r| r.islands.get(k)).collect();
+        let d: Vec<f64> = own.iter().map(|i| i.contributed_best).collect();
+        let checked: Vec<f64> = own.iter().map(|i| i.contributed_best_checked).collect();
+        let _ = writeln!(
+            s,
+            "| {k} | {} | {} | {} |",
+            own.first()
+                .map_or_else(String::new, |i| positions(&i.positions)),
+            decimals(mean(&d), 1),
+            decimals(mean(&checked), 1)
+        );
+    }
+    s
+}
+
 /// `target / budget`: how many of `terminations` stopped at the target and how many on the
 /// birth budget.
 fn ended(terminations: impl Iterator<Item = Termination>) -> String {
@@ -488,7 +534,7 @@ pub fn report_markdown(results: &Results) -> String {
     }
     for a in results.arms.iter().filter(|a| !a.records.is_empty()) {
         let part = match a.arm.protocol {
-            Protocol::Islands(_) => origins_markdown(a),
+            Protocol::Islands(_) => origins_markdown(a) + "\n" + &checked_d_markdown(a),
             Protocol::Seeded(_) => seeded_markdown(a),
             Protocol::Standard(_) => continue,
         };
@@ -712,6 +758,7 @@ mod tests {
                 best_after_merge: d + k as f64 - 1.0,
                 contributed_best: d + k as f64,
                 contributed_top_rank: if k == top { 0 } else { 5 + k },
+                contributed_best_checked: d + k as f64 - 20.0,
             })
             .collect();
         let merged = (0..9)
@@ -722,12 +769,14 @@ mod tests {
                 fitness: d + k as f64,
                 trials: 10,
                 rank: if k == top { 0 } else { 5 + k },
+                fitness_checked: d + k as f64 - 20.0,
             })
             .collect();
         r.islands = Some(IslandsRecord {
             islands,
             merged,
             phase2_births: 3,
+            check_episodes: 700,
         });
         r.gene_sources = (0..9)
             .map(|k| GeneSource {
@@ -913,6 +962,20 @@ mod tests {
         // Two arms only are left to the position-by-position comparison.
         r.arms.truncate(2);
         assert_eq!(pairwise_markdown(&r), None);
+    }
+
+    #[test]
+    fn column_d_is_shown_both_ways_island_by_island() {
+        let islands: Vec<RunRecord> = (0..2).map(|k| island_run(k, 300.0, 310.0, 0)).collect();
+        let r = results(vec![], islands);
+        let s = checked_d_markdown(&r.arms[0]);
+        assert!(
+            s.contains("(2 runs)") && s.contains("cost 700 episodes"),
+            "{s}"
+        );
+        assert!(s.contains("| 0 | 0 | 310.0 | 290.0 |"), "{s}");
+        assert!(s.contains("| 8 | 8 | 318.0 | 298.0 |"), "{s}");
+        assert!(report_markdown(&r).contains("### Column D measured alike"));
     }
 
     #[test]
