@@ -551,7 +551,10 @@ pub struct MergedMember {
 /// re-trials] The measure is taken on copies of the members' evaluations, for the report
 /// only: phase 2 starts from the members as the merge evaluated them, as in the paper, and
 /// its episodes are counted apart from the run's (a trial's seed is fixed by the individual,
-/// position and trial number, so the run's own draws are untouched).
+/// position and trial number, so the run's own draws are untouched; the check's trials are
+/// the ones the run would draw if it later gave that member more trials). The count is fixed,
+/// not the EA's `retrials`: with more re-trials than this, some members have more trials than
+/// the check gives the rest. D stays a maximum over noisy means.
 pub const MERGE_CHECK_TRIALS: u32 = 10;
 
 /// What the island protocol adds to an outcome.

@@ -283,10 +283,11 @@ pub fn run(
                 plan.protocol().max_births() - outcome.births,
                 Ordering::Relaxed,
             );
-            episodes.fetch_add(record.final_episodes, Ordering::Relaxed);
+            let check = record.islands.as_ref().map_or(0, |i| i.check_episodes);
+            episodes.fetch_add(record.final_episodes + check, Ordering::Relaxed);
             runs_done.fetch_add(1, Ordering::Relaxed);
             report();
-            Ok::<u64, ExperimentError>(record.episodes + record.final_episodes)
+            Ok::<u64, ExperimentError>(record.episodes + record.final_episodes + check)
         })
         .try_reduce(|| 0, |a, b| Ok(a + b))?;
     Ok(Summary {

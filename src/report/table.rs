@@ -657,7 +657,7 @@ pub fn pairwise_markdown(results: &Results) -> Option<String> {
 The runs' final overall fitness, arm against arm: a two-sided \
          Mann-Whitney U test, p (Holm) corrected over all {} pairs, and A12, the probability \
          that a run of the first arm beats a run of the second (0.5: no difference).\n\n\
-         | first | second | mean | mean | U | p | p (Holm) | A12 |\n\
+         | first | second | mean (first) | mean (second) | U | p | p (Holm) | A12 |\n\
          |---|---|---|---|---|---|---|---|\n",
         pairs.len()
     );
@@ -939,25 +939,36 @@ mod tests {
         };
         let mut r = results(vec![], vec![]);
         assert_eq!(pairwise_markdown(&r), None, "two arms without runs");
-        r.arms = vec![arm("a", 300.0), arm("b", 310.0), arm("c", 300.0)];
+        // b is a shifted by 3, overlapping it; c is a again.
+        r.arms = vec![arm("a", 300.0), arm("b", 303.0), arm("c", 300.0)];
         let s = pairwise_markdown(&r).unwrap();
         assert!(s.contains("over all 3 pairs"), "{s}");
-        // b beats a in every pair of runs: the exact p is 2 / C(16, 8), three times that after
-        // Holm's correction; a and c are the same runs.
-        let p = 2.0 / 12870.0;
-        let row = |a: &str, b: &str, rest: &str| format!("| {a} (8) | {b} (8) | {rest}");
-        assert!(
-            s.contains(&row(
-                "a",
-                "b",
-                &format!("303.5 | 313.5 | 0.0 | {p:.3} | {:.3} | 0.00 |", 3.0 * p)
-            )),
-            "{s}"
+        let a: Vec<f64> = (0..8).map(|k| 300.0 + f64::from(k)).collect();
+        let b: Vec<f64> = a.iter().map(|x| x + 3.0).collect();
+        let p = mann_whitney(&a, &b).unwrap().p;
+        assert!(p > 0.01 && p < 0.3, "{p}: the test needs a p that shows");
+        // Holm over (p, p, 1): the two small ones tripled, the last one 1.
+        let row = |first: &str, second: &str| {
+            s.lines()
+                .find(|l| l.starts_with(&format!("| {first} (8) | {second} (8) |")))
+                .unwrap_or_else(|| panic!("no row {first}-{second} in {s}"))
+                .to_owned()
+        };
+        let cells = |l: String| l.split(" | ").map(str::to_owned).collect::<Vec<_>>();
+        let (ab, bc, ac) = (
+            cells(row("a", "b")),
+            cells(row("b", "c")),
+            cells(row("a", "c")),
         );
-        assert!(s.contains(&row("b", "c", "313.5 | 303.5 | 64.0 |")), "{s}");
+        // a beats b in 10 of the 64 pairs of runs and ties 5: U = 12.5, A12 = 12.5 / 64.
+        assert_eq!(ab[2..5], ["303.5", "306.5", "12.5"]);
+        assert!(ab[5].starts_with(&format!("{p:.3}")), "{ab:?}");
+        assert_eq!(ab[6], format!("{:.3}", 3.0 * p));
+        assert_eq!(bc[6], format!("{:.3}", 3.0 * p));
+        assert_eq!((ac[6].as_str(), ac[7].as_str()), ("1.000", "0.50 |"));
         assert!(
-            s.contains(&row("a", "c", "303.5 | 303.5 | 32.0 |")) && s.contains("| 1.000 | 0.50 |"),
-            "{s}"
+            ab[7].starts_with("0.20") && bc[7].starts_with("0.80"),
+            "{ab:?} {bc:?}"
         );
         // Two arms only are left to the position-by-position comparison.
         r.arms.truncate(2);

@@ -173,7 +173,17 @@ fn a_run_writes_a_copy_and_each_runs_record_history_and_controller() {
             let protocol = tiny().arm(arm).unwrap().protocol.clone();
             let text = std::fs::read_to_string(&path).unwrap();
             let r = record::RunRecord::parse(&text, id, &protocol).unwrap();
-            episodes += r.episodes + r.final_episodes;
+            // The merge's check of column D (island runs) is simulation too.
+            let check = r.islands.as_ref().map_or(0, |i| i.check_episodes);
+            assert_eq!(check > 0, arm == "islands", "{arm}");
+            if let Some(i) = &r.islands {
+                for island in &i.islands {
+                    let mine = i.merged.iter().filter(|m| m.island == island.island);
+                    let best = mine.map(|m| m.fitness_checked).reduce(f64::max);
+                    assert_eq!(Some(island.contributed_best_checked), best);
+                }
+            }
+            episodes += r.episodes + r.final_episodes + check;
             assert_eq!(r.protocol, arm);
             assert_eq!(r.final_per_position.len(), 9);
             assert!(r.final_per_position.iter().all(|p| p.trials == 2));
