@@ -3,7 +3,7 @@
 
 use crate::controller::{ControllerFile, Origin, PositionFitness};
 use crate::evolve::{Evaluation, InstanceFitness, Termination};
-use crate::protocol::{Detail, Outcome, Protocol};
+use crate::protocol::{Detail, MergedMember, Outcome, Protocol};
 use serde::{Deserialize, Serialize};
 
 /// The `format` field of every run record.
@@ -209,6 +209,10 @@ impl RunRecord {
                     .enumerate()
                     .map(|(i, island)| {
                         let mine = || d.merged.iter().filter(move |m| m.island == i);
+                        // The best of its contributions by one measure of fitness.
+                        let best = |fitness: fn(&MergedMember) -> f64| {
+                            mine().map(fitness).reduce(f64::max).expect(CONTRIBUTES)
+                        };
                         IslandRecord {
                             island: i,
                             positions: island.positions.clone(),
@@ -224,15 +228,9 @@ impl RunRecord {
                                 .find(|m| m.island_rank == 0)
                                 .expect(CONTRIBUTES)
                                 .fitness,
-                            contributed_best: mine()
-                                .map(|m| m.fitness)
-                                .reduce(f64::max)
-                                .expect(CONTRIBUTES),
+                            contributed_best: best(|m| m.fitness),
                             contributed_top_rank: mine().map(|m| m.rank).min().expect(CONTRIBUTES),
-                            contributed_best_checked: mine()
-                                .map(|m| m.fitness_checked)
-                                .reduce(f64::max)
-                                .expect(CONTRIBUTES),
+                            contributed_best_checked: best(|m| m.fitness_checked),
                         }
                     })
                     .collect();

@@ -438,12 +438,11 @@ fn checked_d_markdown(arm: &ArmResults) -> String {
     let mut s = format!(
         "### Column D measured alike: arm `{}` ({} runs)\n\nD: the best, after the merge, of \
          the individuals an island contributed, on all of phase 2's positions; as the merge \
-         measured them (Table 1), and with every merged member given at least {} trials a \
-         position. The check cost {} episodes a run, apart from the run's.\n\n\
-         | island | positions | D | D, at least {} trials |\n|---|---|---|---|\n",
+         measured them (Table 1), and with every merged member given at least {trials} trials \
+         a position. The check cost {} episodes a run, apart from the run's.\n\n\
+         | island | positions | D | D, at least {trials} trials |\n|---|---|---|---|\n",
         arm.name,
         runs.len(),
-        crate::protocol::MERGE_CHECK_TRIALS,
         decimals(
             mean(
                 &runs
@@ -453,7 +452,7 @@ fn checked_d_markdown(arm: &ArmResults) -> String {
             ),
             0
         ),
-        crate::protocol::MERGE_CHECK_TRIALS,
+        trials = crate::protocol::MERGE_CHECK_TRIALS,
     );
     let islands = runs.first().map_or(0, |r| r.islands.len());
     for k in 0..islands {
@@ -652,9 +651,7 @@ pub fn pairwise_markdown(results: &Results) -> Option<String> {
         .collect();
     let corrected = holm(&pairs.iter().map(|p| p.4.p).collect::<Vec<_>>());
     let mut s = format!(
-        "## Every pair of arms
-
-The runs' final overall fitness, arm against arm: a two-sided \
+        "## Every pair of arms\n\nThe runs' final overall fitness, arm against arm: a two-sided \
          Mann-Whitney U test, p (Holm) corrected over all {} pairs, and A12, the probability \
          that a run of the first arm beats a run of the second (0.5: no difference).\n\n\
          | first | second | mean (first) | mean (second) | U | p | p (Holm) | A12 |\n\
