@@ -18,11 +18,13 @@
 pub mod fitness;
 pub mod operators;
 pub mod population;
+pub mod selection;
 pub mod synthetic;
 
 pub use fitness::{Evaluation, InstanceFitness};
 pub use operators::{Chromosome, Operator};
 pub use population::{Individual, Offspring, Population, PopulationError, Termination};
+pub use selection::Selection;
 
 use crate::network::Genome;
 use crate::seed::Seed;
@@ -128,6 +130,10 @@ pub struct EaParams {
     /// Trials per instance of the population's best individual: 1 to [`MAX_TRIALS`].
     /// [paper: 100]
     pub best_trials: u32,
+    /// How parents are chosen. [paper: tournament, of `tournament_size`] A file may leave it
+    /// out: it is then the paper's tournament.
+    #[serde(default)]
+    pub selection: Selection,
 }
 
 impl Default for EaParams {
@@ -145,6 +151,7 @@ impl Default for EaParams {
             retrial_threshold: 250.0,
             retrials: 10,
             best_trials: 100,
+            selection: Selection::Tournament,
         }
     }
 }
@@ -234,7 +241,8 @@ impl EaParams {
             "must be a number",
         )?;
         trials("retrials", self.retrials)?;
-        trials("best_trials", self.best_trials)
+        trials("best_trials", self.best_trials)?;
+        self.selection.validate()
     }
 }
 

@@ -1,6 +1,7 @@
 //! A steady-state population on a set of instances (SPEC 9), stepped one birth at a time.
 //!
-//! A birth: one operator drawn by weight; parents by tournament; the child (the better of two
+//! A birth: one operator drawn by weight; parents by the EA's [`Selection`] (the paper's
+//! tournament, or an instance-aware method); the child (the better of two
 //! for a crossover) evaluated by the re-trial rule; then it replaces, by crowding, the most
 //! similar of a few members drawn at random, never the best. After any change the best
 //! member is topped up to `best_trials` trials, and if that costs it its place, the new best
@@ -15,12 +16,15 @@
 //!   children from `S/1/c/1` and `S/1/c/2`;
 //! - the `b`-th birth (insertion): crowding draws from `S/2/b`;
 //! - the `a`-th arrival (an individual evaluated afresh on this population's instances, at a
-//!   merge or when inserted from elsewhere): trials from `S/3/a`.
+//!   merge or when inserted from elsewhere): trials from `S/3/a`;
+//! - with down-sampled lexicase, the cases of initial member `i` from `S/4/0/i`, and of the
+//!   `c`-th child made's `j`-th child (1 or 2) from `S/4/1/c/j`.
 //!
 //! Trial `t` on instance `k` of an evaluation with identity `E` is seeded `E/k/t`.
 
 use super::fitness::{self, Evaluation};
 use super::operators::{Chromosome, Operator};
+use super::selection::{CaseTable, Selection};
 use super::{EaParams, IslandTag, ParamError, Task};
 use crate::network::{Genome, GenomeError, Topology};
 use crate::seed::{Rng, Seed};
@@ -31,6 +35,7 @@ const INITIAL: u64 = 0;
 const CHILD: u64 = 1;
 const REPLACEMENT: u64 = 2;
 const ARRIVAL: u64 = 3;
+const SAMPLE: u64 = 4;
 
 /// A member of a population: a chromosome and its evaluation.
 #[derive(Clone, Debug, PartialEq)]
@@ -181,9 +186,10 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
                 let place = seed.path(&[INITIAL, i]);
                 let chromosome =
                     Chromosome::random(topology, params, tag, &mut place.child(0).rng())?;
+                let cases = cases(params, &instances, seed.path(&[SAMPLE, INITIAL, i]));
                 Ok(Individual {
                     chromosome,
-                    evaluation: Evaluation::new(place.child(1), &instances),
+                    evaluation: Evaluation::new(place.child(1), &cases),
                 })
             })
             .collect::<Result<Vec<_>, GenomeError>>()?;
@@ -285,22 +291,46 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
         fittest(&self.members, drawn.into_iter()).unwrap_or(self.best)
     }
 
+    /// A parent, by the EA's selection (see [`super::selection`]).
+    fn select(&self, rng: &mut Rng) -> usize {
+        let table = || CaseTable::new(&self.members, &self.instances);
+        match self.params.selection {
+            Selection::Tournament => self.tournament(rng),
+            Selection::Lexicase | Selection::DownSampledLexicase { .. } => {
+                table().lexicase(&vec![0.0; self.instances.len()], rng)
+            }
+            Selection::EpsilonLexicase => {
+                let table = table();
+                table.lexicase(&table.mad(), rng)
+            }
+            Selection::FitnessSharing => {
+                let shared = table().shared();
+                let drawn = sample_distinct(self.members.len(), self.params.tournament_size, rng);
+                drawn
+                    .into_iter()
+                    .reduce(|best, i| if shared[i] > shared[best] { i } else { best })
+                    .unwrap_or(self.best)
+            }
+        }
+    }
+
     /// Makes and evaluates one child: an operator drawn by weight, parents by tournament;
     /// of a crossover's two children, the better (the first on ties). The child is not
     /// inserted: see [`Population::insert`].
     pub fn make_child(&mut self) -> Offspring {
-        let place = self.seed.path(&[CHILD, self.children]);
+        let child = self.children;
+        let place = self.seed.path(&[CHILD, child]);
         self.children += 1;
         let mut rng = place.child(0).rng();
         let operator = Operator::choose(&self.params.operator_weights, &mut rng);
         let chromosomes = match operator {
             Operator::Mutation(mutation) => {
-                let mut child = self.members[self.tournament(&mut rng)].chromosome.clone();
+                let mut child = self.members[self.select(&mut rng)].chromosome.clone();
                 mutation.apply(child.genome_mut(), self.params, &mut rng);
                 vec![child]
             }
             Operator::Crossover(crossover) => {
-                let (a, b) = (self.tournament(&mut rng), self.tournament(&mut rng));
+                let (a, b) = (self.select(&mut rng), self.select(&mut rng));
                 let (a, b) = (&self.members[a].chromosome, &self.members[b].chromosome);
                 crossover.apply(a, b, &mut rng).into()
             }
@@ -308,9 +338,15 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
         let mut children: Vec<Individual> = chromosomes
             .into_iter()
             .zip(1..)
-            .map(|(chromosome, i)| Individual {
-                chromosome,
-                evaluation: Evaluation::new(place.child(i), &self.instances),
+            .map(|(chromosome, i)| {
+                let sample = self.seed.path(&[SAMPLE, CHILD, child, i]);
+                Individual {
+                    chromosome,
+                    evaluation: Evaluation::new(
+                        place.child(i),
+                        &cases(self.params, &self.instances, sample),
+                    ),
+                }
             })
             .collect();
         let mut batch: Vec<(&Genome, &mut Evaluation)> = children
@@ -441,6 +477,19 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
     }
 }
 
+/// The cases a new member is evaluated on: all of `instances`, or a down-sample drawn from
+/// `sample` (in increasing order).
+fn cases(params: &EaParams, instances: &[usize], sample: Seed) -> Vec<usize> {
+    match params.selection.sample(instances.len()) {
+        Some(k) => {
+            let mut picked = sample_distinct(instances.len(), k, &mut sample.rng());
+            picked.sort_unstable();
+            picked.into_iter().map(|i| instances[i]).collect()
+        }
+        None => instances.to_vec(),
+    }
+}
+
 /// The instances sorted, or why they cannot be used.
 fn checked_instances<T: Task + ?Sized>(
     task: &T,
@@ -505,7 +554,14 @@ mod tests {
     }
 
     fn evolve(seed: u64, births: u64) -> String {
-        let params = EaParams::default();
+        evolve_selecting(Selection::Tournament, seed, births)
+    }
+
+    fn evolve_selecting(selection: Selection, seed: u64, births: u64) -> String {
+        let params = EaParams {
+            selection,
+            ..EaParams::default()
+        };
         let mut p = population(&params, &ALL, 20, 0, seed);
         let mut history = Vec::new();
         p.run(births, f64::INFINITY, |p| {
@@ -561,16 +617,184 @@ mod tests {
     /// platform.
     const GOLDEN_RUN: (u64, u64) = (4_644_196_949_983_515_116, 1880);
 
+    const SELECTIONS: [Selection; 6] = [
+        Selection::Tournament,
+        Selection::Lexicase,
+        Selection::EpsilonLexicase,
+        Selection::DownSampledLexicase { cases: 1 },
+        Selection::DownSampledLexicase { cases: 3 },
+        Selection::FitnessSharing,
+    ];
+
     #[test]
     fn one_and_four_threads_give_identical_runs() {
-        let run = |threads| {
-            rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap()
-                .install(|| evolve(8, 120))
+        for selection in SELECTIONS {
+            let run = |threads| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap()
+                    .install(|| evolve_selecting(selection, 8, 120))
+            };
+            assert_eq!(run(1), run(4), "{selection:?}");
+        }
+    }
+
+    #[test]
+    fn every_selection_learns_the_synthetic_task() {
+        for selection in SELECTIONS {
+            let params = EaParams {
+                selection,
+                ..EaParams::default()
+            };
+            let mut p = population(&params, &ALL, 30, 0, 11);
+            let before = mean_fitness(&p);
+            p.run(400, f64::INFINITY, |_| {});
+            assert!(
+                mean_fitness(&p) > before + 40.0,
+                "{selection:?}: {before} -> {}",
+                mean_fitness(&p)
+            );
+        }
+    }
+
+    /// Every ordering of the cases, as permutations of `0..n`.
+    fn orderings(n: usize) -> Vec<Vec<usize>> {
+        if n == 0 {
+            return vec![vec![]];
+        }
+        let mut all = Vec::new();
+        for rest in orderings(n - 1) {
+            for at in 0..=rest.len() {
+                let mut o = rest.clone();
+                o.insert(at, n - 1);
+                all.push(o);
+            }
+        }
+        all
+    }
+
+    #[test]
+    fn lexicase_with_every_case_ordering_picks_the_specialist_of_the_first_case() {
+        let params = EaParams {
+            selection: Selection::Lexicase,
+            ..EaParams::default()
         };
-        assert_eq!(run(1), run(4));
+        let p = population(&params, &ALL, 40, 0, 21);
+        let table = CaseTable::new(&p.members, &p.instances);
+        let specialist = |case: usize| {
+            (0..p.members.len())
+                .max_by(|&a, &b| {
+                    let on = |m: usize| p.members[m].evaluation().per_instance().nth(case);
+                    on(a).unwrap().mean.total_cmp(&on(b).unwrap().mean)
+                })
+                .unwrap()
+        };
+        let orders = orderings(4);
+        assert_eq!(orders.len(), 24);
+        for order in &orders {
+            let pool = table.lexicase_in_order(order, &[0.0; 4]);
+            assert_eq!(pool, vec![specialist(order[0])], "{order:?}");
+        }
+        // Drawn at random, each case comes first a quarter of the time (a member may be the
+        // specialist of more than one: the mirrored network pairs cases 2 and 3).
+        let mut wins = std::collections::BTreeMap::new();
+        let mut rng = Seed::new(5).rng();
+        for _ in 0..4000 {
+            *wins.entry(p.select(&mut rng)).or_insert(0u32) += 1;
+        }
+        let mut expected = std::collections::BTreeMap::new();
+        for c in 0..4 {
+            *expected.entry(specialist(c)).or_insert(0u32) += 1000;
+        }
+        assert_eq!(
+            wins.keys().collect::<Vec<_>>(),
+            expected.keys().collect::<Vec<_>>()
+        );
+        for (m, w) in &wins {
+            assert!(w.abs_diff(expected[m]) < 150, "{wins:?} {expected:?}");
+        }
+    }
+
+    #[test]
+    fn epsilon_lexicase_with_epsilon_zero_is_lexicase_and_its_epsilon_widens_the_pool() {
+        let lexicase = EaParams {
+            selection: Selection::Lexicase,
+            ..EaParams::default()
+        };
+        let epsilon = EaParams {
+            selection: Selection::EpsilonLexicase,
+            ..EaParams::default()
+        };
+        let mut p = population(&lexicase, &ALL, 40, 0, 22);
+        let table = CaseTable::new(&p.members, &p.instances);
+        let picks = |p: &Population<Synthetic>, f: &dyn Fn(&mut Rng) -> usize| {
+            let _ = p;
+            (0..300)
+                .map(|s| f(&mut Seed::new(s).rng()))
+                .collect::<Vec<_>>()
+        };
+        let plain = picks(&p, &|rng| p.select(rng));
+        assert_eq!(plain, picks(&p, &|rng| table.lexicase(&[0.0; 4], rng)));
+        let mad = table.mad();
+        assert!(mad.iter().all(|&e| e > 0.0), "{mad:?}");
+        p.params = &epsilon;
+        let widened = picks(&p, &|rng| p.select(rng));
+        assert_eq!(widened, picks(&p, &|rng| table.lexicase(&mad, rng)));
+        assert_ne!(plain, widened);
+    }
+
+    #[test]
+    fn down_sampling_all_cases_is_lexicase_and_fewer_cases_cost_fewer_episodes() {
+        let all = Selection::DownSampledLexicase { cases: 4 };
+        assert_eq!(
+            evolve_selecting(all, 3, 80),
+            evolve_selecting(Selection::Lexicase, 3, 80)
+        );
+        let two = EaParams {
+            selection: Selection::DownSampledLexicase { cases: 2 },
+            retrial_threshold: f64::INFINITY,
+            ..EaParams::default()
+        };
+        let mut p = population(&two, &ALL, 20, 0, 3);
+        let made = p.episodes();
+        p.run(50, f64::INFINITY, |_| {});
+        let mut seen = std::collections::BTreeSet::new();
+        for m in p.members() {
+            let cases: Vec<usize> = m.evaluation().instances().collect();
+            assert_eq!(cases.len(), 2, "{cases:?}");
+            seen.insert(cases);
+        }
+        assert!(seen.len() > 3, "the samples vary: {seen:?}");
+        // A child is 2 episodes (a crossover's two children 4), and the best's top-ups 2 x 99.
+        let spent = p.episodes() - made;
+        assert!(spent < 50 * 4 + 50 * 2 * 99, "{spent}");
+        assert!(spent >= 50 * 2, "{spent}");
+    }
+
+    #[test]
+    fn fitness_sharing_rewards_a_member_for_a_case_others_do_badly_on() {
+        let params = EaParams {
+            selection: Selection::FitnessSharing,
+            ..EaParams::default()
+        };
+        let p = population(&params, &ALL, 30, 0, 23);
+        let table = CaseTable::new(&p.members, &p.instances);
+        let shared = table.shared();
+        let total: f64 = shared.iter().sum();
+        assert!(
+            (total - 4.0).abs() < 1e-9,
+            "each case shares out 1: {total}"
+        );
+        // The tournament is on the shared fitness: the fitter of two by sharing always wins.
+        let (a, b) = (0, 1);
+        assert_ne!(shared[a], shared[b]);
+        let pair = population(&params, &ALL, 2, 0, 24);
+        let pair_shared = CaseTable::new(&pair.members, &pair.instances).shared();
+        let winner = usize::from(pair_shared[1] > pair_shared[0]);
+        for s in 0..50 {
+            assert_eq!(pair.select(&mut Seed::new(s).rng()), winner);
+        }
     }
 
     #[test]
