@@ -15,7 +15,8 @@
 //! - `R/3`: the merged population of phase 2;
 //! - `R/4`: the seeded protocol's seed population;
 //! - `R/5/j`: the `j`-th random member of the seeded protocol's main population;
-//! - `R/6`: the final fresh evaluation of the run's best.
+//! - `R/6`: the final fresh evaluation of the run's best;
+//! - `R/7/c`: the fresh evaluation of the `c`-th candidate for champion (see [`Champion`]).
 //!
 //! # Island tags
 //!
@@ -24,8 +25,8 @@
 //! protocol has the one source 0.
 
 use crate::evolve::{
-    Chromosome, EaParams, Evaluation, Individual, InstanceFitness, IslandTag, Population, Task,
-    Termination,
+    Chromosome, EaParams, Evaluation, Individual, InstanceFitness, IslandTag, Population, Stop,
+    Task, Termination,
     fitness::{evaluate_fresh, top_up},
 };
 use crate::network::Topology;
@@ -41,6 +42,7 @@ const MERGED: u64 = 3;
 const SEED_PHASE: u64 = 4;
 const RANDOM: u64 = 5;
 const FINAL: u64 = 6;
+const CHAMPION: u64 = 7;
 
 /// The standard protocol's population. \[paper: 90\]
 pub const STANDARD_POPULATION: usize = 90;
@@ -83,6 +85,38 @@ pub struct Setup {
     /// Fresh trials per position of a run's final best (see [`FINAL_TRIALS`]), 1 to
     /// [`crate::evolve::MAX_TRIALS`].
     pub final_trials: u32,
+    /// How a run's champion is chosen; none: the final population's best, as in the paper.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub champion: Option<Champion>,
+}
+
+/// The champion of a run chosen the same way whatever the method, for comparisons at equal
+/// cost \[default\]: the final population's `candidates` fittest by the EA's own estimate
+/// (a MAP-Elites archive's elites, up to `candidates` of them), each given `trials` fresh
+/// trials on every position of the task; the best by that mean (the EA's fittest on ties)
+/// is the champion, whose final evaluation is reported. Its episodes are counted in the
+/// run's record beside evolution's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Champion {
+    /// 1 to [`crate::evolve::MAX_POPULATION`].
+    pub candidates: usize,
+    /// 1 to [`crate::evolve::MAX_TRIALS`].
+    pub trials: u32,
+}
+
+/// How a run's champion was chosen.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChampionOutcome {
+    /// Fresh trials per position of each candidate.
+    pub trials: u32,
+    /// Each candidate's fresh fitness, the EA's fittest first.
+    pub candidates: Vec<f64>,
+    /// The champion's place among the candidates (0: the EA's fittest).
+    pub chosen: usize,
+    /// Episodes of the choice.
+    pub episodes: u64,
 }
 
 /// One population evolving on a set of positions until an individual exceeds `target` or
@@ -98,6 +132,10 @@ pub struct Evolution {
     pub max_births: u64,
     /// Any number (infinity: never stop early); not NaN.
     pub target: f64,
+    /// The population stops before a birth once the run's episodes (every phase, every
+    /// trial so far) reach this; none: no episode budget.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_episodes: Option<u64>,
 }
 
 /// Phase 2 of the island protocol: the merged population's positions and stop rules.
@@ -110,6 +148,10 @@ pub struct Phase2 {
     pub max_births: u64,
     /// Any number; not NaN.
     pub target: f64,
+    /// Phase 2 stops before a birth once the run's episodes (phase 1 and the merge
+    /// included) reach this; none: no episode budget.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_episodes: Option<u64>,
 }
 
 /// The island protocol, with or without hopping.
@@ -166,6 +208,7 @@ impl Setup {
             ea: EaParams::default(),
             network: Topology::default(),
             final_trials: FINAL_TRIALS,
+            champion: None,
         }
     }
 
@@ -180,6 +223,22 @@ impl Setup {
                 self.final_trials,
                 format!("must be 1 to {}", crate::evolve::MAX_TRIALS),
             ));
+        }
+        if let Some(c) = self.champion {
+            if !(1..=crate::evolve::MAX_POPULATION).contains(&c.candidates) {
+                return Err(ParamError::new(
+                    "champion.candidates",
+                    c.candidates,
+                    format!("must be 1 to {}", crate::evolve::MAX_POPULATION),
+                ));
+            }
+            if !(1..=crate::evolve::MAX_TRIALS).contains(&c.trials) {
+                return Err(ParamError::new(
+                    "champion.trials",
+                    c.trials,
+                    format!("must be 1 to {}", crate::evolve::MAX_TRIALS),
+                ));
+            }
         }
         Ok(())
     }
@@ -354,6 +413,7 @@ impl Protocol {
             positions: (0..ISLANDS).collect(),
             max_births: STANDARD_BIRTHS,
             target: crate::evolve::PAPER_TARGET_FITNESS,
+            max_episodes: None,
         })
     }
 
@@ -370,6 +430,7 @@ impl Protocol {
                 positions: (0..ISLANDS).collect(),
                 max_births: PHASE2_BIRTHS,
                 target: crate::evolve::PAPER_TARGET_FITNESS,
+                max_episodes: None,
             },
         })
     }
@@ -598,8 +659,11 @@ pub struct Outcome {
     pub births: u64,
     /// Episodes of evolution, every phase and island, every trial included.
     pub episodes: u64,
-    /// The final population's best, with the EA's evaluation of it.
+    /// The run's champion, with the EA's evaluation of it: the final population's best, or
+    /// the one chosen by the setup's [`Champion`] rule.
     pub best: Individual,
+    /// How the champion was chosen, if by the setup's rule.
+    pub champion: Option<ChampionOutcome>,
     /// The positions the final population evolved on.
     pub evolved_on: Vec<usize>,
     /// The best's fresh evaluation on every position of the task, `final_trials` each.
@@ -717,16 +781,23 @@ impl Runner<'_> {
         self.report();
     }
 
-    /// Evolves `p` until an individual exceeds `target` or `max_births` births.
+    /// Evolves `p` until an individual exceeds `target`, `max_births` births, or the run's
+    /// episodes reach `max_episodes`.
     fn evolve<T: Task + ?Sized>(
         &mut self,
         phase: Phase,
         p: &mut Population<T>,
         max_births: u64,
         target: f64,
+        max_episodes: Option<u64>,
     ) -> Termination {
         let (births, episodes) = (self.births, self.episodes - p.episodes());
-        p.run(max_births, target, |p| {
+        let stop = Stop {
+            max_births,
+            target,
+            max_episodes: max_episodes.map_or(u64::MAX, |m| m.saturating_sub(episodes)),
+        };
+        p.run_until(stop, |p| {
             self.births = births + p.births();
             self.episodes = episodes + p.episodes();
             self.row(phase, 0, p);
@@ -783,7 +854,13 @@ fn run_plan<T: Task + ?Sized>(
             )
             .expect(VALIDATED);
             runner.start(Phase::Standard, 0, &p);
-            let t = runner.evolve(Phase::Standard, &mut p, e.max_births, e.target);
+            let t = runner.evolve(
+                Phase::Standard,
+                &mut p,
+                e.max_births,
+                e.target,
+                e.max_episodes,
+            );
             (p, t, Detail::Standard)
         }
         Protocol::Islands(islands) => {
@@ -795,6 +872,7 @@ fn run_plan<T: Task + ?Sized>(
                 &mut p,
                 islands.phase2.max_births,
                 islands.phase2.target,
+                islands.phase2.max_episodes,
             );
             let detail = IslandsOutcome {
                 phase2_births: p.births(),
@@ -809,11 +887,83 @@ fn run_plan<T: Task + ?Sized>(
                 &mut p,
                 s.standard.max_births,
                 s.standard.target,
+                s.standard.max_episodes,
             );
             (p, t, Detail::Seeded(detail))
         }
     };
-    let best = population.best().clone();
+    let ranked: Vec<Individual> = population.ranked().into_iter().cloned().collect();
+    let evolved_on = population.instances().to_vec();
+    finish(
+        task,
+        setup,
+        protocol,
+        seed,
+        runner,
+        Finish {
+            ranked,
+            evolved_on,
+            termination,
+            detail,
+        },
+    )
+}
+
+/// The end of a run's evolution: its final members, the fittest first by the EA's estimate.
+struct Finish {
+    ranked: Vec<Individual>,
+    evolved_on: Vec<usize>,
+    termination: Termination,
+    detail: Detail,
+}
+
+/// The champion of `candidates` (the fittest first) by the rule `c`, with how it was chosen.
+fn choose_champion<T: Task + ?Sized>(
+    task: &T,
+    c: Champion,
+    candidates: &[Individual],
+    seed: Seed,
+) -> (usize, ChampionOutcome) {
+    let all: Vec<usize> = (0..task.instances()).collect();
+    let candidates = &candidates[..c.candidates.min(candidates.len())];
+    let mut fresh: Vec<Evaluation> = (0..candidates.len() as u64)
+        .map(|i| Evaluation::new(seed.path(&[CHAMPION, i]), &all))
+        .collect();
+    let mut batch: Vec<_> = candidates
+        .iter()
+        .map(Individual::genome)
+        .zip(fresh.iter_mut())
+        .collect();
+    let episodes = top_up(task, &mut batch, c.trials);
+    let fitness: Vec<f64> = fresh.iter().map(Evaluation::fitness).collect();
+    let chosen = (0..fitness.len())
+        .reduce(|best, i| if fitness[i] > fitness[best] { i } else { best })
+        .unwrap_or(0);
+    let outcome = ChampionOutcome {
+        trials: c.trials,
+        candidates: fitness,
+        chosen,
+        episodes,
+    };
+    (chosen, outcome)
+}
+
+fn finish<T: Task + ?Sized>(
+    task: &T,
+    setup: &Setup,
+    protocol: &Protocol,
+    seed: Seed,
+    runner: Runner,
+    end: Finish,
+) -> Outcome {
+    let (chosen, champion) = match setup.champion {
+        Some(c) => {
+            let (chosen, outcome) = choose_champion(task, c, &end.ranked, seed);
+            (chosen, Some(outcome))
+        }
+        None => (0, None),
+    };
+    let best = end.ranked[chosen].clone();
     let all: Vec<usize> = (0..task.instances()).collect();
     let final_evaluation = evaluate_fresh(
         task,
@@ -824,19 +974,17 @@ fn run_plan<T: Task + ?Sized>(
     );
     let sources = protocol.sources();
     Outcome {
-        termination,
+        termination: end.termination,
         births: runner.births,
         episodes: runner.episodes,
-        gene_share: gene_share(
-            sources,
-            population.members().iter().map(Individual::chromosome),
-        ),
+        gene_share: gene_share(sources, end.ranked.iter().map(Individual::chromosome)),
         best_gene_share: gene_share(sources, std::iter::once(best.chromosome())),
         best,
-        evolved_on: population.instances().to_vec(),
+        champion,
+        evolved_on: end.evolved_on,
         final_evaluation,
         history: runner.history,
-        detail,
+        detail: end.detail,
     }
 }
 
@@ -1069,7 +1217,13 @@ fn seed_phase<'a, T: Task + ?Sized>(
     )
     .expect(VALIDATED);
     runner.start(Phase::Seed, 0, &seeds);
-    let seed_termination = runner.evolve(Phase::Seed, &mut seeds, s.seed.max_births, s.seed.target);
+    let seed_termination = runner.evolve(
+        Phase::Seed,
+        &mut seeds,
+        s.seed.max_births,
+        s.seed.target,
+        s.seed.max_episodes,
+    );
     let best = seeds.best().clone();
     let mut members = vec![best.clone()];
     members.extend((0..s.standard.population as u64 - 1).map(|j| {
@@ -1117,6 +1271,7 @@ mod tests {
             positions: ALL.to_vec(),
             max_births,
             target,
+            max_episodes: None,
         })
     }
 
@@ -1133,6 +1288,7 @@ mod tests {
                 positions: ALL.to_vec(),
                 max_births: 30,
                 target: f64::INFINITY,
+                max_episodes: None,
             },
         }
     }
@@ -1150,6 +1306,89 @@ mod tests {
             history: Vec::new(),
             progress: Box::leak(Box::new(|_| {})),
         }
+    }
+
+    #[test]
+    fn an_episode_budget_counts_the_whole_run_and_stops_within_one_birth() {
+        let budget = 6000;
+        let Protocol::Standard(e) = standard(10, 100_000, f64::INFINITY) else {
+            unreachable!()
+        };
+        let capped = Protocol::Standard(Evolution {
+            max_episodes: Some(budget),
+            ..e
+        });
+        let o = run_quietly(&capped, 1);
+        assert_eq!(o.termination, Termination::EpisodeBudget);
+        let last = o.history.len() - 1;
+        assert!(o.episodes >= budget, "{}", o.episodes);
+        assert!(o.history[last - 1].episodes < budget);
+        // Islands: phase 1 and the merge count towards phase 2's budget.
+        let mut p = islands(6, 20, f64::INFINITY, 0.0);
+        p.phase2.max_births = 0;
+        let spent = run_quietly(&Protocol::Islands(p.clone()), 2).episodes;
+        p.phase2.max_births = 100_000;
+        p.phase2.max_episodes = Some(spent + 3000);
+        let o = run_quietly(&Protocol::Islands(p), 2);
+        assert_eq!(o.termination, Termination::EpisodeBudget);
+        let phase2: Vec<u64> = o
+            .history
+            .iter()
+            .filter(|r| r.phase == Phase::Phase2)
+            .map(|r| r.episodes)
+            .collect();
+        assert_eq!(
+            phase2[0], spent,
+            "phase 2 starts where the merge left the run"
+        );
+        assert!(phase2[phase2.len() - 2] < spent + 3000 && o.episodes >= spent + 3000);
+    }
+
+    #[test]
+    fn the_champion_is_the_best_candidate_by_a_fresh_evaluation_and_its_cost_is_counted() {
+        let champion = Champion {
+            candidates: 6,
+            trials: 3,
+        };
+        let with_rule = Setup {
+            champion: Some(champion),
+            ..setup()
+        };
+        let protocol = standard(12, 40, f64::INFINITY);
+        let plan = Plan::new(&with_rule, &protocol, 4, "").unwrap();
+        let o = run(&Synthetic, &plan, Seed::new(9), &mut |_| {}).unwrap();
+        let c = o.champion.clone().expect("a champion rule");
+        assert_eq!(
+            (c.trials, c.candidates.len(), c.episodes),
+            (3, 6, 6 * 4 * 3)
+        );
+        let best = c
+            .candidates
+            .iter()
+            .copied()
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert_eq!(c.candidates[c.chosen], best);
+        // The same evolution as without the rule; only the champion may differ.
+        let plain = run_quietly(&protocol, 9);
+        assert_eq!((plain.episodes, plain.births), (o.episodes, o.births));
+        assert_eq!(plain.champion, None);
+        let Detail::Standard = o.detail else {
+            panic!("a standard outcome")
+        };
+        // The chosen candidate is the EA's `chosen`-th fittest of the final population.
+        let (a, b) = (o.best.genome(), plain.best.genome());
+        assert_eq!(a == b, c.chosen == 0);
+        assert!(
+            Setup {
+                champion: Some(Champion {
+                    candidates: 0,
+                    trials: 1
+                }),
+                ..setup()
+            }
+            .validate()
+            .is_err()
+        );
     }
 
     #[test]
@@ -1211,6 +1450,7 @@ mod tests {
                 Termination::BirthBudget => {
                     assert!(island.best_fitness <= 325.0 && island.children == 40)
                 }
+                Termination::EpisodeBudget => panic!("islands have no episode budget"),
             }
             kinds.push(island.termination);
         }
@@ -1231,6 +1471,7 @@ mod tests {
         p.phase2 = Phase2 {
             max_births: 5000,
             target: 330.0,
+            max_episodes: None,
             ..p.phase2
         };
         let o = run_quietly(&Protocol::Islands(p), 3);
@@ -1374,12 +1615,14 @@ mod tests {
                 positions: vec![2],
                 max_births: 40,
                 target: f64::INFINITY,
+                max_episodes: None,
             },
             standard: Evolution {
                 population: 12,
                 positions: ALL.to_vec(),
                 max_births: 20,
                 target: f64::INFINITY,
+                max_episodes: None,
             },
         };
         let seed = Seed::new(8);
@@ -1543,12 +1786,14 @@ mod tests {
                 positions: vec![],
                 max_births: 1,
                 target: 1.0,
+                max_episodes: None,
             },
             standard: Evolution {
                 population: 10,
                 positions: ALL.to_vec(),
                 max_births: 1,
                 target: 1.0,
+                max_episodes: None,
             },
         });
         assert_eq!(

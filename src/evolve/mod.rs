@@ -23,7 +23,7 @@ pub mod synthetic;
 
 pub use fitness::{Evaluation, InstanceFitness};
 pub use operators::{Chromosome, Operator};
-pub use population::{Individual, Offspring, Population, PopulationError, Termination};
+pub use population::{Individual, Offspring, Population, PopulationError, Stop, Termination};
 pub use selection::Selection;
 
 use crate::network::Genome;

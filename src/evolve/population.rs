@@ -90,6 +90,20 @@ pub enum Termination {
     TargetReached,
     /// The births allowed have been made.
     BirthBudget,
+    /// The episodes allowed have been spent: the run stops before the first birth that would
+    /// start at or past them, so it ends at most one birth's episodes past its budget.
+    EpisodeBudget,
+}
+
+/// When [`Population::run_until`] stops: the first of these reached.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Stop {
+    /// Births made by this call.
+    pub max_births: u64,
+    /// The best individual's fitness exceeds this.
+    pub target: f64,
+    /// The population's episodes since it was made, its initial evaluation included.
+    pub max_episodes: u64,
 }
 
 /// A population that cannot be built, or an individual it cannot take.
@@ -419,15 +433,29 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
         &mut self,
         max_births: u64,
         target: f64,
-        mut observer: impl FnMut(&Self),
+        observer: impl FnMut(&Self),
     ) -> Termination {
+        let stop = Stop {
+            max_births,
+            target,
+            max_episodes: u64::MAX,
+        };
+        self.run_until(stop, observer)
+    }
+
+    /// Births until the first rule of `stop` is met; `observer` sees the population after
+    /// each birth.
+    pub fn run_until(&mut self, stop: Stop, mut observer: impl FnMut(&Self)) -> Termination {
         let mut births = 0;
         loop {
-            if self.best().fitness() > target {
+            if self.best().fitness() > stop.target {
                 return Termination::TargetReached;
             }
-            if births >= max_births {
+            if births >= stop.max_births {
                 return Termination::BirthBudget;
+            }
+            if self.episodes >= stop.max_episodes {
+                return Termination::EpisodeBudget;
             }
             self.step();
             births += 1;
@@ -877,6 +905,31 @@ mod tests {
             Termination::TargetReached
         );
         assert!(q.best().fitness() > initial + 5.0 && q.births() < 1000);
+    }
+
+    #[test]
+    fn the_episode_budget_stops_within_one_birth_of_it() {
+        let params = EaParams::default();
+        for budget in [0, 500, 1234, 5000] {
+            let mut p = population(&params, &ALL, 10, 0, 4);
+            let mut before = Vec::new();
+            let stop = Stop {
+                max_births: 10_000,
+                target: f64::INFINITY,
+                max_episodes: budget,
+            };
+            let end = p.run_until(stop, |p| before.push(p.episodes()));
+            assert_eq!(end, Termination::EpisodeBudget, "{budget}");
+            // Every birth but the last started below the budget; the last ended at or past it.
+            let made = 10 * 4 + 99 * 4;
+            let spent = p.episodes();
+            if budget > made as u64 {
+                assert!(spent >= budget, "{budget}: {spent}");
+                assert!(before[before.len() - 2] < budget, "{budget}: {before:?}");
+            } else {
+                assert!(before.is_empty());
+            }
+        }
     }
 
     #[test]

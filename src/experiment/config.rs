@@ -5,7 +5,7 @@ use super::ExperimentError;
 use crate::evolve::EaParams;
 use crate::khepera::{StartPosition, World, WorldParams};
 use crate::network::Topology;
-use crate::protocol::{ParamError, Plan, Protocol, Setup};
+use crate::protocol::{Champion, ParamError, Plan, Protocol, Setup};
 use crate::seed::Seed;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -22,6 +22,9 @@ pub const TABLE1: &str = include_str!("../../experiments/table1.toml");
 struct ExperimentFile {
     seed: u64,
     final_trials: u32,
+    /// How each run's champion is chosen; none: the final population's best.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    champion: Option<Champion>,
     ea: EaParams,
     network: Topology,
     #[serde(default)]
@@ -40,6 +43,11 @@ pub const MAX_ARM_NAME: usize = 64;
 pub struct Arm {
     /// 1 to [`MAX_RUNS`].
     pub runs: u32,
+    /// Keys of the experiment's `[ea]` this arm sets otherwise (`[arms.NAME.ea]`), each
+    /// replacing the experiment's value whole: for arms that differ in their EA, such as
+    /// their selection.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ea: Option<toml::Table>,
     #[serde(flatten)]
     pub protocol: Protocol,
 }
@@ -77,6 +85,32 @@ fn runs_in_range(runs: u32) -> Result<(), ParamError> {
             format!("must be 1 to {MAX_RUNS}"),
         ))
     }
+}
+
+/// The experiment's EA with an arm's `changes`, each key replacing the experiment's value.
+fn arm_ea(ea: &EaParams, changes: &toml::Table) -> Result<EaParams, ParamError> {
+    let mut table = toml::Table::try_from(ea).expect("EA parameters always serialise");
+    for (key, value) in changes {
+        if !table.contains_key(key) {
+            return Err(ParamError::new(
+                key,
+                value,
+                "is not a key of [ea]: an arm may set only those",
+            ));
+        }
+        table.insert(key.clone(), value.clone());
+    }
+    let ea = EaParams::deserialize(table).map_err(|e| {
+        let problem = e.to_string();
+        let joined = |items: Vec<String>| items.join(", ");
+        ParamError::new(
+            joined(changes.keys().cloned().collect()),
+            joined(changes.values().map(toml::Value::to_string).collect()),
+            problem.trim().replace('\n', " "),
+        )
+    })?;
+    ea.validate()?;
+    Ok(ea)
 }
 
 /// An arm's key in the seed tree: FNV-1a of its name, so that adding or renaming one arm
@@ -117,6 +151,7 @@ impl Experiment {
             ea: file.ea.clone(),
             network: file.network,
             final_trials: file.final_trials,
+            champion: file.champion,
         };
         setup.validate().map_err(invalid)?;
         let world = World::new(&file.world).map_err(|e| invalid(e.under("world.")))?;
@@ -148,6 +183,14 @@ impl Experiment {
                 )));
             }
             runs_in_range(arm.runs).map_err(|e| invalid(e.under(&format!("arms.{name}."))))?;
+            let setup = match &arm.ea {
+                Some(changes) => Setup {
+                    ea: arm_ea(&file.ea, changes)
+                        .map_err(|e| invalid(e.under(&format!("arms.{name}.ea."))))?,
+                    ..setup.clone()
+                },
+                None => setup.clone(),
+            };
             let plan = Plan::new(
                 &setup,
                 &arm.protocol,
@@ -288,6 +331,69 @@ mod tests {
     const SEEDED: &str = include_str!("../../experiments/seeded.toml");
     const NO_TARGET: &str = include_str!("../../experiments/table1-no-target.toml");
     const SEEDING: &str = include_str!("../../experiments/seeding.toml");
+
+    /// Table 1 with a champion rule and a third arm whose EA selects by lexicase, with `extra`
+    /// lines in that arm's `[ea]`.
+    fn with_lexicase_arm(extra: &str) -> String {
+        TABLE1.replace(
+            "final_trials = 100\n",
+            "final_trials = 100\nchampion = { candidates = 10, trials = 10 }\n",
+        ) + "\n[arms.lexicase]\nprotocol = \"standard\"\nruns = 2\npopulation = 90\n\
+             positions = [0, 1, 2, 3, 4, 5, 6, 7, 8]\nmax_births = 100000\n\
+             max_episodes = 150000\ntarget = inf\n\
+             [arms.lexicase.ea]\nselection = { method = \"lexicase\" }\n"
+            + extra
+    }
+
+    #[test]
+    fn an_arm_may_set_keys_of_the_ea_and_an_experiment_a_champion_rule() {
+        use crate::evolve::Selection;
+        let e = Experiment::parse("x.toml", &with_lexicase_arm("")).unwrap();
+        let plans: Vec<_> = e.plans().map(|(n, _, p)| (n, p.setup().clone())).collect();
+        assert_eq!(plans.len(), 3);
+        for (name, setup) in &plans {
+            let expected = if *name == "lexicase" {
+                Selection::Lexicase
+            } else {
+                Selection::Tournament
+            };
+            assert_eq!(setup.ea.selection, expected, "{name}");
+            assert_eq!(setup.ea.retrials, 10);
+            assert_eq!(
+                setup.champion,
+                Some(Champion {
+                    candidates: 10,
+                    trials: 10
+                })
+            );
+        }
+        let Protocol::Standard(s) = &e.arm("lexicase").unwrap().protocol else {
+            panic!("a standard arm")
+        };
+        assert_eq!(s.max_episodes, Some(150_000));
+        // The copy kept beside the results states it all and reads back the same.
+        let copy = Experiment::parse("copy.toml", &e.to_toml()).unwrap();
+        assert!(copy.same_as(&e));
+        // A key [ea] does not have, or a bad value, is named under the arm.
+        let err = |extra: &str| {
+            Experiment::parse("x.toml", &with_lexicase_arm(extra))
+                .unwrap_err()
+                .to_string()
+        };
+        let unknown = err("retrails = 3\n");
+        assert!(
+            unknown.contains("x.toml") && unknown.contains("arms.lexicase.ea.retrails"),
+            "{unknown}"
+        );
+        let bad = err("retrials = 0\n");
+        assert!(bad.contains("arms.lexicase.ea.retrials = 0"), "{bad}");
+        let wrong = err("crowding_factor = \"three\"\n");
+        assert!(
+            wrong.contains("arms.lexicase.ea.crowding_factor"),
+            "{wrong}"
+        );
+        assert!(!wrong.contains('\n'), "{wrong}");
+    }
 
     #[test]
     fn an_experiment_can_move_to_another_world_and_keep_one_arm() {

@@ -3,7 +3,7 @@
 
 use crate::controller::{ControllerFile, Origin, PositionFitness};
 use crate::evolve::{Evaluation, InstanceFitness, Termination};
-use crate::protocol::{Detail, MergedMember, Outcome, Protocol};
+use crate::protocol::{ChampionOutcome, Detail, MergedMember, Outcome, Protocol};
 use serde::{Deserialize, Serialize};
 
 /// The `format` field of every run record.
@@ -54,6 +54,10 @@ pub struct RunRecord {
     /// The seeded protocol's seed.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub seeded: Option<SeededRecord>,
+    /// How the champion was chosen, when the experiment has a champion rule; its episodes
+    /// come on top of evolution's.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub champion: Option<ChampionOutcome>,
     /// The digests of the files written beside the record, to tell a damaged one.
     pub files: Companions,
 }
@@ -288,6 +292,7 @@ impl RunRecord {
             gene_sources,
             islands,
             seeded,
+            champion: o.champion.clone(),
             files,
         }
     }

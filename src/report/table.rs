@@ -472,39 +472,59 @@ fn checked_d_markdown(arm: &ArmResults) -> String {
 }
 
 /// `target / budget`: how many of `terminations` stopped at the target and how many on the
-/// birth budget.
-fn ended(terminations: impl Iterator<Item = Termination>) -> String {
-    let (mut target, mut budget) = (0, 0);
+/// birth budget; with `episodes`, `target / births / episodes`, the last on the episode
+/// budget.
+fn ended(terminations: impl Iterator<Item = Termination>, episodes: bool) -> String {
+    let mut counts = [0; 3];
     for t in terminations {
-        match t {
-            Termination::TargetReached => target += 1,
-            Termination::BirthBudget => budget += 1,
-        }
+        counts[match t {
+            Termination::TargetReached => 0,
+            Termination::BirthBudget => 1,
+            Termination::EpisodeBudget => 2,
+        }] += 1;
     }
-    format!("{target} / {budget}")
+    let [target, births, spent] = counts;
+    if episodes {
+        format!("{target} / {births} / {spent}")
+    } else {
+        format!("{target} / {births}")
+    }
 }
 
-/// How every arm's runs ended, phase by phase: at the target or on the birth budget. A run
-/// that stops at the target spends less than its budget, so arms that end differently did
-/// not spend the same; read their comparison with this beside it.
+/// How every arm's runs ended, phase by phase: at the target or on the birth budget (or the
+/// episode budget, when some run has one). A run that stops at the target spends less than
+/// its budget, so arms that end differently did not spend the same; read their comparison
+/// with this beside it.
 fn endings_markdown(results: &Results) -> String {
-    let mut s = String::from(
-        "## How the runs ended\n\nEach cell: at the target / on the birth budget.\n\n\
+    let episodes = results.arms.iter().any(|a| {
+        a.records
+            .iter()
+            .any(|r| r.termination == Termination::EpisodeBudget)
+    });
+    let cell = if episodes {
+        "at the target / on the birth budget / on the episode budget"
+    } else {
+        "at the target / on the birth budget"
+    };
+    let mut s = format!(
+        "## How the runs ended\n\nEach cell: {cell}.\n\n\
          | arm | protocol | runs | last phase | phase 1, islands of all runs | seed phase |\n\
          |---|---|---|---|---|---|\n",
     );
+    let ended = |t: &mut dyn Iterator<Item = Termination>| ended(t, episodes);
     for a in results.arms.iter().filter(|a| !a.records.is_empty()) {
-        let last = ended(a.records.iter().map(|r| r.termination));
+        let last = ended(&mut a.records.iter().map(|r| r.termination));
         let islands = a.records.iter().filter_map(|r| r.islands.as_ref());
         let phase1 = match a.arm.protocol {
             Protocol::Islands(_) => {
-                ended(islands.flat_map(|i| i.islands.iter().map(|k| k.termination)))
+                ended(&mut islands.flat_map(|i| i.islands.iter().map(|k| k.termination)))
             }
             _ => "-".to_owned(),
         };
         let seed = match a.arm.protocol {
             Protocol::Seeded(_) => ended(
-                a.records
+                &mut a
+                    .records
                     .iter()
                     .filter_map(|r| r.seeded.as_ref())
                     .map(|d| d.seed_termination),
@@ -729,6 +749,7 @@ mod tests {
             gene_sources: vec![],
             islands: None,
             seeded: None,
+            champion: None,
             files: crate::experiment::record::Companions {
                 history: String::new(),
                 controller: String::new(),
