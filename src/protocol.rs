@@ -1,5 +1,6 @@
 //! The paper's protocols (SPEC 10): standard, islands (phase 1, merge, phase 2), island
-//! hopping, and seeded ("start from the hard instance").
+//! hopping, and seeded ("start from the hard instance"); and beyond the paper, multi-task
+//! MAP-Elites and adaptive islands (islands on the positions a probe finds hard).
 //!
 //! A protocol is plain data: [`Protocol`], checked once by [`Protocol::validate`]. After that,
 //! [`run`] cannot fail: it does no I/O, reads no clock and prints nothing; it reports progress
@@ -9,14 +10,17 @@
 //! # Seeds
 //!
 //! From a run's seed `R`, by position:
-//! - `R/0`: the standard population (also the seeded protocol's main population);
+//! - `R/0`: the standard population (also the seeded protocol's main population, and the
+//!   MAP-Elites archive);
 //! - `R/1/i`: island `i`;
 //! - `R/2/i/c`: whether island `i`'s `c`-th newborn hops, and where to;
 //! - `R/3`: the merged population of phase 2;
 //! - `R/4`: the seeded protocol's seed population;
 //! - `R/5/j`: the `j`-th random member of the seeded protocol's main population;
 //! - `R/6`: the final fresh evaluation of the run's best;
-//! - `R/7/c`: the fresh evaluation of the `c`-th candidate for champion (see [`Champion`]).
+//! - `R/7/c`: the fresh evaluation of the `c`-th candidate for champion (see [`Champion`]);
+//! - `R/8/j`: the `j`-th member of the adaptive protocol's probe (genome `R/8/j/0`, trials
+//!   `R/8/j/1`).
 //!
 //! # Island tags
 //!
@@ -24,6 +28,7 @@
 //! seeded protocol tags the seed's genes 0 and the random members' genes 1; the standard
 //! protocol has the one source 0.
 
+use crate::evolve::map_elites::Archive;
 use crate::evolve::{
     Chromosome, EaParams, Evaluation, Individual, InstanceFitness, IslandTag, Population, Stop,
     Task, Termination,
@@ -43,6 +48,7 @@ const SEED_PHASE: u64 = 4;
 const RANDOM: u64 = 5;
 const FINAL: u64 = 6;
 const CHAMPION: u64 = 7;
+const PROBE: u64 = 8;
 
 /// The standard protocol's population. \[paper: 90\]
 pub const STANDARD_POPULATION: usize = 90;
@@ -185,6 +191,78 @@ pub struct Seeded {
     pub standard: Evolution,
 }
 
+/// Multi-task MAP-Elites (see [`crate::evolve::map_elites`]): an archive of one elite per
+/// position, filled from `initial` random individuals. Its elites are each fit on one
+/// position, so it needs the setup's [`Champion`] rule to name a run's champion.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapElites {
+    /// Distinct positions, at least one: one elite each.
+    pub positions: Vec<usize>,
+    /// Random individuals to start from, each evaluated on one position in turn: 1 to
+    /// [`crate::evolve::MAX_POPULATION`].
+    pub initial: usize,
+    /// 0 to [`MAX_BIRTHS`].
+    pub max_births: u64,
+    /// The archive stops before a birth once the run's episodes reach this; none: no
+    /// episode budget.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub max_episodes: Option<u64>,
+}
+
+/// Adaptive islands, the paper's future work ("detecting the hard instances automatically")
+/// \[default: the design is ours\]. A probe rates the positions: `probe` random individuals,
+/// each given one trial on every position; a position's rating is the mean fitness there of
+/// the probe's `probe_top` best on it (how well the best of random search does). Islands
+/// then go to the `hard` positions rated lowest, one each (ties to the lower position), and
+/// the run goes on as the island protocol: each island of `size` evolves on its position
+/// alone until `max_births` or `target`; the best `merge_best` of each are merged and evolve
+/// on `phase2`'s positions. Nothing tells it which positions are hard; its cost is the
+/// probe's episodes, counted in the run's.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Adaptive {
+    /// Random individuals of the probe: 1 to [`crate::evolve::MAX_POPULATION`].
+    pub probe: usize,
+    /// How many of the probe's best on a position rate it: 1 to `probe`.
+    pub probe_top: usize,
+    /// Islands, on the positions rated lowest: 1 to the positions of the task.
+    pub hard: usize,
+    /// As [`Islands`]: individuals per island, an island's birth budget and target, the best
+    /// of each merged, and phase 2.
+    pub size: usize,
+    pub max_births: u64,
+    pub target: f64,
+    pub merge_best: usize,
+    pub phase2: Phase2,
+}
+
+impl Adaptive {
+    /// The island protocol it runs once the probe has chosen `positions`.
+    fn islands(&self, positions: &[usize]) -> Islands {
+        Islands {
+            islands: positions.iter().map(|&k| vec![k]).collect(),
+            size: self.size,
+            max_births: self.max_births,
+            target: self.target,
+            hop_probability: 0.0,
+            merge_best: self.merge_best,
+            phase2: self.phase2.clone(),
+        }
+    }
+}
+
+/// The adaptive protocol's probe: each position's rating and the positions it chose.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Probe {
+    /// Each position's rating, position by position.
+    pub ratings: Vec<f64>,
+    /// The positions given islands, island by island (the lowest rated first).
+    pub chosen: Vec<usize>,
+    pub episodes: u64,
+}
+
 /// A protocol, as an experiment file names it (`protocol = "islands"`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "protocol", rename_all = "snake_case")]
@@ -192,6 +270,8 @@ pub enum Protocol {
     Standard(Evolution),
     Islands(Islands),
     Seeded(Seeded),
+    MapElites(MapElites),
+    Adaptive(Adaptive),
 }
 
 pub use crate::param::ParamError;
@@ -340,6 +420,57 @@ impl Checker<'_> {
         self.target(&format!("{at}target"), e.target)
     }
 
+    fn map_elites(&self, m: &MapElites) -> Result<(), ParamError> {
+        self.positions("positions", &m.positions)?;
+        if !(1..=crate::evolve::MAX_POPULATION).contains(&m.initial) {
+            return Err(ParamError::new(
+                self.key("initial"),
+                m.initial,
+                format!("must be 1 to {}", crate::evolve::MAX_POPULATION),
+            ));
+        }
+        self.births("max_births", m.max_births)?;
+        if self.setup.champion.is_none() {
+            return Err(ParamError::new(
+                self.key("protocol"),
+                "map_elites",
+                "needs the experiment's champion rule (champion = { candidates, trials }): \
+                 its elites are each fit on one position",
+            ));
+        }
+        Ok(())
+    }
+
+    fn adaptive(&self, a: &Adaptive) -> Result<(), ParamError> {
+        let bad = |key: &str, value: usize, expected: String| {
+            Err(ParamError::new(self.key(key), value, expected))
+        };
+        if !(1..=crate::evolve::MAX_POPULATION).contains(&a.probe) {
+            return bad(
+                "probe",
+                a.probe,
+                format!("must be 1 to {}", crate::evolve::MAX_POPULATION),
+            );
+        }
+        if !(1..=a.probe).contains(&a.probe_top) {
+            return bad(
+                "probe_top",
+                a.probe_top,
+                format!("must be 1 to the probe, {}", a.probe),
+            );
+        }
+        if !(1..=self.instances).contains(&a.hard) {
+            return bad(
+                "hard",
+                a.hard,
+                format!("must be 1 to the task's {} positions", self.instances),
+            );
+        }
+        // Any `hard` positions stand for the ones the probe will choose.
+        let some: Vec<usize> = (0..a.hard).collect();
+        self.islands(&a.islands(&some))
+    }
+
     fn islands(&self, p: &Islands) -> Result<(), ParamError> {
         let count = p.islands.len();
         if count == 0 || count > usize::from(IslandTag::MAX) + 1 {
@@ -472,11 +603,16 @@ impl Protocol {
                 check.evolution("seed.", &s.seed)?;
                 check.evolution("standard.", &s.standard)
             }
+            Protocol::MapElites(m) => check.map_elites(m),
+            Protocol::Adaptive(a) => check.adaptive(a),
         }?;
         // A run keeps a row of history per birth of every population it runs.
         let key = match self {
             Protocol::Seeded(_) => "standard.max_births",
-            Protocol::Standard(_) | Protocol::Islands(_) => "max_births",
+            Protocol::Standard(_)
+            | Protocol::Islands(_)
+            | Protocol::MapElites(_)
+            | Protocol::Adaptive(_) => "max_births",
         };
         if self.max_births() > MAX_BIRTHS {
             return Err(ParamError::new(
@@ -494,6 +630,8 @@ impl Protocol {
             Protocol::Standard(_) => "standard",
             Protocol::Islands(_) => "islands",
             Protocol::Seeded(_) => "seeded",
+            Protocol::MapElites(_) => "map_elites",
+            Protocol::Adaptive(_) => "adaptive",
         }
     }
 
@@ -506,14 +644,20 @@ impl Protocol {
                 .saturating_mul(p.islands.len() as u64)
                 .saturating_add(p.phase2.max_births),
             Protocol::Seeded(s) => s.seed.max_births.saturating_add(s.standard.max_births),
+            Protocol::MapElites(m) => m.max_births,
+            Protocol::Adaptive(a) => a
+                .max_births
+                .saturating_mul(a.hard as u64)
+                .saturating_add(a.phase2.max_births),
         }
     }
 
     /// The sources a run's genes are tagged with (see the module docs).
     pub fn sources(&self) -> usize {
         match self {
-            Protocol::Standard(_) => 1,
+            Protocol::Standard(_) | Protocol::MapElites(_) => 1,
             Protocol::Islands(p) => p.islands.len(),
+            Protocol::Adaptive(a) => a.hard,
             Protocol::Seeded(_) => 2,
         }
     }
@@ -538,6 +682,8 @@ pub enum Phase {
     Phase1,
     /// The merged population.
     Phase2,
+    /// A MAP-Elites archive.
+    MapElites,
 }
 
 impl Phase {
@@ -547,6 +693,7 @@ impl Phase {
             Phase::Seed => "seed",
             Phase::Phase1 => "phase1",
             Phase::Phase2 => "phase2",
+            Phase::MapElites => "map_elites",
         }
     }
 }
@@ -561,9 +708,10 @@ pub struct HistoryRow {
     pub births: u64,
     /// Episodes of the whole run so far.
     pub episodes: u64,
-    /// The population's best fitness (a mean over its `best_trials`).
+    /// The population's best fitness (a mean over its `best_trials`); of a MAP-Elites
+    /// archive, the mean of its elites' fitness, each on its own position.
     pub best_fitness: f64,
-    /// The mean fitness of its members.
+    /// The mean fitness of its members (of an archive, as `best_fitness`).
     pub mean_fitness: f64,
 }
 
@@ -627,6 +775,8 @@ pub struct IslandsOutcome {
     pub phase2_births: u64,
     /// Episodes of the merge's check ([`MERGE_CHECK_TRIALS`]), beside the run's own.
     pub check_episodes: u64,
+    /// The adaptive protocol's probe, which chose the islands' positions.
+    pub probe: Option<Probe>,
 }
 
 /// What the seeded protocol adds to an outcome.
@@ -642,12 +792,23 @@ pub struct SeededOutcome {
     pub seed_rank: usize,
 }
 
+/// What multi-task MAP-Elites adds to an outcome.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MapElitesOutcome {
+    /// Each position's elite at the end, its fitness there.
+    pub elites: Vec<InstanceFitness>,
+    /// Births whose child replaced an elite.
+    pub improvements: u64,
+}
+
 /// The protocol-specific part of an outcome.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Detail {
     Standard,
     Islands(IslandsOutcome),
     Seeded(SeededOutcome),
+    MapElites(MapElitesOutcome),
 }
 
 /// Everything a run produced.
@@ -767,6 +928,20 @@ impl Runner<'_> {
         });
     }
 
+    /// A row of a MAP-Elites archive, whose episodes are the run's.
+    fn archive_row<T: Task + ?Sized>(&mut self, a: &Archive<T>) {
+        (self.births, self.episodes) = (a.births(), a.episodes());
+        self.history.push(HistoryRow {
+            phase: Phase::MapElites,
+            population: 0,
+            births: a.births(),
+            episodes: self.episodes,
+            best_fitness: a.mean_elite_fitness(),
+            mean_fitness: a.mean_elite_fitness(),
+        });
+        self.report();
+    }
+
     fn report(&mut self) {
         (self.progress)(Progress {
             births: self.births,
@@ -841,7 +1016,13 @@ fn run_plan<T: Task + ?Sized>(
         history: Vec::new(),
         progress,
     };
-    let (population, termination, detail) = match protocol {
+    let finished = |p: &Population<T>, termination, detail| Finish {
+        ranked: p.ranked().into_iter().cloned().collect(),
+        evolved_on: p.instances().to_vec(),
+        termination,
+        detail,
+    };
+    let end = match protocol {
         Protocol::Standard(e) => {
             let mut p = Population::random(
                 task,
@@ -861,24 +1042,23 @@ fn run_plan<T: Task + ?Sized>(
                 e.target,
                 e.max_episodes,
             );
-            (p, t, Detail::Standard)
+            finished(&p, t, Detail::Standard)
         }
         Protocol::Islands(islands) => {
-            let archipelago = phase1(task, setup, islands, seed, &mut runner);
-            let (mut p, detail) = merge(task, setup, islands, seed, archipelago);
-            runner.start(Phase::Phase2, 0, &p);
-            let t = runner.evolve(
-                Phase::Phase2,
-                &mut p,
-                islands.phase2.max_births,
-                islands.phase2.target,
-                islands.phase2.max_episodes,
-            );
+            let (p, t, detail) = island_run(task, setup, islands, seed, &mut runner);
+            finished(&p, t, Detail::Islands(detail))
+        }
+        Protocol::Adaptive(a) => {
+            let probe = probe(task, setup, a, seed);
+            runner.episodes += probe.episodes;
+            runner.report();
+            let islands = a.islands(&probe.chosen);
+            let (p, t, detail) = island_run(task, setup, &islands, seed, &mut runner);
             let detail = IslandsOutcome {
-                phase2_births: p.births(),
+                probe: Some(probe),
                 ..detail
             };
-            (p, t, Detail::Islands(detail))
+            finished(&p, t, Detail::Islands(detail))
         }
         Protocol::Seeded(s) => {
             let (mut p, detail) = seed_phase(task, setup, s, seed, &mut runner);
@@ -889,24 +1069,105 @@ fn run_plan<T: Task + ?Sized>(
                 s.standard.target,
                 s.standard.max_episodes,
             );
-            (p, t, Detail::Seeded(detail))
+            finished(&p, t, Detail::Seeded(detail))
+        }
+        Protocol::MapElites(m) => {
+            let mut a = Archive::random(
+                task,
+                &setup.ea,
+                setup.network,
+                &m.positions,
+                m.initial,
+                seed.child(STANDARD),
+            )
+            .expect(VALIDATED);
+            runner.archive_row(&a);
+            let stop = Stop {
+                max_births: m.max_births,
+                target: f64::INFINITY,
+                max_episodes: m.max_episodes.unwrap_or(u64::MAX),
+            };
+            let t = a.run_until(stop, |a| runner.archive_row(a));
+            let detail = MapElitesOutcome {
+                elites: a.elites(),
+                improvements: a.improvements(),
+            };
+            Finish {
+                ranked: a.ranked().into_iter().cloned().collect(),
+                evolved_on: a.instances().to_vec(),
+                termination: t,
+                detail: Detail::MapElites(detail),
+            }
         }
     };
-    let ranked: Vec<Individual> = population.ranked().into_iter().cloned().collect();
-    let evolved_on = population.instances().to_vec();
-    finish(
-        task,
-        setup,
-        protocol,
-        seed,
-        runner,
-        Finish {
-            ranked,
-            evolved_on,
-            termination,
-            detail,
-        },
-    )
+    finish(task, setup, protocol, seed, runner, end)
+}
+
+/// Phase 1, the merge and phase 2 of the island protocol.
+fn island_run<'a, T: Task + ?Sized>(
+    task: &'a T,
+    setup: &'a Setup,
+    islands: &Islands,
+    seed: Seed,
+    runner: &mut Runner,
+) -> (Population<'a, T>, Termination, IslandsOutcome) {
+    let archipelago = phase1(task, setup, islands, seed, runner);
+    let (mut p, detail) = merge(task, setup, islands, seed, archipelago);
+    runner.start(Phase::Phase2, 0, &p);
+    let t = runner.evolve(
+        Phase::Phase2,
+        &mut p,
+        islands.phase2.max_births,
+        islands.phase2.target,
+        islands.phase2.max_episodes,
+    );
+    let detail = IslandsOutcome {
+        phase2_births: p.births(),
+        ..detail
+    };
+    (p, t, detail)
+}
+
+/// The adaptive protocol's probe (see [`Adaptive`]).
+fn probe<T: Task + ?Sized>(task: &T, setup: &Setup, a: &Adaptive, seed: Seed) -> Probe {
+    let all: Vec<usize> = (0..task.instances()).collect();
+    let members: Vec<Chromosome> = (0..a.probe as u64)
+        .map(|j| {
+            let mut rng = seed.path(&[PROBE, j, 0]).rng();
+            Chromosome::random(setup.network, &setup.ea, 0, &mut rng).expect(VALIDATED)
+        })
+        .collect();
+    let mut trials: Vec<Evaluation> = (0..a.probe as u64)
+        .map(|j| Evaluation::new(seed.path(&[PROBE, j, 1]), &all))
+        .collect();
+    let mut batch: Vec<_> = members
+        .iter()
+        .map(Chromosome::genome)
+        .zip(trials.iter_mut())
+        .collect();
+    let episodes = top_up(task, &mut batch, 1);
+    let ratings: Vec<f64> = (0..all.len())
+        .map(|k| {
+            let mut on: Vec<f64> = trials
+                .iter()
+                .map(|e| {
+                    e.per_instance()
+                        .nth(k)
+                        .map_or(f64::NEG_INFINITY, |f| f.mean)
+                })
+                .collect();
+            on.sort_by(|x, y| y.total_cmp(x));
+            on[..a.probe_top].iter().sum::<f64>() / a.probe_top as f64
+        })
+        .collect();
+    let mut order: Vec<usize> = all.clone();
+    order.sort_by(|&x, &y| ratings[x].total_cmp(&ratings[y]));
+    order.truncate(a.hard);
+    Probe {
+        ratings,
+        chosen: order,
+        episodes,
+    }
 }
 
 /// The end of a run's evolution: its final members, the fittest first by the EA's estimate.
@@ -1193,6 +1454,7 @@ fn merge<'a, T: Task + ?Sized>(
         merged,
         phase2_births: 0,
         check_episodes,
+        probe: None,
     };
     (population, detail)
 }
@@ -1697,6 +1959,109 @@ mod tests {
         let one = run(1, 10);
         assert_eq!(one, run(4, 10));
         assert_ne!(one, run(1, 11));
+    }
+
+    fn map_elites(max_episodes: Option<u64>) -> Protocol {
+        Protocol::MapElites(MapElites {
+            positions: ALL.to_vec(),
+            initial: 8,
+            max_births: 10_000,
+            max_episodes,
+        })
+    }
+
+    fn with_champion() -> Setup {
+        Setup {
+            champion: Some(Champion {
+                candidates: 10,
+                trials: 2,
+            }),
+            ..setup()
+        }
+    }
+
+    #[test]
+    fn map_elites_runs_to_its_episode_budget_and_its_champion_is_one_of_its_elites() {
+        let p = map_elites(Some(3000));
+        let plan = Plan::new(&with_champion(), &p, 4, "").unwrap();
+        let go = |threads| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| run(&Synthetic, &plan, Seed::new(4), &mut |_| {}).unwrap())
+        };
+        let o = go(1);
+        assert_eq!(o, go(4), "the same for any thread count");
+        assert_eq!(o.termination, Termination::EpisodeBudget);
+        assert!(o.episodes >= 3000 && o.history[o.history.len() - 2].episodes < 3000);
+        let Detail::MapElites(d) = &o.detail else {
+            panic!("a MAP-Elites outcome")
+        };
+        assert_eq!(d.elites.iter().map(|e| e.instance).collect::<Vec<_>>(), ALL);
+        assert!(d.improvements > 0 && o.births > d.improvements);
+        let c = o.champion.as_ref().unwrap();
+        assert_eq!((c.candidates.len(), c.episodes), (4, 4 * 4 * 2));
+        // The champion is an elite: evaluated by the EA on one position alone.
+        assert_eq!(o.best.evaluation().instances().count(), 1);
+        assert!(o.history.iter().all(|r| r.phase == Phase::MapElites));
+        // Without a champion rule an archive has no champion to name.
+        let err = Plan::new(&setup(), &p, 4, "arms.me.")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.starts_with("arms.me.protocol = map_elites: needs"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn adaptive_islands_find_the_hard_instances_and_count_the_probe() {
+        let mut phase2 = islands(6, 10, f64::INFINITY, 0.0).phase2;
+        phase2.max_births = 20;
+        let a = Protocol::Adaptive(Adaptive {
+            probe: 40,
+            probe_top: 5,
+            hard: 2,
+            size: 10,
+            max_births: 15,
+            target: f64::INFINITY,
+            merge_best: 5,
+            phase2,
+        });
+        let o = run_quietly(&a, 6);
+        let Detail::Islands(d) = &o.detail else {
+            panic!("an island outcome")
+        };
+        let probe = d.probe.as_ref().expect("a probe");
+        // Instances 2 and 3 are the synthetic task's hard ones (an obstacle to turn from).
+        let mut chosen = probe.chosen.clone();
+        chosen.sort_unstable();
+        assert_eq!(chosen, [2, 3], "{probe:?}");
+        assert!(probe.ratings[2].max(probe.ratings[3]) < probe.ratings[0].min(probe.ratings[1]));
+        assert_eq!(probe.episodes, 40 * 4);
+        assert_eq!(d.islands.len(), 2);
+        for (island, &k) in d.islands.iter().zip(&probe.chosen) {
+            assert_eq!(island.positions, [k]);
+        }
+        let phase1: u64 = d.islands.iter().map(|i| i.episodes).sum();
+        let phase2 = o.history.iter().find(|r| r.phase == Phase::Phase2).unwrap();
+        assert!(
+            phase2.episodes > phase1 + probe.episodes,
+            "the probe and merge count too"
+        );
+        assert_eq!(o.gene_share.len(), 2);
+        let bad = Protocol::Adaptive(Adaptive {
+            hard: 5,
+            ..match a {
+                Protocol::Adaptive(a) => a,
+                _ => unreachable!(),
+            }
+        });
+        let err = Plan::new(&setup(), &bad, 4, "arms.a.")
+            .unwrap_err()
+            .to_string();
+        assert_eq!(err, "arms.a.hard = 5: must be 1 to the task's 4 positions");
     }
 
     #[test]

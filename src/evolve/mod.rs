@@ -8,6 +8,8 @@
 //! - [`population`]: a population you can step one birth at a time: tournament selection,
 //!   one operator per birth, crowding replacement with elitism, and a driver loop ending with
 //!   a [`Termination`].
+//! - [`map_elites`]: multi-task MAP-Elites, an archive of one elite per instance.
+//! - [`selection`]: parent selection, the paper's tournament and instance-aware methods.
 //! - [`synthetic`]: a cheap task with easy and hard instances, for tests and benchmarks.
 //!
 //! Every random draw comes from a [`Seed`] derived from the population's
@@ -16,6 +18,7 @@
 //! of threads.
 
 pub mod fitness;
+pub mod map_elites;
 pub mod operators;
 pub mod population;
 pub mod selection;

@@ -53,6 +53,19 @@ impl Individual {
         }
     }
 
+    /// An individual with its evaluation (trials may be run on it later).
+    pub(crate) fn evaluated(chromosome: Chromosome, evaluation: Evaluation) -> Self {
+        Individual {
+            chromosome,
+            evaluation,
+        }
+    }
+
+    /// Its genome, and its evaluation to run trials on.
+    pub(crate) fn parts_mut(&mut self) -> (&Genome, &mut Evaluation) {
+        (self.chromosome.genome(), &mut self.evaluation)
+    }
+
     pub fn chromosome(&self) -> &Chromosome {
         &self.chromosome
     }
@@ -259,10 +272,8 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
         seed: Seed,
         arrivals: u64,
     ) -> Self {
-        let mut batch: Vec<(&Genome, &mut Evaluation)> = members
-            .iter_mut()
-            .map(|m| (m.chromosome.genome(), &mut m.evaluation))
-            .collect();
+        let mut batch: Vec<(&Genome, &mut Evaluation)> =
+            members.iter_mut().map(Individual::parts_mut).collect();
         let episodes = fitness::evaluate(task, params, &mut batch);
         let mut population = Population {
             task,
@@ -363,10 +374,8 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
                 }
             })
             .collect();
-        let mut batch: Vec<(&Genome, &mut Evaluation)> = children
-            .iter_mut()
-            .map(|c| (c.chromosome.genome(), &mut c.evaluation))
-            .collect();
+        let mut batch: Vec<(&Genome, &mut Evaluation)> =
+            children.iter_mut().map(Individual::parts_mut).collect();
         self.episodes += fitness::evaluate(self.task, self.params, &mut batch);
         let pick = fittest(&children, 0..children.len()).unwrap_or(0);
         Offspring {
@@ -519,7 +528,7 @@ fn cases(params: &EaParams, instances: &[usize], sample: Seed) -> Vec<usize> {
 }
 
 /// The instances sorted, or why they cannot be used.
-fn checked_instances<T: Task + ?Sized>(
+pub(super) fn checked_instances<T: Task + ?Sized>(
     task: &T,
     instances: &[usize],
 ) -> Result<Vec<usize>, PopulationError> {

@@ -465,7 +465,9 @@ mod tests {
                     i.target = f64::INFINITY;
                     i.phase2.target = f64::INFINITY;
                 }
-                Protocol::Seeded(_) => unreachable!("table1 has no seeded arm"),
+                Protocol::Seeded(_) | Protocol::MapElites(_) | Protocol::Adaptive(_) => {
+                    unreachable!("table1 has standard and island arms")
+                }
             }
             p
         };

@@ -3,7 +3,9 @@
 
 use crate::controller::{ControllerFile, Origin, PositionFitness};
 use crate::evolve::{Evaluation, InstanceFitness, Termination};
-use crate::protocol::{ChampionOutcome, Detail, MergedMember, Outcome, Protocol};
+use crate::protocol::{
+    ChampionOutcome, Detail, MapElitesOutcome, MergedMember, Outcome, Probe, Protocol,
+};
 use serde::{Deserialize, Serialize};
 
 /// The `format` field of every run record.
@@ -54,6 +56,9 @@ pub struct RunRecord {
     /// The seeded protocol's seed.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub seeded: Option<SeededRecord>,
+    /// A MAP-Elites run's elites at the end.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub map_elites: Option<MapElitesOutcome>,
     /// How the champion was chosen, when the experiment has a champion rule; its episodes
     /// come on top of evolution's.
     #[serde(skip_serializing_if = "Option::is_none", default)]
@@ -98,6 +103,9 @@ pub struct IslandsRecord {
     /// Episodes of the merge's check (see [`crate::protocol::MERGE_CHECK_TRIALS`]), apart
     /// from the run's.
     pub check_episodes: u64,
+    /// The adaptive protocol's probe: its ratings and the positions it gave islands.
+    #[serde(skip_serializing_if = "Option::is_none", default)]
+    pub probe: Option<Probe>,
 }
 
 /// One island at the end of phase 1.
@@ -190,8 +198,8 @@ impl RunRecord {
     /// The record of run `id`, whose companion files hold `files`.
     pub fn new(id: RunId, protocol: &Protocol, o: &Outcome, files: Companions) -> Self {
         let sources: Vec<String> = match protocol {
-            Protocol::Standard(_) => vec!["all".into()],
-            Protocol::Islands(p) => (0..p.islands.len())
+            Protocol::Standard(_) | Protocol::MapElites(_) => vec!["all".into()],
+            Protocol::Islands(_) | Protocol::Adaptive(_) => (0..protocol.sources())
                 .map(|i| format!("island {i}"))
                 .collect(),
             Protocol::Seeded(_) => vec!["seed".into(), "random".into()],
@@ -256,6 +264,7 @@ impl RunRecord {
                     merged,
                     phase2_births: d.phase2_births,
                     check_episodes: d.check_episodes,
+                    probe: d.probe.clone(),
                 };
                 (Some(record), None)
             }
@@ -292,6 +301,10 @@ impl RunRecord {
             gene_sources,
             islands,
             seeded,
+            map_elites: match &o.detail {
+                Detail::MapElites(d) => Some(d.clone()),
+                _ => None,
+            },
             champion: o.champion.clone(),
             files,
         }
@@ -365,8 +378,12 @@ impl RunRecord {
         known(self.evolved_on.iter().copied(), "evolved_on")?;
         match (protocol, &self.islands, &self.seeded) {
             (Protocol::Standard(_), None, None) => Ok(()),
-            (Protocol::Islands(p), Some(i), None) => {
-                let n = p.islands.len();
+            (Protocol::MapElites(_), None, None) if self.map_elites.is_some() => Ok(()),
+            (Protocol::Adaptive(_), Some(i), None) if i.probe.is_none() => {
+                Err("it has no probe, as an adaptive run has".into())
+            }
+            (Protocol::Islands(_) | Protocol::Adaptive(_), Some(i), None) => {
+                let n = protocol.sources();
                 if i.islands.len() != n || i.islands.iter().enumerate().any(|(k, r)| r.island != k)
                 {
                     return Err(format!("its islands are not the {n} of the arm, in order"));

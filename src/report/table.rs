@@ -275,6 +275,37 @@ fn positions(p: &[usize]) -> String {
     items.join(", ")
 }
 
+/// What the probes of an adaptive arm found: per position, its mean rating over the runs
+/// and how often it was given an island.
+fn probe_markdown(arm: &ArmResults) -> String {
+    let probes: Vec<_> = arm
+        .records
+        .iter()
+        .filter_map(|r| r.islands.as_ref()?.probe.as_ref())
+        .collect();
+    let n = probes.first().map_or(0, |p| p.ratings.len());
+    let mut s = format!(
+        "## {}: the positions its probe found hard\n\n         {} runs. A position's rating: the mean fitness there of the probe's best; the lowest          rated get islands.\n\n| | {} |\n|---|{}\n",
+        arm.name,
+        probes.len(),
+        (0..n)
+            .map(|k| k.to_string())
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(n)
+    );
+    let rating = |k: usize| mean(&probes.iter().map(|p| p.ratings[k]).collect::<Vec<_>>());
+    let chosen = |k: usize| probes.iter().filter(|p| p.chosen.contains(&k)).count();
+    let row = |cells: Vec<String>| cells.join(" | ");
+    let _ = writeln!(
+        s,
+        "| mean rating | {} |\n| runs with an island | {} |",
+        row((0..n).map(|k| decimals(rating(k), 1)).collect()),
+        row((0..n).map(|k| chosen(k).to_string()).collect())
+    );
+    s
+}
+
 /// Which islands top the merged population, and whose genes fill the final population, over
 /// the runs of an island arm.
 pub fn origins_markdown(arm: &ArmResults) -> String {
@@ -555,7 +586,8 @@ pub fn report_markdown(results: &Results) -> String {
         let part = match a.arm.protocol {
             Protocol::Islands(_) => origins_markdown(a) + "\n" + &checked_d_markdown(a),
             Protocol::Seeded(_) => seeded_markdown(a),
-            Protocol::Standard(_) => continue,
+            Protocol::Adaptive(_) => probe_markdown(a),
+            Protocol::Standard(_) | Protocol::MapElites(_) => continue,
         };
         s.push('\n');
         s.push_str(&part);
@@ -749,6 +781,7 @@ mod tests {
             gene_sources: vec![],
             islands: None,
             seeded: None,
+            map_elites: None,
             champion: None,
             files: crate::experiment::record::Companions {
                 history: String::new(),
@@ -795,6 +828,7 @@ mod tests {
             merged,
             phase2_births: 3,
             check_episodes: 700,
+            probe: None,
         });
         r.gene_sources = (0..9)
             .map(|k| GeneSource {
