@@ -331,6 +331,32 @@ mod tests {
     const SEEDED: &str = include_str!("../../experiments/seeded.toml");
     const NO_TARGET: &str = include_str!("../../experiments/table1-no-target.toml");
     const SEEDING: &str = include_str!("../../experiments/seeding.toml");
+    const COMPARE: &str = include_str!("../../experiments/compare.toml");
+
+    #[test]
+    fn the_comparison_gives_every_arm_the_same_episodes_no_target_and_the_papers_ea() {
+        let e = Experiment::parse("compare.toml", COMPARE).unwrap();
+        assert_eq!(e.arms().len(), 9);
+        assert!(e.setup().champion.is_some());
+        for (name, arm, plan) in e.plans() {
+            assert_eq!(arm.runs, 30, "{name}");
+            let (budget, targets) = match &arm.protocol {
+                Protocol::Standard(s) => (s.max_episodes, vec![s.target]),
+                Protocol::Islands(i) => (i.phase2.max_episodes, vec![i.target, i.phase2.target]),
+                Protocol::Adaptive(a) => (a.phase2.max_episodes, vec![a.target, a.phase2.target]),
+                Protocol::MapElites(m) => (m.max_episodes, vec![]),
+                Protocol::Seeded(_) => panic!("{name}: no seeded arm"),
+            };
+            assert_eq!(budget, Some(120_000), "{name}");
+            assert!(targets.iter().all(|t| *t == f64::INFINITY), "{name}");
+            // Only the selection differs from the paper's EA.
+            let ea = EaParams {
+                selection: crate::evolve::Selection::Tournament,
+                ..plan.setup().ea.clone()
+            };
+            assert_eq!(ea, EaParams::default(), "{name}");
+        }
+    }
 
     /// Table 1 with a champion rule and a third arm whose EA selects by lexicase, with `extra`
     /// lines in that arm's `[ea]`.

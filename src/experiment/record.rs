@@ -11,7 +11,9 @@ use serde::{Deserialize, Serialize};
 /// The `format` field of every run record.
 pub const FORMAT: &str = "islands-run";
 /// The version of the record format this build writes and reads. (2: the digests of the
-/// companion files; 3: the merge's check with at least 10 trials a position.)
+/// companion files; 3: the merge's check with at least 10 trials a position, and, optional
+/// and absent from the paper's protocols' records, the champion rule's choice, a MAP-Elites
+/// archive's elites and the adaptive protocol's probe.)
 pub const VERSION: u32 = 3;
 
 /// The header of every history file.

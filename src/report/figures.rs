@@ -1,8 +1,11 @@
 //! The figures of a results directory: `figure3.svg`, the nine starting positions with the
 //! trajectories of a typical run's best controller (the paper's Figure 3), and
-//! `fitness.svg`, the best fitness against births of every run, one panel per arm.
+//! `fitness.svg`, the best fitness against births of every run, one panel per arm. With
+//! several arms, also `episodes.svg`, each arm's median and quartiles of the best fitness
+//! against the run's episodes, all arms on one axis, and `final.svg`, every run's final
+//! fitness, arm by arm.
 
-use super::chart::{Curves, fitness_svg};
+use super::chart::{Band, Curves, band_svg, fitness_svg, quantile, strip_svg};
 use super::figure::{Panel, trajectories_svg};
 use super::table::ReportError;
 use crate::controller::ControllerFile;
@@ -19,6 +22,11 @@ use std::path::Path;
 /// The file names of the figures.
 pub const FIGURE3: &str = "figure3.svg";
 pub const FITNESS: &str = "fitness.svg";
+pub const EPISODES: &str = "episodes.svg";
+pub const FINAL: &str = "final.svg";
+
+/// Points of an arm's band against episodes. [default]
+const BAND_POINTS: usize = 100;
 
 /// Both figures of the results in `dir`, by file name (Figure 3 only when a run has a
 /// controller to draw).
@@ -27,19 +35,100 @@ pub fn figures(dir: &Path, results: &Results) -> Result<Vec<(&'static str, Strin
     if let Some(svg) = figure3(dir, results)? {
         made.push((FIGURE3, svg));
     }
-    let panels = results
+    let arms: Vec<&ArmResults> = results
         .arms
         .iter()
         .filter(|a| !a.records.is_empty())
-        .map(|a| curves(dir, a))
+        .collect();
+    let histories = arms
+        .iter()
+        .map(|a| {
+            a.records
+                .iter()
+                .map(|r| history(&history_path(dir, &a.name, r.run)))
+                .collect::<Result<Vec<_>, _>>()
+        })
         .collect::<Result<Vec<_>, _>>()?;
+    let panels: Vec<Curves> = arms
+        .iter()
+        .zip(&histories)
+        .map(|(a, runs)| Curves {
+            name: format!("{} ({})", a.name, a.records[0].protocol),
+            runs: runs.iter().map(|h| births_curve(h)).collect(),
+        })
+        .collect();
     let svg = fitness_svg(
         "Best fitness against births, every run",
         &panels,
         Some(PAPER_TARGET_FITNESS),
     );
     made.push((FITNESS, svg));
+    if arms.len() >= 2 {
+        let curves: Vec<Vec<Vec<(f64, f64)>>> = histories
+            .iter()
+            .map(|runs| runs.iter().map(|h| episodes_curve(h)).collect())
+            .collect();
+        let end = curves
+            .iter()
+            .flatten()
+            .filter_map(|c| c.last().map(|p| p.0))
+            .fold(0.0, f64::max);
+        let bands: Vec<Band> = arms
+            .iter()
+            .zip(&curves)
+            .map(|(a, runs)| Band {
+                name: a.name.clone(),
+                points: band(runs, end),
+            })
+            .collect();
+        made.push((
+            EPISODES,
+            band_svg(
+                "Best fitness against episodes: median and quartiles over runs",
+                "episodes",
+                &bands,
+            ),
+        ));
+        let finals: Vec<(String, Vec<f64>)> = arms
+            .iter()
+            .map(|a| {
+                let values = a.records.iter().map(|r| r.final_fitness).collect();
+                (a.name.clone(), values)
+            })
+            .collect();
+        made.push((
+            FINAL,
+            strip_svg(
+                "Final fitness of every run (fresh trials), median barred",
+                "final fitness",
+                &finals,
+            ),
+        ));
+    }
     Ok(made)
+}
+
+/// The quartiles and median over `runs` (each a curve of (episodes, best fitness), episodes
+/// increasing) at `BAND_POINTS` points from 0 to `end`: a run's value at x is its latest
+/// point at or before x (a finished run keeps its last); x where some run has no point yet
+/// is left out.
+fn band(runs: &[Vec<(f64, f64)>], end: f64) -> Vec<(f64, f64, f64, f64)> {
+    (0..=BAND_POINTS)
+        .filter_map(|i| {
+            let x = end * i as f64 / BAND_POINTS as f64;
+            let mut at: Vec<f64> = runs
+                .iter()
+                .map(|c| c.iter().take_while(|p| p.0 <= x).last().map(|p| p.1))
+                .collect::<Option<Vec<f64>>>()?;
+            at.sort_by(f64::total_cmp);
+            Some((
+                x,
+                quantile(&at, 0.25)?,
+                quantile(&at, 0.5)?,
+                quantile(&at, 0.75)?,
+            ))
+        })
+        .collect()
 }
 
 /// The arm Figure 3 shows: the standard protocol's if there is one (the paper's figure shows
@@ -74,23 +163,17 @@ fn figure3(dir: &Path, results: &Results) -> Result<Option<String>, ReportError>
     Ok(Some(trajectories_svg(world, &title, &panels)))
 }
 
-/// One arm's curves: for every run, the best fitness of its last phase's population against
-/// the run's births. Births of earlier phases (islands, the seed's population) come first,
-/// so an island run's phase 2 starts at the births its islands made.
-fn curves(dir: &Path, arm: &ArmResults) -> Result<Curves, ReportError> {
-    let runs = arm
-        .records
-        .iter()
-        .map(|r| history(&history_path(dir, &arm.name, r.run)))
-        .collect::<Result<Vec<_>, _>>()?;
-    Ok(Curves {
-        name: format!("{} ({})", arm.name, arm.records[0].protocol),
-        runs,
-    })
+/// One row of a history file.
+struct HistoryRow {
+    phase: String,
+    population: u64,
+    births: f64,
+    episodes: f64,
+    best: f64,
 }
 
-/// The curve of one history file.
-fn history(path: &Path) -> Result<Vec<(f64, f64)>, ReportError> {
+/// The rows of one history file, at least one.
+fn history(path: &Path) -> Result<Vec<HistoryRow>, ReportError> {
     let text = read_text(path)?;
     let malformed = |line: usize, message: String| ReportError::Malformed {
         path: path.display().to_string(),
@@ -100,7 +183,7 @@ fn history(path: &Path) -> Result<Vec<(f64, f64)>, ReportError> {
     let mut rows = Vec::new();
     for (n, line) in text.lines().enumerate().skip(1) {
         let f: Vec<&str> = line.split(',').collect();
-        let [phase, population, births, _, best, _] = f[..] else {
+        let [phase, population, births, episodes, best, _] = f[..] else {
             return Err(malformed(
                 n + 1,
                 format!("expected 6 fields, found {}", f.len()),
@@ -110,32 +193,29 @@ fn history(path: &Path) -> Result<Vec<(f64, f64)>, ReportError> {
             v.parse::<f64>()
                 .map_err(|_| malformed(n + 1, format!("{what} = {v:?}: not a number")))
         };
-        rows.push((
-            phase.to_owned(),
-            number(population, "population")?,
-            number(births, "births")?,
-            number(best, "best_fitness")?,
-        ));
+        rows.push(HistoryRow {
+            phase: phase.to_owned(),
+            population: number(population, "population")? as u64,
+            births: number(births, "births")?,
+            episodes: number(episodes, "episodes")?,
+            best: number(best, "best_fitness")?,
+        });
     }
-    let Some(last) = rows.last().map(|r| r.0.clone()) else {
+    if rows.is_empty() {
         return Err(malformed(1, "no rows".to_owned()));
-    };
-    // The births each earlier population made: its largest count.
-    let mut earlier: BTreeMap<(String, u64), f64> = BTreeMap::new();
-    for (phase, population, births, _) in rows.iter().filter(|r| r.0 != last) {
-        let e = earlier
-            .entry((phase.clone(), *population as u64))
-            .or_default();
-        *e = e.max(*births);
     }
-    let offset: f64 = earlier.values().sum();
-    let curve: Vec<(f64, f64)> = rows
-        .into_iter()
-        .filter(|r| r.0 == last)
-        .map(|(_, _, births, best)| (offset + births, best))
-        .collect();
-    // Of each stretch of equal fitness, its first and last point draw the same steps.
-    Ok(curve
+    Ok(rows)
+}
+
+/// The rows of a run's last phase (the population whose best is the run's).
+fn last_phase(rows: &[HistoryRow]) -> impl Iterator<Item = &HistoryRow> {
+    let last = rows.last().map(|r| r.phase.as_str()).unwrap_or_default();
+    rows.iter().filter(move |r| r.phase == last)
+}
+
+/// Of each stretch of equal fitness, its first and last point draw the same steps.
+fn thinned(curve: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    curve
         .iter()
         .enumerate()
         .filter(|&(k, p)| {
@@ -143,7 +223,32 @@ fn history(path: &Path) -> Result<Vec<(f64, f64)>, ReportError> {
             !(k > 0 && same(curve.get(k - 1)) && same(curve.get(k + 1)))
         })
         .map(|(_, &p)| p)
-        .collect())
+        .collect()
+}
+
+/// A run's curve against births: the best fitness of its last phase's population against
+/// the run's births. Births of earlier phases (islands, the seed's population) come first,
+/// so an island run's phase 2 starts at the births its islands made.
+fn births_curve(rows: &[HistoryRow]) -> Vec<(f64, f64)> {
+    let last = rows.last().map(|r| r.phase.as_str()).unwrap_or_default();
+    // The births each earlier population made: its largest count.
+    let mut earlier: BTreeMap<(&str, u64), f64> = BTreeMap::new();
+    for r in rows.iter().filter(|r| r.phase != last) {
+        let e = earlier.entry((&r.phase, r.population)).or_default();
+        *e = e.max(r.births);
+    }
+    let offset: f64 = earlier.values().sum();
+    thinned(
+        last_phase(rows)
+            .map(|r| (offset + r.births, r.best))
+            .collect(),
+    )
+}
+
+/// A run's curve against episodes: the best fitness of its last phase's population against
+/// the run's episodes (every phase's).
+fn episodes_curve(rows: &[HistoryRow]) -> Vec<(f64, f64)> {
+    thinned(last_phase(rows).map(|r| (r.episodes, r.best)).collect())
 }
 
 #[cfg(test)]
@@ -161,11 +266,27 @@ mod tests {
         std::fs::write(&p, csv).unwrap();
         // Phase 2 starts after the islands' 3 + 2 births; the middle of a flat stretch goes.
         let want = [(5.0, 9.0), (6.0, 10.0), (8.0, 10.0), (9.0, 12.0)];
-        assert_eq!(history(&p).unwrap(), want);
+        assert_eq!(births_curve(&history(&p).unwrap()), want);
+        let by_episodes = [(50.0, 9.0), (60.0, 10.0), (80.0, 10.0), (90.0, 12.0)];
+        assert_eq!(episodes_curve(&history(&p).unwrap()), by_episodes);
         std::fs::write(&p, "header\nstandard,0,x,1,2,3\n").unwrap();
-        let e = history(&p).unwrap_err().to_string();
+        let e = history(&p).err().unwrap().to_string();
         assert!(e.contains("h.csv: line 2: births = \"x\""), "{e}");
         std::fs::write(&p, "header\nstandard,0,1\n").unwrap();
-        assert!(history(&p).unwrap_err().to_string().contains("6 fields"));
+        assert!(history(&p).err().unwrap().to_string().contains("6 fields"));
+    }
+
+    #[test]
+    fn a_band_holds_each_runs_latest_value_and_starts_when_every_run_has_one() {
+        let runs = vec![
+            vec![(0.0, 1.0), (50.0, 3.0)],
+            vec![(20.0, 2.0), (60.0, 4.0), (90.0, 8.0)],
+            vec![(10.0, 5.0)],
+        ];
+        let b = band(&runs, 100.0);
+        // From x = 20 every run has a value; at 100 they are 3, 8 and 5.
+        assert_eq!(b[0], (20.0, 1.5, 2.0, 3.5));
+        assert_eq!(b.len(), 81);
+        assert_eq!(*b.last().unwrap(), (100.0, 4.0, 5.0, 6.5));
     }
 }

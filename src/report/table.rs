@@ -285,7 +285,8 @@ fn probe_markdown(arm: &ArmResults) -> String {
         .collect();
     let n = probes.first().map_or(0, |p| p.ratings.len());
     let mut s = format!(
-        "## {}: the positions its probe found hard\n\n         {} runs. A position's rating: the mean fitness there of the probe's best; the lowest          rated get islands.\n\n| | {} |\n|---|{}\n",
+        "## {}: the positions its probe found hard\n\n{} runs. A position's rating: the mean \
+         fitness there of the probe's best; the lowest rated get islands.\n\n| | {} |\n|---|{}\n",
         arm.name,
         probes.len(),
         (0..n)
@@ -431,30 +432,80 @@ fn seeded_markdown(arm: &ArmResults) -> String {
 /// Every arm's final overall fitness, births and episodes.
 fn arms_markdown(results: &Results) -> String {
     let mut s = String::from(
-        "## All arms\n\n| arm | protocol | runs | overall fitness, mean | sd | births, mean | episodes, mean |\n|---|---|---|---|---|---|---|\n",
+        "## All arms\n\nWhat each arm's runs spent, on average: births and episodes of \
+         evolution, the champion rule's episodes (if the experiment has one) and the final \
+         evaluation's.\n\n\
+         | arm | protocol | runs | overall fitness, mean | sd | births, mean | episodes, mean \
+         | champion episodes | final episodes |\n|---|---|---|---|---|---|---|---|---|\n",
     );
     for a in &results.arms {
-        let overall: Vec<f64> = a.records.iter().map(|r| r.final_fitness).collect();
-        let births: Vec<f64> = a.records.iter().map(|r| r.births as f64).collect();
-        let episodes: Vec<f64> = a.records.iter().map(|r| r.episodes as f64).collect();
+        let of = |f: fn(&RunRecord) -> f64| a.records.iter().map(f).collect::<Vec<f64>>();
         let one = decimals;
         let runs = if a.missing.is_empty() {
             a.records.len().to_string()
         } else {
             format!("{} of {}", a.records.len(), a.arm.runs)
         };
+        let champion = of(|r| r.champion.as_ref().map_or(0.0, |c| c.episodes as f64));
         let _ = writeln!(
             s,
-            "| {} | {} | {runs} | {} | {} | {} | {} |",
+            "| {} | {} | {runs} | {} | {} | {} | {} | {} | {} |",
             a.name,
             a.arm.protocol.name(),
-            one(mean(&overall), 1),
-            one(sd(&overall), 1),
-            one(mean(&births), 0),
-            one(mean(&episodes), 0)
+            one(mean(&of(|r| r.final_fitness)), 1),
+            one(sd(&of(|r| r.final_fitness)), 1),
+            one(mean(&of(|r| r.births as f64)), 0),
+            one(mean(&of(|r| r.episodes as f64)), 0),
+            one(mean(&champion), 0),
+            one(mean(&of(|r| r.final_episodes as f64)), 0)
         );
     }
     s
+}
+
+/// Every arm's final fitness (fresh trials, as Table 1), per position and overall: the mean
+/// over runs and, below it, the sample sd; for two arms or more.
+pub fn by_arm_markdown(results: &Results) -> Option<String> {
+    let arms: Vec<&ArmResults> = results
+        .arms
+        .iter()
+        .filter(|a| !a.records.is_empty())
+        .collect();
+    if arms.len() < 2 {
+        return None;
+    }
+    let positions = crate::khepera::StartPosition::COUNT;
+    let mut s = format!(
+        "## Final fitness by arm\n\nEach run's champion over fresh trials, per position and \
+         overall: mean over runs (sd).\n\n| arm | runs | {} | overall |\n|---|---|{}---|\n",
+        (0..positions)
+            .map(|k| k.to_string())
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(positions)
+    );
+    let cell = |values: &[f64]| match (mean(values), sd(values)) {
+        (Some(m), Some(d)) => format!("{m:.1} ({d:.1})"),
+        (Some(m), None) => format!("{m:.1}"),
+        _ => String::new(),
+    };
+    for a in arms {
+        let at =
+            |k: usize| -> Vec<f64> { a.records.iter().filter_map(|r| final_at(r, k)).collect() };
+        let overall: Vec<f64> = a.records.iter().map(|r| r.final_fitness).collect();
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} |",
+            a.name,
+            a.records.len(),
+            (0..positions)
+                .map(|k| cell(&at(k)))
+                .collect::<Vec<_>>()
+                .join(" | "),
+            cell(&overall)
+        );
+    }
+    Some(s)
 }
 
 /// Column D two ways, island by island: as Table 1 has it (the merge's re-evaluation: 1
@@ -592,7 +643,10 @@ pub fn report_markdown(results: &Results) -> String {
         s.push('\n');
         s.push_str(&part);
     }
-    if let Some(part) = pairwise_markdown(results) {
+    for part in [by_arm_markdown(results), pairwise_markdown(results)]
+        .into_iter()
+        .flatten()
+    {
         s.push('\n');
         s.push_str(&part);
     }
@@ -976,6 +1030,49 @@ mod tests {
             "{grand} {sd}"
         );
         assert!(bound(5) < 24.0);
+    }
+
+    #[test]
+    fn every_arm_gets_its_final_fitness_per_position_and_its_spend() {
+        let experiment = Experiment::table1();
+        let arm = |name: &str, k: f64| ArmResults {
+            name: name.into(),
+            arm: experiment.arm("standard").unwrap().clone(),
+            missing: vec![],
+            records: [0.0, 10.0]
+                .into_iter()
+                .enumerate()
+                .map(|(run, d)| {
+                    let mut per = [k; 9];
+                    per[4] = k + d;
+                    let mut r = record(name, "standard", run as u32, per);
+                    r.champion = Some(crate::protocol::ChampionOutcome {
+                        trials: 10,
+                        candidates: vec![1.0, 2.0],
+                        chosen: 1,
+                        episodes: 180 * (run as u64 + 1),
+                    });
+                    r
+                })
+                .collect(),
+        };
+        let mut r = results(vec![], vec![]);
+        assert_eq!(by_arm_markdown(&r), None);
+        r.arms = vec![arm("lexicase", 300.0), arm("tournament", 200.0)];
+        let s = by_arm_markdown(&r).unwrap();
+        let row = s.lines().find(|l| l.starts_with("| lexicase |")).unwrap();
+        let cells: Vec<&str> = row.split(" | ").collect();
+        // Position 4: 300 and 310, sd 7.07; overall 300 and 301.1.
+        assert_eq!(cells[1], "2");
+        assert_eq!(cells[2], "300.0 (0.0)");
+        assert_eq!(cells[6], "305.0 (7.1)");
+        assert_eq!(cells[11], "300.6 (0.8) |");
+        let spend = arms_markdown(&r);
+        let row = spend
+            .lines()
+            .find(|l| l.starts_with("| tournament |"))
+            .unwrap();
+        assert!(row.ends_with("| 270 | 900 |"), "{row}");
     }
 
     #[test]

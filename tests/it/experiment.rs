@@ -529,3 +529,78 @@ fn anyhow_like(e: &dyn std::error::Error) -> String {
     }
     s
 }
+
+/// `experiments/compare.toml` cut down to tiny budgets: every method of the comparison, one
+/// run each, 400 episodes (phase 1 and the probe well within them).
+fn tiny_compare() -> Experiment {
+    let text = include_str!("../../experiments/compare.toml")
+        .replace("runs = 30", "runs = 1")
+        .replace("max_episodes = 120000", "max_episodes = 400")
+        .replace("final_trials = 100", "final_trials = 1")
+        .replace(
+            "champion = { candidates = 10, trials = 10 }",
+            "champion = { candidates = 3, trials = 1 }",
+        )
+        .replace("retrials = 10 ", "retrials = 2 ")
+        .replace("best_trials = 100", "best_trials = 2")
+        .replace("max_births = 475", "max_births = 3")
+        .replace("max_births = 1425", "max_births = 3")
+        .replace("population = 90", "population = 6")
+        .replace("size = 25", "size = 4")
+        .replace("size = 45", "size = 6")
+        .replace("merge_best = 10", "merge_best = 2")
+        .replace("merge_best = 30", "merge_best = 3")
+        .replace("initial = 90", "initial = 9")
+        .replace("probe = 90", "probe = 6")
+        .replace("probe_top = 10", "probe_top = 2");
+    Experiment::parse("compare.toml", &text).unwrap()
+}
+
+#[test]
+fn every_method_of_the_comparison_runs_reports_and_is_thread_invariant() {
+    use islands::report::write_report;
+    let compare = tiny_compare();
+    assert_eq!(compare.arms().len(), 9);
+    let one = tempfile::tempdir().unwrap();
+    let four = tempfile::tempdir().unwrap();
+    in_pool(1, || experiment::run(&compare, one.path(), &quiet)).unwrap();
+    in_pool(4, || experiment::run(&compare, four.path(), &quiet)).unwrap();
+    assert_eq!(snapshot(one.path()), snapshot(four.path()));
+    for (name, _) in compare.arms() {
+        let text = std::fs::read_to_string(one.path().join(format!("{name}/run-000.json")));
+        let r: record::RunRecord = serde_json::from_str(&text.unwrap()).unwrap();
+        // The episode budget binds every arm, within a birth; the champion rule is counted.
+        assert_eq!(
+            r.termination,
+            islands::evolve::Termination::EpisodeBudget,
+            "{name}"
+        );
+        assert!(
+            r.episodes >= 400 && r.episodes < 400 + 60,
+            "{name}: {}",
+            r.episodes
+        );
+        let c = r.champion.as_ref().expect("a champion rule");
+        assert!(c.episodes > 0 && c.candidates.len() <= 3, "{name}");
+        assert_eq!(r.map_elites.is_some(), name == "map-elites", "{name}");
+        let probe = r.islands.as_ref().and_then(|i| i.probe.as_ref());
+        assert_eq!(probe.is_some(), name == "adaptive", "{name}");
+    }
+    let markdown = write_report(one.path()).unwrap().markdown;
+    for part in [
+        "## Final fitness by arm",
+        "## Every pair of arms",
+        "on the episode budget",
+        "## adaptive: the positions its probe found hard",
+        "| down-sampled-1 | standard | 1 |",
+    ] {
+        assert!(markdown.contains(part), "{part} in {markdown}");
+    }
+    for figure in ["episodes.svg", "final.svg", "fitness.svg"] {
+        let svg = std::fs::read_to_string(one.path().join(figure)).unwrap();
+        assert!(
+            svg.contains("down-sampled-3") && !svg.contains("NaN"),
+            "{figure}"
+        );
+    }
+}
