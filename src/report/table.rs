@@ -463,6 +463,83 @@ fn arms_markdown(results: &Results) -> String {
     s
 }
 
+/// An arm's runs' final fitness on position `k`, or overall (`None`).
+fn finals(a: &ArmResults, k: Option<usize>) -> Vec<f64> {
+    a.records
+        .iter()
+        .map(|r| match k {
+            Some(k) => final_at(r, k).unwrap_or(f64::NAN),
+            None => r.final_fitness,
+        })
+        .collect()
+}
+
+/// The island arm against every other arm, position by position and overall: A12 (the
+/// probability that an island run beats a run of the other arm) and a two-sided
+/// Mann-Whitney U test, Holm-corrected over every cell of the table; for an island arm
+/// beside two other arms or more.
+pub fn islands_against_markdown(results: &Results) -> Option<String> {
+    let islands = pick(results, "islands")?;
+    let others: Vec<&ArmResults> = results
+        .arms
+        .iter()
+        .filter(|a| a.name != islands.name && !a.records.is_empty())
+        .collect();
+    if others.len() < 2 {
+        return None;
+    }
+    let cells: Vec<Option<usize>> = (0..PAPER_POSITIONS.len()).map(Some).chain([None]).collect();
+    let tests: Vec<Vec<Option<(f64, f64)>>> = others
+        .iter()
+        .map(|o| {
+            cells
+                .iter()
+                .map(|&k| {
+                    let (x, y) = (finals(islands, k), finals(o, k));
+                    Some((mann_whitney(&x, &y)?.p, vargha_delaney(&x, &y)?))
+                })
+                .collect()
+        })
+        .collect();
+    let ps: Vec<f64> = tests.iter().flatten().flatten().map(|t| t.0).collect();
+    let mut corrected = holm(&ps).into_iter();
+    let mut s = format!(
+        "## Islands against every other arm\n\nArm `{}` against each arm, per position and \
+         overall: A12, the probability that an island run's final fitness beats the other \
+         arm's (below 0.5: the other arm does better), from {} runs of each; * where a \
+         two-sided Mann-Whitney U test is significant at 0.05 after Holm's correction over \
+         all {} cells.\n\n| against | {} | overall |\n|---|{}---|\n",
+        islands.name,
+        islands.records.len(),
+        ps.len(),
+        (0..PAPER_POSITIONS.len())
+            .map(|k| k.to_string())
+            .collect::<Vec<_>>()
+            .join(" | "),
+        "---|".repeat(PAPER_POSITIONS.len())
+    );
+    for (o, row) in others.iter().zip(tests) {
+        let row: Vec<String> = row
+            .into_iter()
+            .map(|t| match t {
+                Some((_, a12)) => {
+                    let p = corrected.next().unwrap_or(1.0);
+                    format!("{a12:.2}{}", if p < 0.05 { "*" } else { "" })
+                }
+                None => String::new(),
+            })
+            .collect();
+        let _ = writeln!(
+            s,
+            "| {} ({}) | {} |",
+            o.name,
+            o.records.len(),
+            row.join(" | ")
+        );
+    }
+    Some(s)
+}
+
 /// Every arm's final fitness (fresh trials, as Table 1), per position and overall: the mean
 /// over runs and, below it, the sample sd; for two arms or more.
 pub fn by_arm_markdown(results: &Results) -> Option<String> {
@@ -643,9 +720,13 @@ pub fn report_markdown(results: &Results) -> String {
         s.push('\n');
         s.push_str(&part);
     }
-    for part in [by_arm_markdown(results), pairwise_markdown(results)]
-        .into_iter()
-        .flatten()
+    for part in [
+        by_arm_markdown(results),
+        islands_against_markdown(results),
+        pairwise_markdown(results),
+    ]
+    .into_iter()
+    .flatten()
     {
         s.push('\n');
         s.push_str(&part);
@@ -663,15 +744,7 @@ pub fn report_markdown(results: &Results) -> String {
 /// without both protocols' runs.
 pub fn comparison_markdown(results: &Results) -> Option<String> {
     let (standard, islands) = (pick(results, "standard")?, pick(results, "islands")?);
-    let at = |a: &ArmResults, k: Option<usize>| -> Vec<f64> {
-        a.records
-            .iter()
-            .map(|r| match k {
-                Some(k) => final_at(r, k).unwrap_or(f64::NAN),
-                None => r.final_fitness,
-            })
-            .collect()
-    };
+    let at = finals;
     let mut s = format!(
         "## Islands against standard\n\nArm `{}` ({} runs) against arm `{}` ({} runs), per \
          position and overall: the runs' final fitness compared by a two-sided Mann-Whitney U \
@@ -1067,12 +1140,46 @@ mod tests {
         assert_eq!(cells[2], "300.0 (0.0)");
         assert_eq!(cells[6], "305.0 (7.1)");
         assert_eq!(cells[11], "300.6 (0.8) |");
+        assert_eq!(islands_against_markdown(&r), None, "no island arm");
         let spend = arms_markdown(&r);
         let row = spend
             .lines()
             .find(|l| l.starts_with("| tournament |"))
             .unwrap();
         assert!(row.ends_with("| 270 | 900 |"), "{row}");
+    }
+
+    #[test]
+    fn the_island_arm_is_set_against_every_other_arm_cell_by_cell() {
+        let experiment = Experiment::table1();
+        let arm = |name: &str, kind: &str, base: f64| ArmResults {
+            name: name.into(),
+            arm: experiment.arm(kind).unwrap().clone(),
+            missing: vec![],
+            records: (0..8)
+                .map(|k| record(name, kind, k, [base + f64::from(k); 9]))
+                .collect(),
+        };
+        let mut r = results(vec![], vec![]);
+        r.arms = vec![
+            arm("islands", "islands", 300.0),
+            arm("worse", "standard", 200.0),
+            arm("same", "standard", 300.0),
+        ];
+        let s = islands_against_markdown(&r).unwrap();
+        assert!(s.contains("all 20 cells"), "{s}");
+        let row = |name: &str| {
+            s.lines()
+                .find(|l| l.starts_with(&format!("| {name} (8) |")))
+                .unwrap()
+                .to_owned()
+        };
+        // Every island run beats every run of `worse`: A12 1, p about 0.0002 even x 20.
+        assert_eq!(row("worse").matches("1.00*").count(), 10, "{s}");
+        assert_eq!(row("same").matches("0.50").count(), 10, "{s}");
+        assert!(!row("same").contains('*'));
+        r.arms.truncate(2);
+        assert_eq!(islands_against_markdown(&r), None, "one other arm");
     }
 
     #[test]
