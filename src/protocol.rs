@@ -29,6 +29,7 @@
 //! protocol has the one source 0.
 
 use crate::evolve::map_elites::Archive;
+use crate::evolve::population::first_max;
 use crate::evolve::{
     Chromosome, EaParams, Evaluation, Individual, InstanceFitness, IslandTag, Population, Stop,
     Task, Termination,
@@ -596,6 +597,22 @@ impl Protocol {
             setup,
             instances,
         };
+        let down_sampled = matches!(
+            setup.ea.selection,
+            crate::evolve::Selection::DownSampledLexicase { .. }
+        );
+        if down_sampled && !matches!(self, Protocol::Standard(_)) {
+            // Islands, merges and seeds evaluate newcomers afresh on every position, which
+            // would undo the sample; an archive evaluates each birth on one position anyway.
+            return Err(ParamError::new(
+                "ea.selection",
+                setup.ea.selection.name(),
+                format!(
+                    "down-sampling is for the standard protocol, not {}",
+                    self.name()
+                ),
+            ));
+        }
         match self {
             Protocol::Standard(e) => check.evolution("", e),
             Protocol::Islands(p) => check.islands(p),
@@ -1197,9 +1214,7 @@ fn choose_champion<T: Task + ?Sized>(
         .collect();
     let episodes = top_up(task, &mut batch, c.trials);
     let fitness: Vec<f64> = fresh.iter().map(Evaluation::fitness).collect();
-    let chosen = (0..fitness.len())
-        .reduce(|best, i| if fitness[i] > fitness[best] { i } else { best })
-        .unwrap_or(0);
+    let chosen = first_max(fitness.iter().copied()).unwrap_or(0);
     let outcome = ChampionOutcome {
         trials: c.trials,
         candidates: fitness,
@@ -2005,6 +2020,20 @@ mod tests {
         // The champion is an elite: evaluated by the EA on one position alone.
         assert_eq!(o.best.evaluation().instances().count(), 1);
         assert!(o.history.iter().all(|r| r.phase == Phase::MapElites));
+        // Down-sampling is for the standard protocol.
+        let ds = Setup {
+            ea: EaParams {
+                selection: crate::evolve::Selection::DownSampledLexicase { cases: 2 },
+                ..EaParams::default()
+            },
+            ..with_champion()
+        };
+        let err = Plan::new(&ds, &p, 4, "").unwrap_err().to_string();
+        assert!(
+            err.contains("for the standard protocol, not map_elites"),
+            "{err}"
+        );
+        assert!(Plan::new(&ds, &standard(10, 5, 325.0), 4, "").is_ok());
         // Without a champion rule an archive has no champion to name.
         let err = Plan::new(&setup(), &p, 4, "arms.me.")
             .unwrap_err()

@@ -10,7 +10,9 @@
 //!   that instance's elite (a random elite while its slot is empty), a crossover's second
 //!   parent any elite drawn uniformly, so that what one instance learnt reaches the others;
 //!   the child (the better of a crossover's two) is evaluated on the drawn instance alone by
-//!   the re-trial rule, and replaces the elite there if it is fitter.
+//!   the re-trial rule, and replaces the elite there if it is fitter, once topped up to the
+//!   EA's `best_trials` (each elite is the best on its instance, and the paper gives its best
+//!   that many trials).
 //!
 //! Elites' fitnesses are each on their own instance and are not comparable with a
 //! generalist's: a run's champion is chosen from the elites by a fresh evaluation on every
@@ -24,7 +26,7 @@
 
 use super::fitness::{self, Evaluation};
 use super::operators::{Chromosome, Operator};
-use super::population::{Individual, PopulationError, Termination};
+use super::population::{Individual, PopulationError, Termination, first_max};
 use super::{EaParams, InstanceFitness, Stop, Task};
 use crate::network::{Genome, Topology};
 use crate::seed::Seed;
@@ -89,11 +91,19 @@ impl<'a, T: Task + ?Sized> Archive<'a, T> {
         Ok(archive)
     }
 
-    /// Puts `individual` in `slot` if it beats the elite there; whether it did.
-    fn offer(&mut self, slot: usize, individual: Individual) -> bool {
-        let better = self.elites[slot]
-            .as_ref()
-            .is_none_or(|e| individual.fitness() > e.fitness());
+    /// Puts `individual` in `slot` if it beats the elite there; whether it did. One that
+    /// would is first topped up to `best_trials`, as the paper's best is, and enters only if
+    /// it still beats the elite: an elite's fitness is a mean over `best_trials` trials.
+    fn offer(&mut self, slot: usize, mut individual: Individual) -> bool {
+        let beats = |elite: &Option<Individual>, i: &Individual| {
+            elite.as_ref().is_none_or(|e| i.fitness() > e.fitness())
+        };
+        if !beats(&self.elites[slot], &individual) {
+            return false;
+        }
+        let mut batch = [individual.parts_mut()];
+        self.episodes += fitness::top_up(self.task, &mut batch, self.params.best_trials);
+        let better = beats(&self.elites[slot], &individual);
         if better {
             self.elites[slot] = Some(individual);
         }
@@ -137,15 +147,7 @@ impl<'a, T: Task + ?Sized> Archive<'a, T> {
         let mut batch: Vec<(&Genome, &mut Evaluation)> =
             children.iter_mut().map(Individual::parts_mut).collect();
         self.episodes += fitness::evaluate(self.task, self.params, &mut batch);
-        let pick = (0..children.len())
-            .reduce(|b, i| {
-                if children[i].fitness() > children[b].fitness() {
-                    i
-                } else {
-                    b
-                }
-            })
-            .unwrap_or(0);
+        let pick = first_max(children.iter().map(Individual::fitness)).unwrap_or(0);
         if self.offer(slot, children.swap_remove(pick)) {
             self.improvements += 1;
         }
@@ -253,11 +255,11 @@ mod tests {
             previous = now;
         }
         assert!(improved > 5, "{improved}");
-        // Each elite is the best of every child evaluated on its task: its fitness there is
-        // its evaluation's, and it was evaluated on that task alone.
+        // Each elite was evaluated on its task alone, with the best's trials.
         for (slot, e) in a.elites.iter().enumerate() {
             let e = e.as_ref().unwrap();
             assert_eq!(e.evaluation().instances().collect::<Vec<_>>(), [slot]);
+            assert_eq!(e.evaluation().min_trials(), params.best_trials);
         }
         // The ranking is by the elites' own fitness.
         let ranked: Vec<f64> = a.ranked().iter().map(|e| e.fitness()).collect();

@@ -18,7 +18,20 @@
 //! - the `a`-th arrival (an individual evaluated afresh on this population's instances, at a
 //!   merge or when inserted from elsewhere): trials from `S/3/a`;
 //! - with down-sampled lexicase, the cases of initial member `i` from `S/4/0/i`, and of the
-//!   `c`-th child made's `j`-th child (1 or 2) from `S/4/1/c/j`.
+//!   `c`-th child made (both children of a crossover) from `S/4/1/c`.
+//!
+//! # Down-sampling
+//!
+//! With down-sampled lexicase, members are evaluated on different cases, and their means
+//! over them do not compare: one sampled on an easy case looks fitter than one sampled on a
+//! hard one. So the population ranks its members (for its best, and [`Population::ranked`])
+//! by their *standing*: the mean over a member's cases of its fitness there less the
+//! population's mean there, plus the mean of those case means \[default\]. For a member
+//! evaluated on every case, its standing is its fitness. The best is then topped up to
+//! `best_trials` on every case, as the paper tops up its best, so the best (elitism, stop
+//! test, history, final champion) is always a fitness on every case. Without down-sampling
+//! every member is evaluated on every case and the standing is the fitness: nothing is
+//! computed.
 //!
 //! Trial `t` on instance `k` of an evaluation with identity `E` is seeded `E/k/t`.
 
@@ -192,6 +205,20 @@ fn fittest(members: &[Individual], candidates: impl Iterator<Item = usize>) -> O
     })
 }
 
+/// The index of the largest of `values`, the first on ties; `None` if there are none.
+pub(crate) fn first_max(values: impl Iterator<Item = f64>) -> Option<usize> {
+    values
+        .enumerate()
+        .reduce(|best, v| {
+            if v.1.total_cmp(&best.1).is_gt() {
+                v
+            } else {
+                best
+            }
+        })
+        .map(|(i, _)| i)
+}
+
 impl<'a, T: Task + ?Sized> Population<'a, T> {
     /// `size` random individuals, evaluated on `instances`, their genes tagged `tag`.
     pub fn random(
@@ -296,17 +323,33 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
     /// Ends: each round tops up a different member, and a topped-up member stays so.
     fn settle_best(&mut self) {
         loop {
-            let Some(best) = fittest(&self.members, 0..self.members.len()) else {
+            let standing = self.standing();
+            let best = match &standing {
+                Some(s) => first_max(s.iter().copied()),
+                None => fittest(&self.members, 0..self.members.len()),
+            };
+            let Some(best) = best else {
                 return;
             };
             self.best = best;
             let m = &mut self.members[best];
-            if m.evaluation.min_trials() >= self.params.best_trials {
+            let everywhere = m.evaluation.covers(&self.instances);
+            if everywhere && m.evaluation.min_trials() >= self.params.best_trials {
                 return;
+            }
+            if !everywhere {
+                m.evaluation.widen(&self.instances);
             }
             let mut batch = [(m.chromosome.genome(), &mut m.evaluation)];
             self.episodes += fitness::top_up(self.task, &mut batch, self.params.best_trials);
         }
+    }
+
+    /// Every member's standing (see the module docs), when members may be evaluated on
+    /// different cases; `None` when each is evaluated on every case.
+    fn standing(&self) -> Option<Vec<f64>> {
+        self.params.selection.sample(self.instances.len())?;
+        Some(CaseTable::new(&self.members, &self.instances).standing())
     }
 
     /// Tournament selection: the fittest of `tournament_size` distinct members drawn at
@@ -331,15 +374,13 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
             Selection::FitnessSharing => {
                 let shared = table().shared();
                 let drawn = sample_distinct(self.members.len(), self.params.tournament_size, rng);
-                drawn
-                    .into_iter()
-                    .reduce(|best, i| if shared[i] > shared[best] { i } else { best })
-                    .unwrap_or(self.best)
+                first_max(drawn.iter().map(|&i| shared[i])).map_or(self.best, |k| drawn[k])
             }
         }
     }
 
-    /// Makes and evaluates one child: an operator drawn by weight, parents by tournament;
+    /// Makes and evaluates one child: an operator drawn by weight, parents by the EA's
+    /// selection;
     /// of a crossover's two children, the better (the first on ties). The child is not
     /// inserted: see [`Population::insert`].
     pub fn make_child(&mut self) -> Offspring {
@@ -360,18 +401,18 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
                 crossover.apply(a, b, &mut rng).into()
             }
         };
+        // A crossover's two children share their cases, so that the better of them is.
+        let cases = cases(
+            self.params,
+            &self.instances,
+            self.seed.path(&[SAMPLE, CHILD, child]),
+        );
         let mut children: Vec<Individual> = chromosomes
             .into_iter()
             .zip(1..)
-            .map(|(chromosome, i)| {
-                let sample = self.seed.path(&[SAMPLE, CHILD, child, i]);
-                Individual {
-                    chromosome,
-                    evaluation: Evaluation::new(
-                        place.child(i),
-                        &cases(self.params, &self.instances, sample),
-                    ),
-                }
+            .map(|(chromosome, i)| Individual {
+                chromosome,
+                evaluation: Evaluation::new(place.child(i), &cases),
             })
             .collect();
         let mut batch: Vec<(&Genome, &mut Evaluation)> =
@@ -481,11 +522,17 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
         &self.members
     }
 
-    /// The members from the fittest down, in member order on ties.
+    /// The members from the fittest down (by standing, with down-sampling), in member order
+    /// on ties.
     pub fn ranked(&self) -> Vec<&Individual> {
-        let mut ranked: Vec<&Individual> = self.members.iter().collect();
-        ranked.sort_by(|a, b| b.fitness().total_cmp(&a.fitness()));
-        ranked
+        let Some(standing) = self.standing() else {
+            let mut ranked: Vec<&Individual> = self.members.iter().collect();
+            ranked.sort_by(|a, b| b.fitness().total_cmp(&a.fitness()));
+            return ranked;
+        };
+        let mut order: Vec<usize> = (0..self.members.len()).collect();
+        order.sort_by(|&a, &b| standing[b].total_cmp(&standing[a]));
+        order.into_iter().map(|i| &self.members[i]).collect()
     }
 
     /// The instances this population is evaluated on, in increasing order.
@@ -788,50 +835,62 @@ mod tests {
             evolve_selecting(all, 3, 80),
             evolve_selecting(Selection::Lexicase, 3, 80)
         );
-        let two = EaParams {
-            selection: Selection::DownSampledLexicase { cases: 2 },
-            retrial_threshold: f64::INFINITY,
-            ..EaParams::default()
+        let spend = |selection| {
+            let params = EaParams {
+                selection,
+                retrial_threshold: f64::INFINITY,
+                best_trials: 2,
+                ..EaParams::default()
+            };
+            let mut p = population(&params, &ALL, 20, 0, 3);
+            let made = p.episodes();
+            p.run(50, f64::INFINITY, |p| {
+                // The best is always measured on every case, with the best's trials.
+                assert!(p.best().evaluation().covers(&ALL));
+                assert!(p.best().evaluation().min_trials() >= 2);
+                assert!(std::ptr::eq(p.ranked()[0], p.best()));
+            });
+            let mut sampled = std::collections::BTreeSet::new();
+            for m in p.members().iter().filter(|m| !m.evaluation().covers(&ALL)) {
+                let cases: Vec<usize> = m.evaluation().instances().collect();
+                assert_eq!(cases.len(), 2, "{cases:?}");
+                sampled.insert(cases);
+            }
+            (p.episodes() - made, sampled.len())
         };
-        let mut p = population(&two, &ALL, 20, 0, 3);
-        let made = p.episodes();
-        p.run(50, f64::INFINITY, |_| {});
-        let mut seen = std::collections::BTreeSet::new();
-        for m in p.members() {
-            let cases: Vec<usize> = m.evaluation().instances().collect();
-            assert_eq!(cases.len(), 2, "{cases:?}");
-            seen.insert(cases);
-        }
-        assert!(seen.len() > 3, "the samples vary: {seen:?}");
-        // A child is 2 episodes (a crossover's two children 4), and the best's top-ups 2 x 99.
-        let spent = p.episodes() - made;
-        assert!(spent < 50 * 4 + 50 * 2 * 99, "{spent}");
-        assert!(spent >= 50 * 2, "{spent}");
+        let (two, samples) = spend(Selection::DownSampledLexicase { cases: 2 });
+        let (four, none) = spend(Selection::Lexicase);
+        assert!(samples > 3 && none == 0, "the samples vary: {samples}");
+        assert!(two < four, "{two} episodes on 2 cases, {four} on 4");
     }
 
     #[test]
-    fn fitness_sharing_rewards_a_member_for_a_case_others_do_badly_on() {
+    fn fitness_sharing_picks_by_the_shared_fitness() {
         let params = EaParams {
             selection: Selection::FitnessSharing,
             ..EaParams::default()
         };
         let p = population(&params, &ALL, 30, 0, 23);
-        let table = CaseTable::new(&p.members, &p.instances);
-        let shared = table.shared();
+        let shared = CaseTable::new(&p.members, &p.instances).shared();
         let total: f64 = shared.iter().sum();
         assert!(
             (total - 4.0).abs() < 1e-9,
             "each case shares out 1: {total}"
         );
-        // The tournament is on the shared fitness: the fitter of two by sharing always wins.
-        let (a, b) = (0, 1);
-        assert_ne!(shared[a], shared[b]);
-        let pair = population(&params, &ALL, 2, 0, 24);
-        let pair_shared = CaseTable::new(&pair.members, &pair.instances).shared();
-        let winner = usize::from(pair_shared[1] > pair_shared[0]);
-        for s in 0..50 {
-            assert_eq!(pair.select(&mut Seed::new(s).rng()), winner);
+        // A tournament of 2 on the shared fitness: in a pair, the fitter by sharing always
+        // wins, though by raw fitness the other may be.
+        let mut disagree = 0;
+        for seed in 24..60 {
+            let pair = population(&params, &ALL, 2, 0, seed);
+            let shared = CaseTable::new(&pair.members, &pair.instances).shared();
+            let winner = usize::from(shared[1] > shared[0]);
+            let raw = usize::from(pair.members[1].fitness() > pair.members[0].fitness());
+            disagree += usize::from(winner != raw);
+            for s in 0..20 {
+                assert_eq!(pair.select(&mut Seed::new(s).rng()), winner);
+            }
         }
+        assert!(disagree > 0, "sharing differs from raw fitness somewhere");
     }
 
     #[test]
@@ -921,23 +980,28 @@ mod tests {
         let params = EaParams::default();
         for budget in [0, 500, 1234, 5000] {
             let mut p = population(&params, &ALL, 10, 0, 4);
-            let mut before = Vec::new();
+            let made = p.episodes();
+            let mut seen = vec![made];
             let stop = Stop {
                 max_births: 10_000,
                 target: f64::INFINITY,
                 max_episodes: budget,
             };
-            let end = p.run_until(stop, |p| before.push(p.episodes()));
+            let end = p.run_until(stop, |p| seen.push(p.episodes()));
             assert_eq!(end, Termination::EpisodeBudget, "{budget}");
-            // Every birth but the last started below the budget; the last ended at or past it.
-            let made = 10 * 4 + 99 * 4;
-            let spent = p.episodes();
-            if budget > made as u64 {
-                assert!(spent >= budget, "{budget}: {spent}");
-                assert!(before[before.len() - 2] < budget, "{budget}: {before:?}");
-            } else {
-                assert!(before.is_empty());
+            if budget <= made {
+                assert_eq!(seen, [made], "no birth once the budget is spent");
+                continue;
             }
+            // Every birth started below the budget, and the last ended at or past it, by
+            // at most one birth: two children on 4 instances re-tried, the best's top-ups.
+            let last = seen.len() - 1;
+            assert!(
+                seen[..last].iter().all(|&e| e < budget),
+                "{budget}: {seen:?}"
+            );
+            assert!(seen[last] >= budget, "{budget}: {seen:?}");
+            assert!(seen[last] - budget <= 2 * 4 * 10 + 4 * 100 * 3, "{seen:?}");
         }
     }
 

@@ -28,7 +28,13 @@
 //!   chosen by tournament (`tournament_size`) on the shared fitness.
 //!
 //! Replacement (crowding with elitism) and the population's best stay the paper's, by overall
-//! fitness, whatever the selection.
+//! fitness, whatever the selection (with down-sampling, by a standing that makes members
+//! evaluated on different cases compare: see [`super::population`]).
+//!
+//! On this task the fitness is continuous and noisy, so plain lexicase rarely finds a tie:
+//! it amounts to the best on one position drawn at random, and it favours a member lucky in
+//! its one trial over the best with its 100. Fitness sharing shares out a whole unit on every
+//! case, even where the differences are only noise.
 
 use super::{Individual, ParamError};
 use crate::seed::Rng;
@@ -185,6 +191,30 @@ impl CaseTable {
             .collect()
     }
 
+    /// Each member's standing: the mean over its cases of its fitness less the case's mean
+    /// over the members, plus the mean of the case means; its fitness if it has every case.
+    pub(crate) fn standing(&self) -> Vec<f64> {
+        let means: Vec<f64> = (0..self.cases)
+            .map(|c| {
+                let (sum, n) = self.column(c).fold((0.0, 0), |(s, n), v| (s + v, n + 1));
+                if n > 0 { sum / f64::from(n) } else { 0.0 }
+            })
+            .collect();
+        let level = means.iter().sum::<f64>() / self.cases.max(1) as f64;
+        (0..self.members())
+            .map(|m| {
+                let (sum, n) = (0..self.cases)
+                    .filter_map(|c| Some(self.get(m, c)? - means[c]))
+                    .fold((0.0, 0), |(s, n), d| (s + d, n + 1));
+                if n > 0 {
+                    level + sum / f64::from(n)
+                } else {
+                    f64::NEG_INFINITY
+                }
+            })
+            .collect()
+    }
+
     /// Each member's shared fitness (see the module docs).
     pub(crate) fn shared(&self) -> Vec<f64> {
         let mut shared = vec![0.0; self.members()];
@@ -226,7 +256,15 @@ impl CaseTable {
                 .max_by(f64::total_cmp);
             if let Some(best) = best {
                 let threshold = best - epsilon[c];
-                pool.retain(|&m| self.get(m, c).is_some_and(|v| v >= threshold));
+                let kept: Vec<usize> = pool
+                    .iter()
+                    .copied()
+                    .filter(|&m| self.get(m, c).is_some_and(|v| v >= threshold))
+                    .collect();
+                // Only a fitness that is not a number could leave no one; keep the pool then.
+                if !kept.is_empty() {
+                    pool = kept;
+                }
             }
         }
         pool
@@ -272,6 +310,34 @@ mod tests {
         // Case 0: above the worst (1): 0, 1, 3, 8 of 12. Case 1: nothing to share.
         assert_eq!(t.shared(), vec![0.0, 1.0 / 12.0, 3.0 / 12.0, 8.0 / 12.0]);
         assert_eq!(median(vec![]), 0.0);
+    }
+
+    #[test]
+    fn sharing_rewards_the_one_member_good_on_a_case_no_other_is() {
+        // Three do well on case 0; only the fourth scores on case 1, and less.
+        let t = table(&[
+            &[Some(10.0), Some(0.0)],
+            &[Some(10.0), Some(0.0)],
+            &[Some(10.0), Some(0.0)],
+            &[Some(0.0), Some(5.0)],
+        ]);
+        let shared = t.shared();
+        assert_eq!(shared, vec![1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0, 1.0]);
+    }
+
+    #[test]
+    fn a_standing_compares_members_evaluated_on_different_cases() {
+        // Case means: 20 and 300; their mean 160. The full member's standing is its fitness.
+        let t = table(&[
+            &[Some(10.0), Some(290.0)],
+            &[Some(30.0), None],
+            &[None, Some(310.0)],
+        ]);
+        let s = t.standing();
+        assert_eq!(s[0], 150.0);
+        assert_eq!(s[1], 170.0, "10 above the hard case's mean");
+        assert_eq!(s[2], 170.0, "10 above the easy case's mean, not 310");
+        assert_eq!(table(&[&[None, None]]).standing(), vec![f64::NEG_INFINITY]);
     }
 
     #[test]

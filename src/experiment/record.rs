@@ -43,8 +43,9 @@ pub struct RunRecord {
     pub episodes: u64,
     /// Episodes of the final fresh evaluation, on top of those.
     pub final_episodes: u64,
-    /// The positions the final population evolved on, and its best's fitness there as the
-    /// EA measured it.
+    /// The positions the final population evolved on, and the champion's fitness as the EA
+    /// measured it: on those positions for the paper's protocols and the standard one with
+    /// any selection; on its own position for a MAP-Elites elite.
     pub evolved_on: Vec<usize>,
     pub best_fitness: f64,
     /// The final best's fresh evaluation: the mean over all positions, and each position's.

@@ -19,9 +19,10 @@ const LEFT: f64 = 60.0;
 const BOTTOM: f64 = 45.0;
 const TOP: f64 = 40.0;
 const GAP: f64 = 30.0;
-/// Run colours, cycled.
-const COLOURS: [&str; 8] = [
+/// Run and arm colours, cycled: Tableau's ten.
+const COLOURS: [&str; 10] = [
     "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#17becf",
+    "#7f7f7f", "#bcbd22",
 ];
 
 /// A "nice" step for about `n` ticks over `span`: 1, 2 or 5 times a power of ten.

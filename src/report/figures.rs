@@ -3,7 +3,10 @@
 //! `fitness.svg`, the best fitness against births of every run, one panel per arm. With
 //! several arms, also `episodes.svg`, each arm's median and quartiles of the best fitness
 //! against the run's episodes, all arms on one axis, and `final.svg`, every run's final
-//! fitness, arm by arm.
+//! fitness, arm by arm. The best fitness is the EA's own estimate, a mean over the best's
+//! 100 trials a position; of a MAP-Elites archive, the mean of its elites' fitness, each on
+//! its own position (what a switch between elites would score, not one controller's), so
+//! marked in the legend. Only the final fitness compares every arm alike.
 
 use super::chart::{Band, Curves, band_svg, fitness_svg, quantile, strip_svg};
 use super::figure::{Panel, trajectories_svg};
@@ -15,6 +18,7 @@ use crate::experiment::{ArmResults, Results};
 use crate::files::read_text;
 use crate::khepera::StartPosition;
 use crate::network::MirroredController;
+use crate::protocol::Protocol;
 use crate::seed::Seed;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -77,7 +81,10 @@ pub fn figures(dir: &Path, results: &Results) -> Result<Vec<(&'static str, Strin
             .iter()
             .zip(&curves)
             .map(|(a, runs)| Band {
-                name: a.name.clone(),
+                name: match a.arm.protocol {
+                    Protocol::MapElites(_) => format!("{} (mean of elites)", a.name),
+                    _ => a.name.clone(),
+                },
                 points: band(runs, end),
             })
             .collect();
@@ -85,7 +92,7 @@ pub fn figures(dir: &Path, results: &Results) -> Result<Vec<(&'static str, Strin
             EPISODES,
             band_svg(
                 "Best fitness against episodes: median and quartiles over runs",
-                "episodes",
+                "episodes (every phase)",
                 &bands,
             ),
         ));

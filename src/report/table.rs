@@ -675,7 +675,7 @@ fn endings_markdown(results: &Results) -> String {
         let last = ended(&mut a.records.iter().map(|r| r.termination));
         let islands = a.records.iter().filter_map(|r| r.islands.as_ref());
         let phase1 = match a.arm.protocol {
-            Protocol::Islands(_) => {
+            Protocol::Islands(_) | Protocol::Adaptive(_) => {
                 ended(&mut islands.flat_map(|i| i.islands.iter().map(|k| k.termination)))
             }
             _ => "-".to_owned(),
