@@ -67,20 +67,6 @@ impl Evaluation {
         self.trials.iter().map(|t| t.instance)
     }
 
-    /// Adds the instances of `instances` it lacks, without trials, keeping them in order.
-    pub(crate) fn widen(&mut self, instances: &[usize]) {
-        for &instance in instances {
-            if let Err(at) = self.trials.binary_search_by_key(&instance, |t| t.instance) {
-                let none = Trials {
-                    instance,
-                    count: 0,
-                    sum: 0.0,
-                };
-                self.trials.insert(at, none);
-            }
-        }
-    }
-
     pub(crate) fn covers(&self, instances: &[usize]) -> bool {
         self.instances().eq(instances.iter().copied())
     }

@@ -27,13 +27,12 @@
 //! hard one. So the population ranks its members (for its best, and [`Population::ranked`])
 //! by their *standing*: the mean over a member's cases of its fitness there less the
 //! population's mean there, plus the mean of those case means \[default\]. For a member
-//! evaluated on every case, its standing is its fitness. The best is then topped up to
-//! `best_trials` on every case, as the paper tops up its best, so the best (elitism, stop
-//! test, history, final champion) is always a fitness on every case. Without down-sampling
-//! every member is evaluated on every case and the standing is the fitness: nothing is
-//! computed.
-//!
-//! Trial `t` on instance `k` of an evaluation with identity `E` is seeded `E/k/t`.
+//! evaluated on every case, its standing is its fitness. The best is topped up to
+//! `best_trials` on its own cases, as the paper tops up its best. (Topping it up on every
+//! case instead was tried, and dropped: a standing from one trial on one case is noisy, new
+//! bests come often, and the top-ups took nearly the whole budget, 442 births in 120,000
+//! episodes; see docs/COMPARISON.md.) Without down-sampling every member is evaluated on
+//! every case and the standing is the fitness: nothing is computed.
 
 use super::fitness::{self, Evaluation};
 use super::operators::{Chromosome, Operator};
@@ -333,12 +332,8 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
             };
             self.best = best;
             let m = &mut self.members[best];
-            let everywhere = m.evaluation.covers(&self.instances);
-            if everywhere && m.evaluation.min_trials() >= self.params.best_trials {
+            if m.evaluation.min_trials() >= self.params.best_trials {
                 return;
-            }
-            if !everywhere {
-                m.evaluation.widen(&self.instances);
             }
             let mut batch = [(m.chromosome.genome(), &mut m.evaluation)];
             self.episodes += fitness::top_up(self.task, &mut batch, self.params.best_trials);
@@ -845,22 +840,22 @@ mod tests {
             let mut p = population(&params, &ALL, 20, 0, 3);
             let made = p.episodes();
             p.run(50, f64::INFINITY, |p| {
-                // The best is always measured on every case, with the best's trials.
-                assert!(p.best().evaluation().covers(&ALL));
+                // The best has the best's trials on its cases, and ranks first by standing.
                 assert!(p.best().evaluation().min_trials() >= 2);
                 assert!(std::ptr::eq(p.ranked()[0], p.best()));
             });
-            let mut sampled = std::collections::BTreeSet::new();
-            for m in p.members().iter().filter(|m| !m.evaluation().covers(&ALL)) {
-                let cases: Vec<usize> = m.evaluation().instances().collect();
-                assert_eq!(cases.len(), 2, "{cases:?}");
-                sampled.insert(cases);
-            }
-            (p.episodes() - made, sampled.len())
+            let sampled: std::collections::BTreeSet<Vec<usize>> = p
+                .members()
+                .iter()
+                .map(|m| m.evaluation().instances().collect())
+                .collect();
+            (p.episodes() - made, sampled)
         };
         let (two, samples) = spend(Selection::DownSampledLexicase { cases: 2 });
-        let (four, none) = spend(Selection::Lexicase);
-        assert!(samples > 3 && none == 0, "the samples vary: {samples}");
+        let (four, all) = spend(Selection::Lexicase);
+        assert!(samples.len() > 3, "the samples vary: {samples:?}");
+        assert!(samples.iter().all(|c| c.len() == 2), "{samples:?}");
+        assert_eq!(all.into_iter().collect::<Vec<_>>(), [ALL.to_vec()]);
         assert!(two < four, "{two} episodes on 2 cases, {four} on 4");
     }
 
