@@ -18,7 +18,7 @@
 //! candidate so far. The whole search is a pure function of its plan; every candidate's runs
 //! go to a directory of their own, so an interrupted search resumes where it stopped.
 
-use crate::experiment::{self, Experiment, ExperimentError, Progress, read_results};
+use crate::experiment::{self, Experiment, ExperimentError, Progress, Workers, read_results};
 use crate::files::write_atomic;
 use crate::khepera::WorldParams;
 use crate::report::table::{PAPER_POSITIONS, Table1};
@@ -254,10 +254,12 @@ pub fn candidate_dir(dir: &Path, index: u32) -> PathBuf {
 
 /// Run the search into `dir`: each candidate's runs in its own directory (finished runs are
 /// kept), `calibration.json` rewritten after every candidate, `best-world.toml` at the end.
+/// The candidates' runs are computed by `workers` (this process's threads, or MPI ranks).
 pub fn calibrate(
     plan: &Plan,
     dir: &Path,
     progress: &(dyn Fn(u32, &Progress) + Sync),
+    workers: &dyn Workers,
 ) -> Result<Calibration, ExperimentError> {
     let method = "two-stage random search: uniform over the ranges, then within a quarter of \
                   each range around the best so far (see islands::calibrate)"
@@ -284,7 +286,7 @@ pub fn calibrate(
                 source,
             })
         })?;
-        experiment::run(&experiment, &cdir, &|p| progress(index, p))?;
+        experiment::run_on(&experiment, &cdir, &|p| progress(index, p), workers)?;
         let results = read_results(&cdir)?;
         let table = Table1::build(&results);
         let column_a: Vec<f64> = table.rows[..PAPER_POSITIONS.len()]

@@ -6,7 +6,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use islands::calibrate::{self as calibration, Plan};
 use islands::controller::{ControllerFile, Origin, PositionFitness};
 use islands::evolve::{EaParams, PAPER_TARGET_FITNESS, Population};
-use islands::experiment::{self, Experiment};
+use islands::experiment::{self, Experiment, Workers};
 use islands::files::{read_text, write_atomic};
 use islands::khepera::{
     Constant, Controller, Motors, SENSORS, StartPosition, World, WorldParams, trial,
@@ -356,7 +356,21 @@ fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> anyhow::Error {
 }
 
 impl Cli {
-    pub fn run(self) -> Result<()> {
+    /// Worker threads the command asks for, if it takes `--threads`: what a worker rank of
+    /// an MPI job runs on.
+    #[cfg(feature = "mpi")]
+    pub fn threads(&self) -> Option<u16> {
+        match &self.command {
+            Command::Run(a) => a.options.threads,
+            Command::Reproduce(a) => a.options.threads,
+            Command::Calibrate(a) => a.threads,
+            Command::Evolve(a) => a.threads,
+            Command::Simulate(_) | Command::Draw(_) | Command::Report(_) => None,
+        }
+    }
+
+    /// Runs the command; experiments' runs are computed by `workers`.
+    pub fn run(self, workers: &dyn Workers) -> Result<()> {
         match self.command {
             Command::Simulate(a) => simulate(a),
             Command::Draw(a) => draw(a),
@@ -367,11 +381,13 @@ impl Cli {
                     Some(dir) => dir,
                     None => Path::new("results").join(a.file.file_stem().unwrap_or_default()),
                 };
-                run_experiment(experiment, &out, &a.options)
+                run_experiment(experiment, &out, &a.options, workers)
             }
             Command::Report(a) => report(&a.dir),
-            Command::Reproduce(a) => run_experiment(Experiment::table1(), &a.out, &a.options),
-            Command::Calibrate(a) => calibrate(a),
+            Command::Reproduce(a) => {
+                run_experiment(Experiment::table1(), &a.out, &a.options, workers)
+            }
+            Command::Calibrate(a) => calibrate(a, workers),
         }
     }
 }
@@ -583,7 +599,7 @@ fn progress_bar(quiet: bool, length: u64, template: &str) -> ProgressBar {
     bar
 }
 
-fn calibrate(a: CalibrateArgs) -> Result<()> {
+fn calibrate(a: CalibrateArgs, workers: &dyn Workers) -> Result<()> {
     std::fs::create_dir_all(&a.out)
         .with_context(|| format!("{}: cannot create the directory", a.out.display()))?;
     let plan = Plan {
@@ -600,13 +616,14 @@ fn calibrate(a: CalibrateArgs) -> Result<()> {
     );
     let started = Instant::now();
     let result = with_threads(a.threads, || {
-        calibration::calibrate(&plan, &a.out, &|candidate, p: &experiment::Progress| {
+        let progress = |candidate, p: &experiment::Progress| {
             bar.set_position(u64::from(candidate));
             bar.set_message(format!(
                 "candidate {candidate}: {}/{} births",
                 p.births, p.max_births
             ));
-        })
+        };
+        calibration::calibrate(&plan, &a.out, &progress, workers)
     })??;
     bar.finish_and_clear();
     let markdown = calibration::markdown(&result);
@@ -621,7 +638,12 @@ fn calibrate(a: CalibrateArgs) -> Result<()> {
 }
 
 /// Run an experiment into `out`, with the command line's overrides, then report it.
-fn run_experiment(experiment: Experiment, out: &Path, o: &RunOptions) -> Result<()> {
+fn run_experiment(
+    experiment: Experiment,
+    out: &Path,
+    o: &RunOptions,
+    workers: &dyn Workers,
+) -> Result<()> {
     let mut experiment = experiment;
     if let Some(runs) = o.runs {
         experiment = experiment.with_runs(runs)?;
@@ -634,14 +656,15 @@ fn run_experiment(experiment: Experiment, out: &Path, o: &RunOptions) -> Result<
     let bar = progress_bar(o.quiet, 1, "{percent}% of births, eta {eta} {msg}");
     let started = Instant::now();
     let summary = with_threads(o.threads, || {
-        experiment::run(&experiment, out, &|p: &experiment::Progress| {
+        let progress = |p: &experiment::Progress| {
             bar.set_length(p.max_births.max(1));
             bar.set_position(p.births);
             bar.set_message(format!(
                 "runs {}/{} ({} reused), {} episodes",
                 p.runs_done, p.runs_to_run, p.runs_reused, p.episodes
             ));
-        })
+        };
+        experiment::run_on(&experiment, out, &progress, workers)
     })??;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();

@@ -22,7 +22,42 @@ fn main() -> ExitCode {
             return ExitCode::from(FAILURE);
         }
     };
-    match cli.run() {
+    #[cfg(feature = "mpi")]
+    {
+        use islands::experiment::cluster::Cluster;
+        match Cluster::start() {
+            Err(e) => {
+                let _ = writeln!(std::io::stderr(), "error: {e}");
+                return ExitCode::from(FAILURE);
+            }
+            Ok(None) => {}
+            Ok(Some(cluster)) if !cluster.is_root() => {
+                // A worker: it computes what rank 0 hands out, on its own threads.
+                return match cluster.serve(cli.threads()) {
+                    Ok(()) => ExitCode::SUCCESS,
+                    Err(e) => {
+                        let _ = writeln!(std::io::stderr(), "error: {e}");
+                        cluster.abort(i32::from(FAILURE))
+                    }
+                };
+            }
+            Ok(Some(cluster)) => {
+                let code = finish(cli.run(&cluster));
+                if code == ExitCode::from(FAILURE) {
+                    // The workers wait for runs: end them with the job.
+                    cluster.abort(i32::from(FAILURE));
+                }
+                cluster.finish();
+                return code;
+            }
+        }
+    }
+    finish(cli.run(&islands::experiment::Local))
+}
+
+/// The exit code of a command's result, its error printed on one line.
+fn finish(result: anyhow::Result<()>) -> ExitCode {
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is::<cli::ClosedPipe>() => ExitCode::SUCCESS,
         Err(e) => {

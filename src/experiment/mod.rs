@@ -17,13 +17,18 @@
 //! index), so an interrupted experiment resumes to the same files as an uninterrupted one,
 //! for any number of threads.
 
+#[cfg(feature = "mpi")]
+pub mod cluster;
 pub mod config;
 pub mod record;
 pub mod runner;
 
 pub use config::{Arm, Experiment};
 pub use record::RunRecord;
-pub use runner::{ArmResults, Progress, Results, Summary, read_results, run};
+pub use runner::{
+    ArmResults, Job, Local, Progress, Results, RunFiles, Summary, Workers, read_results, run,
+    run_on,
+};
 
 use crate::files::FileError;
 use crate::protocol::ParamError;
@@ -61,4 +66,7 @@ pub enum ExperimentError {
         arm: String,
         theirs: u32,
     },
+    /// A worker rank of an MPI job failed a run, or sent what no worker sends.
+    #[error("MPI rank {rank}: {message}")]
+    Worker { rank: i32, message: String },
 }

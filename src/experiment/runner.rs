@@ -9,6 +9,7 @@ use crate::protocol;
 use crate::protocol::{Plan, Protocol};
 use crate::task::BoxPushing;
 use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
 use std::fs;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -194,6 +195,18 @@ pub fn run(
     dir: &Path,
     progress: &(dyn Fn(&Progress) + Sync),
 ) -> Result<Summary, ExperimentError> {
+    run_on(experiment, dir, progress, &Local)
+}
+
+/// [`run`], with the runs computed by `workers`; this process alone reads and writes the
+/// directory. `progress` sees births as `workers` stream them, and each run's whole budget
+/// when it ends.
+pub fn run_on(
+    experiment: &Experiment,
+    dir: &Path,
+    progress: &(dyn Fn(&Progress) + Sync),
+    workers: &dyn Workers,
+) -> Result<Summary, ExperimentError> {
     if foreign(dir)? {
         return Err(ExperimentError::NotAnExperimentDir {
             dir: dir.display().to_string(),
@@ -206,7 +219,7 @@ pub fn run(
         sweep_temporaries(&dir.join(name))?;
     }
     let up_to_date = check_dir(experiment, dir)?;
-    let mut jobs: Vec<(&str, &Plan, u32)> = Vec::new();
+    let mut jobs: Vec<Job> = Vec::new();
     let mut reused = 0;
     for (name, arm, plan) in experiment.plans() {
         for run in 0..arm.runs {
@@ -218,7 +231,11 @@ pub fn run(
                 plan.protocol(),
             )? {
                 Found::Done(_) => reused += 1,
-                Found::Missing | Found::Damaged(_) => jobs.push((name, plan, run)),
+                Found::Missing | Found::Damaged(_) => jobs.push(Job {
+                    arm: name,
+                    plan,
+                    run,
+                }),
             }
         }
     }
@@ -236,9 +253,9 @@ pub fn run(
         fs::create_dir_all(&arm_dir).map_err(io(&arm_dir))?;
     }
 
-    let task = BoxPushing::new(experiment.world().clone());
-    let max_births = jobs.iter().map(|(_, p, _)| p.protocol().max_births()).sum();
+    let max_births = jobs.iter().map(|j| j.plan.protocol().max_births()).sum();
     let (runs_done, births, episodes) = (AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0));
+    let spent = AtomicU64::new(0);
     let report = || {
         progress(&Progress {
             runs_done: runs_done.load(Ordering::Relaxed),
@@ -250,50 +267,143 @@ pub fn run(
         })
     };
     report();
-    let spent = jobs
-        .par_iter()
-        .map(|&(name, plan, run)| {
-            let id = run_id(experiment, name, run);
+    let streaming = |p: protocol::Progress| {
+        births.fetch_add(p.births, Ordering::Relaxed);
+        episodes.fetch_add(p.episodes, Ordering::Relaxed);
+        report();
+    };
+    let done = |job: &Job, files: RunFiles, streamed: protocol::Progress| {
+        let Job { arm, plan, run } = *job;
+        let path = record_path(dir, arm, run);
+        // What a worker sent is checked as a record read from disk would be.
+        let record = RunRecord::parse(&files.record, run_id(experiment, arm, run), plan.protocol())
+            .map_err(|message| ExperimentError::CorruptRecord {
+                path: path.display().to_string(),
+                message,
+            })?;
+        write_atomic(&history_path(dir, arm, run), files.history.as_bytes())?;
+        write_atomic(&controller_path(dir, arm, run), files.controller.as_bytes())?;
+        // Last: a record on disk means the run is done.
+        write_atomic(&path, files.record.as_bytes())?;
+        // A run that stopped early counts its whole birth budget as done.
+        births.fetch_add(
+            plan.protocol().max_births() - streamed.births,
+            Ordering::Relaxed,
+        );
+        let check = record.islands.as_ref().map_or(0, |i| i.check_episodes);
+        let champion = record.champion.as_ref().map_or(0, |c| c.episodes);
+        let total = record.episodes + record.final_episodes + check + champion;
+        episodes.fetch_add(total - streamed.episodes, Ordering::Relaxed);
+        spent.fetch_add(total, Ordering::Relaxed);
+        runs_done.fetch_add(1, Ordering::Relaxed);
+        report();
+        Ok(())
+    };
+    workers.compute(experiment, &jobs, &streaming, &done)?;
+    Ok(Summary {
+        runs_run: jobs.len() as u64,
+        runs_reused: reused,
+        episodes: spent.into_inner(),
+    })
+}
+
+/// One run to compute: its arm, the arm's checked plan and the run's index.
+#[derive(Clone, Copy, Debug)]
+pub struct Job<'e> {
+    pub arm: &'e str,
+    pub plan: &'e Plan,
+    pub run: u32,
+}
+
+/// A finished run's files, as they are written: its history, its controller and its record.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunFiles {
+    pub history: String,
+    pub controller: String,
+    pub record: String,
+}
+
+/// Progress streamed while runs compute: births and episodes since the last call.
+pub type Streaming<'a> = dyn Fn(protocol::Progress) + Sync + 'a;
+
+/// What [`Workers`] hand each finished run to: the job, its files, and the births and
+/// episodes already streamed for it.
+pub type Done<'a> =
+    dyn Fn(&Job, RunFiles, protocol::Progress) -> Result<(), ExperimentError> + Sync + 'a;
+
+/// Where the runs of an experiment are computed: on this process's threads ([`Local`]), or
+/// elsewhere (an MPI job's ranks). A run is a pure function of (experiment, arm, run index),
+/// so where it runs changes no byte of its files.
+pub trait Workers: Sync {
+    /// Computes every job of `experiment` and hands each one's files to `done`, in any
+    /// order; stops at the first error.
+    fn compute(
+        &self,
+        experiment: &Experiment,
+        jobs: &[Job],
+        streaming: &Streaming,
+        done: &Done,
+    ) -> Result<(), ExperimentError>;
+}
+
+/// The runs in parallel on the current rayon pool, each streaming its births and episodes.
+pub struct Local;
+
+impl Workers for Local {
+    fn compute(
+        &self,
+        experiment: &Experiment,
+        jobs: &[Job],
+        streaming: &Streaming,
+        done: &Done,
+    ) -> Result<(), ExperimentError> {
+        let task = BoxPushing::new(experiment.world().clone());
+        jobs.par_iter().try_for_each(|job| {
             let mut last = protocol::Progress {
                 births: 0,
                 episodes: 0,
             };
-            let outcome = protocol::run(&task, plan, experiment.run_seed(name, run), &mut |p| {
-                births.fetch_add(p.births - last.births, Ordering::Relaxed);
-                episodes.fetch_add(p.episodes - last.episodes, Ordering::Relaxed);
+            let files = compute_run(experiment, &task, job, &mut |p| {
+                streaming(protocol::Progress {
+                    births: p.births - last.births,
+                    episodes: p.episodes - last.episodes,
+                });
                 last = p;
-                report();
-            })
-            .map_err(|error| ExperimentError::Invalid {
+            })?;
+            done(job, files, last)
+        })
+    }
+}
+
+/// Computes one run of `experiment` on `task` (the experiment's world): its files, made
+/// from the protocol's outcome. `progress` sees the run's totals after every birth.
+pub fn compute_run(
+    experiment: &Experiment,
+    task: &BoxPushing,
+    job: &Job,
+    progress: &mut dyn FnMut(protocol::Progress),
+) -> Result<RunFiles, ExperimentError> {
+    let Job { arm, plan, run } = *job;
+    let id = run_id(experiment, arm, run);
+    let outcome =
+        protocol::run(task, plan, experiment.run_seed(arm, run), progress).map_err(|error| {
+            ExperimentError::Invalid {
                 file: experiment.origin().to_owned(),
                 error,
-            })?;
-            let history = record::history_csv(&outcome);
-            let controller = record::controller(id, &outcome).to_json();
-            let files = Companions {
-                history: digest(history.as_bytes()),
-                controller: digest(controller.as_bytes()),
-            };
-            let record = RunRecord::new(id, plan.protocol(), &outcome, files);
-            write_atomic(&history_path(dir, name, run), history.as_bytes())?;
-            write_atomic(&controller_path(dir, name, run), controller.as_bytes())?;
-            // Last: a record on disk means the run is done.
-            write_atomic(&record_path(dir, name, run), record.to_json().as_bytes())?;
-            births.fetch_add(
-                plan.protocol().max_births() - outcome.births,
-                Ordering::Relaxed,
-            );
-            let check = record.islands.as_ref().map_or(0, |i| i.check_episodes);
-            episodes.fetch_add(record.final_episodes + check, Ordering::Relaxed);
-            runs_done.fetch_add(1, Ordering::Relaxed);
-            report();
-            Ok::<u64, ExperimentError>(record.episodes + record.final_episodes + check)
-        })
-        .try_reduce(|| 0, |a, b| Ok(a + b))?;
-    Ok(Summary {
-        runs_run: jobs.len() as u64,
-        runs_reused: reused,
-        episodes: spent,
+            }
+        })?;
+    let history = record::history_csv(&outcome);
+    let controller = record::controller(id, &outcome).to_json();
+    let files = Companions {
+        history: digest(history.as_bytes()),
+        controller: digest(controller.as_bytes()),
+    };
+    let record = RunRecord::new(id, plan.protocol(), &outcome, files).to_json();
+    Ok(RunFiles {
+        history,
+        controller,
+        record,
     })
 }
 

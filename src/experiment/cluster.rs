@@ -1,0 +1,337 @@
+//! An experiment's runs spread over the ranks of an MPI job (`--features mpi`).
+//!
+//! Rank 0 is the runner: it alone reads and writes the results directory, and hands runs out
+//! one at a time as workers' threads come free (runs differ in length). Every other rank is a
+//! worker: it computes the runs it is given on its own threads, as many at once as it has
+//! threads, and sends back the bytes of each run's record, history and controller. A run is
+//! a pure function of (experiment, arm, run index), so the directory is byte for byte the one
+//! a single process writes, for any number of ranks; resuming with another number of ranks
+//! (or without MPI) finishes the same bytes.
+//!
+//! # Messages
+//!
+//! Workers never block rank 0 and rank 0 never blocks a worker that is sending: rank 0's
+//! messages to a worker that may be busy (a job: its experiment's number, an arm and a run
+//! index) are a few dozen bytes, below every MPI library's eager limit, so they complete
+//! without a matching receive; the experiment itself (kilobytes) is sent only to workers with
+//! nothing in flight, which are waiting for it. Results (up to megabytes) go from a worker to
+//! rank 0, which is always receiving. Everyone waits by probing and sleeping, not in a busy
+//! receive, so an idle rank leaves its core to the others.
+//!
+//! # Faults
+//!
+//! A panic on any rank calls `MPI_Abort`, which ends every rank (a panic would otherwise
+//! leave the others waiting). A run's error on a worker is sent to rank 0, which prints it
+//! and aborts the job. A rank that dies ends the job through the launcher. Files are
+//! written atomically by rank 0 alone, so nothing is left half-written, and a rerun resumes.
+
+use super::runner::{Done, Job, RunFiles, Streaming, Workers, compute_run};
+use super::{Experiment, ExperimentError};
+use crate::task::BoxPushing;
+use mpi::point_to_point::MatchedReceiveVec;
+use mpi::topology::SimpleCommunicator;
+use mpi::traits::*;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, VecDeque};
+use std::sync::Mutex;
+use std::sync::mpsc;
+use std::time::Duration;
+
+/// Tags of the messages: a worker's threads (once), an experiment, a job, a result, stop.
+const HELLO: i32 = 1;
+const EXPERIMENT: i32 = 2;
+const JOB: i32 = 3;
+const RESULT: i32 = 4;
+const STOP: i32 = 5;
+
+/// How long a rank with nothing to receive sleeps before it probes again.
+const IDLE: Duration = Duration::from_millis(2);
+
+/// Environment variables through which launchers tell a process how many processes they
+/// started: Open MPI's, and the PMI's of MPICH, Intel MPI and Slurm.
+const LAUNCHER_SIZES: [&str; 3] = ["OMPI_COMM_WORLD_SIZE", "PMI_SIZE", "PMIX_SIZE"];
+
+#[derive(Serialize, Deserialize)]
+struct JobMessage {
+    /// The experiment's number, in the order rank 0 sent them.
+    experiment: u64,
+    arm: String,
+    run: u32,
+}
+
+#[derive(Serialize, Deserialize)]
+enum Reply {
+    Files {
+        arm: String,
+        run: u32,
+        files: RunFiles,
+    },
+    Failed {
+        message: String,
+    },
+}
+
+/// What rank 0 knows of its workers: their free threads, and the experiment each holds.
+struct Pool {
+    free: BTreeMap<i32, usize>,
+    holds: BTreeMap<i32, u64>,
+    experiments: u64,
+}
+
+/// This process's part in an MPI job of more than one rank.
+pub struct Cluster {
+    _universe: mpi::environment::Universe,
+    rank: i32,
+    size: i32,
+    /// Rank 0's bookkeeping; also what serialises MPI calls (MPI_THREAD_SERIALIZED).
+    pool: Mutex<Pool>,
+}
+
+fn world() -> SimpleCommunicator {
+    SimpleCommunicator::world()
+}
+
+/// Waits, probing and sleeping, for a message with `tag` from `source` (any, if `None`).
+fn wait_for(source: Option<i32>, tag: i32) -> (Vec<u8>, i32) {
+    let w = world();
+    loop {
+        let probe = match source {
+            Some(r) => w.process_at_rank(r).immediate_matched_probe_with_tag(tag),
+            None => w.any_process().immediate_matched_probe_with_tag(tag),
+        };
+        if let Some(probed) = probe {
+            let (bytes, status) = probed.matched_receive_vec::<u8>();
+            return (bytes, status.source_rank());
+        }
+        std::thread::sleep(IDLE);
+    }
+}
+
+fn send(to: i32, tag: i32, bytes: &[u8]) {
+    world().process_at_rank(to).send_with_tag(bytes, tag);
+}
+
+impl Cluster {
+    /// Joins the MPI job. `Ok(None)`: a world of one process, to run as without MPI. An error
+    /// if a launcher started several processes but each sees a world of one (the launcher
+    /// is not of the MPI library this program was built with).
+    pub fn start() -> Result<Option<Cluster>, String> {
+        let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Serialized)
+            .ok_or("MPI cannot be initialised twice")?;
+        let w = universe.world();
+        let (rank, size) = (w.rank(), w.size());
+        if size == 1 {
+            let launched = LAUNCHER_SIZES
+                .iter()
+                .filter_map(|v| std::env::var(v).ok()?.parse::<u64>().ok())
+                .max()
+                .unwrap_or(1);
+            if launched > 1 {
+                return Err(format!(
+                    "the launcher started {launched} processes, but MPI sees a world of 1: \
+                     it is not the launcher of the MPI library this program was built with"
+                ));
+            }
+            return Ok(None);
+        }
+        // A panic anywhere ends the whole job instead of leaving the other ranks waiting.
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            previous(info);
+            world().abort(101);
+        }));
+        Ok(Some(Cluster {
+            _universe: universe,
+            rank,
+            size,
+            pool: Mutex::new(Pool {
+                free: BTreeMap::new(),
+                holds: BTreeMap::new(),
+                experiments: 0,
+            }),
+        }))
+    }
+
+    /// Whether this is rank 0, the runner; the others serve ([`Cluster::serve`]).
+    pub fn is_root(&self) -> bool {
+        self.rank == 0
+    }
+
+    /// Ends the job with `code` on every rank.
+    pub fn abort(&self, code: i32) -> ! {
+        let _held = self.pool.lock();
+        world().abort(code)
+    }
+
+    /// Rank 0, when all is done: tells every worker to stop.
+    pub fn finish(self) {
+        let _held = self.pool.lock();
+        for r in 1..self.size {
+            send(r, STOP, &[]);
+        }
+    }
+
+    /// A worker: computes the runs rank 0 sends, on a pool of `threads` threads (one per
+    /// core by default), as many runs at once as it has threads, until told to stop. This
+    /// thread does the MPI calls; the pool computes.
+    pub fn serve(&self, threads: Option<u16>) -> Result<(), String> {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads.map_or(0, usize::from))
+            .build()
+            .map_err(|e| format!("cannot start the worker threads: {e}"))?;
+        let threads = pool.current_num_threads().max(1);
+        send(0, HELLO, &(threads as u64).to_le_bytes());
+        let mut experiments: BTreeMap<u64, std::sync::Arc<(Experiment, BoxPushing)>> =
+            BTreeMap::new();
+        let (tx, rx) = mpsc::channel::<Reply>();
+        let mut running = 0usize;
+        loop {
+            let w = world();
+            let from = w.process_at_rank(0);
+            let mut busy = false;
+            if from.immediate_probe_with_tag(STOP).is_some() && running == 0 {
+                let _ = from.receive_vec_with_tag::<u8>(STOP);
+                return Ok(());
+            }
+            if let Some(probed) = from.immediate_matched_probe_with_tag(JOB) {
+                let (bytes, _) = probed.matched_receive_vec::<u8>();
+                let job: JobMessage =
+                    serde_json::from_slice(&bytes).expect("rank 0 sends a job as JSON");
+                // Rank 0 sent the job's experiment before it; messages of two tags may be
+                // seen in either order, so wait for it here if it is not in yet.
+                while !experiments.contains_key(&job.experiment) {
+                    let (bytes, _) = wait_for(Some(0), EXPERIMENT);
+                    let (number, text): (u64, String) =
+                        serde_json::from_slice(&bytes).expect("rank 0 sends an experiment as JSON");
+                    let experiment = Experiment::parse("the experiment of rank 0", &text)
+                        .expect("rank 0 sends a validated experiment");
+                    let task = BoxPushing::new(experiment.world().clone());
+                    // A new experiment comes only once the last one's runs are all done.
+                    experiments.clear();
+                    experiments.insert(number, std::sync::Arc::new((experiment, task)));
+                }
+                let held = experiments[&job.experiment].clone();
+                let tx = tx.clone();
+                running += 1;
+                pool.spawn(move || {
+                    let (experiment, task) = &*held;
+                    let reply = match experiment.plans().find(|(name, _, _)| *name == job.arm) {
+                        Some((arm, _, plan)) => {
+                            let job = Job {
+                                arm,
+                                plan,
+                                run: job.run,
+                            };
+                            match compute_run(experiment, task, &job, &mut |_| {}) {
+                                Ok(files) => Reply::Files {
+                                    arm: arm.to_owned(),
+                                    run: job.run,
+                                    files,
+                                },
+                                Err(e) => Reply::Failed {
+                                    message: e.to_string(),
+                                },
+                            }
+                        }
+                        None => Reply::Failed {
+                            message: format!("the experiment has no arm {}", job.arm),
+                        },
+                    };
+                    let _ = tx.send(reply);
+                });
+                busy = true;
+            }
+            while let Ok(reply) = rx.try_recv() {
+                running -= 1;
+                let bytes = serde_json::to_vec(&reply).expect("a reply always serialises");
+                send(0, RESULT, &bytes);
+                busy = true;
+            }
+            if !busy {
+                std::thread::sleep(IDLE);
+            }
+        }
+    }
+}
+
+impl Workers for Cluster {
+    fn compute(
+        &self,
+        experiment: &Experiment,
+        jobs: &[Job],
+        _streaming: &Streaming,
+        done: &Done,
+    ) -> Result<(), ExperimentError> {
+        let mut pool = self.pool.lock().unwrap_or_else(|e| e.into_inner());
+        while pool.free.len() < self.size as usize - 1 {
+            let (bytes, from) = wait_for(None, HELLO);
+            let threads = u64::from_le_bytes(bytes.try_into().unwrap_or([1, 0, 0, 0, 0, 0, 0, 0]));
+            pool.free.insert(from, threads.max(1) as usize);
+        }
+        pool.experiments += 1;
+        let number = pool.experiments;
+        let text = serde_json::to_vec(&(number, experiment.to_toml()))
+            .expect("an experiment always serialises");
+        let mut queue: VecDeque<&Job> = jobs.iter().collect();
+        let mut in_flight = 0usize;
+        loop {
+            let ranks: Vec<i32> = pool.free.keys().copied().collect();
+            for r in ranks {
+                while pool.free[&r] > 0 {
+                    let Some(job) = queue.pop_front() else { break };
+                    // Only a worker with nothing in flight is sent the experiment, and
+                    // rank 0 sends it to each before any of that experiment's jobs.
+                    if pool.holds.get(&r) != Some(&number) {
+                        send(r, EXPERIMENT, &text);
+                        pool.holds.insert(r, number);
+                    }
+                    let message = JobMessage {
+                        experiment: number,
+                        arm: job.arm.to_owned(),
+                        run: job.run,
+                    };
+                    send(
+                        r,
+                        JOB,
+                        &serde_json::to_vec(&message).expect("a job serialises"),
+                    );
+                    *pool.free.get_mut(&r).expect("a known worker") -= 1;
+                    in_flight += 1;
+                }
+            }
+            if in_flight == 0 {
+                return Ok(());
+            }
+            let (bytes, from) = wait_for(None, RESULT);
+            in_flight -= 1;
+            *pool.free.entry(from).or_default() += 1;
+            let reply: Reply =
+                serde_json::from_slice(&bytes).map_err(|e| ExperimentError::Worker {
+                    rank: from,
+                    message: format!("a reply that is not one: {e}"),
+                })?;
+            match reply {
+                Reply::Files { arm, run, files } => {
+                    let job = jobs
+                        .iter()
+                        .find(|j| j.arm == arm && j.run == run)
+                        .ok_or_else(|| ExperimentError::Worker {
+                            rank: from,
+                            message: format!("a run not asked for: arm {arm} run {run}"),
+                        })?;
+                    let nothing = crate::protocol::Progress {
+                        births: 0,
+                        episodes: 0,
+                    };
+                    done(job, files, nothing)?;
+                }
+                Reply::Failed { message } => {
+                    return Err(ExperimentError::Worker {
+                        rank: from,
+                        message,
+                    });
+                }
+            }
+        }
+    }
+}
