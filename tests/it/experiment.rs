@@ -9,68 +9,7 @@ use std::sync::Mutex;
 
 /// Three tiny arms, one per protocol; the EA's trial counts cut down to keep debug builds
 /// quick.
-pub const TINY: &str = r#"
-seed = 7
-final_trials = 2
-
-[ea]
-operator_weights = { uniform_crossover = 2, biased_weight_mutation = 2, biased_nodes_mutation = 1, nodes_crossover = 1, node_existence_mutation = 1, connectivity_mutation = 1 }
-weight_mutation_probability = 0.1
-weight_mutation_range = 0.3
-node_removal_probability = 0.95
-connectivity_flip_probability = 0.1
-initial_presence_probability = 0.5
-initial_weight_range = 1.0
-tournament_size = 2
-crowding_factor = 3
-retrial_threshold = 250.0
-retrials = 2
-best_trials = 3
-
-[network]
-hidden = 4
-recurrent = true
-edge_inputs = true
-
-[arms.standard]
-protocol = "standard"
-runs = 2
-population = 5
-positions = [0, 4, 5]
-max_births = 6
-target = 325.0
-
-[arms.islands]
-protocol = "islands"
-runs = 2
-islands = [[0], [5], [2, 6]]
-size = 4
-max_births = 4
-target = 325.0
-hop_probability = 0.5
-merge_best = 2
-
-[arms.islands.phase2]
-positions = [0, 1, 2, 3, 4, 5, 6, 7, 8]
-max_births = 3
-target = 325.0
-
-[arms.seeded]
-protocol = "seeded"
-runs = 1
-
-[arms.seeded.seed]
-population = 4
-positions = [5]
-max_births = 3
-target = inf
-
-[arms.seeded.standard]
-population = 5
-positions = [0, 5]
-max_births = 3
-target = 325.0
-"#;
+pub const TINY: &str = include_str!("../fixtures/tiny-experiment.toml");
 
 pub fn tiny() -> Experiment {
     Experiment::parse("tiny.toml", TINY).unwrap()
