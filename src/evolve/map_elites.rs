@@ -26,7 +26,7 @@
 
 use super::fitness::{self, Evaluation};
 use super::operators::{Chromosome, Operator};
-use super::population::{Individual, PopulationError, Termination, first_max};
+use super::population::{Individual, PopulationError, Termination, drive, first_max};
 use super::{EaParams, InstanceFitness, Stop, Task};
 use crate::network::{Genome, Topology};
 use crate::seed::Seed;
@@ -156,19 +156,19 @@ impl<'a, T: Task + ?Sized> Archive<'a, T> {
     /// Births until `stop.max_births` by this call or `stop.max_episodes` episodes of the
     /// archive's (the target is not used: an elite's fitness is on one instance);
     /// `observer` sees the archive after each birth.
-    pub fn run_until(&mut self, stop: Stop, mut observer: impl FnMut(&Self)) -> Termination {
-        let mut births = 0;
-        loop {
-            if births >= stop.max_births {
-                return Termination::BirthBudget;
-            }
-            if self.episodes >= stop.max_episodes {
-                return Termination::EpisodeBudget;
-            }
-            self.step();
-            births += 1;
-            observer(self);
-        }
+    pub fn run_until(&mut self, stop: Stop, observer: impl FnMut(&Self)) -> Termination {
+        let untargeted = Stop {
+            target: f64::INFINITY,
+            ..stop
+        };
+        drive(
+            self,
+            untargeted,
+            |_| f64::NEG_INFINITY,
+            |a| a.episodes,
+            Archive::step,
+            observer,
+        )
     }
 
     /// The elites, the fittest first by their own fitness (slot order on ties).

@@ -204,6 +204,34 @@ fn fittest(members: &[Individual], candidates: impl Iterator<Item = usize>) -> O
     })
 }
 
+/// Births by `step` until the first rule of `stop` is met, in its order: `best`'s value
+/// above the target, the births made by this call, `episodes` reached; `observer` sees `s`
+/// after each birth. The driver loop of populations and archives alike.
+pub(crate) fn drive<S>(
+    s: &mut S,
+    stop: Stop,
+    best: impl Fn(&S) -> f64,
+    episodes: impl Fn(&S) -> u64,
+    mut step: impl FnMut(&mut S),
+    mut observer: impl FnMut(&S),
+) -> Termination {
+    let mut births = 0;
+    loop {
+        if best(s) > stop.target {
+            return Termination::TargetReached;
+        }
+        if births >= stop.max_births {
+            return Termination::BirthBudget;
+        }
+        if episodes(s) >= stop.max_episodes {
+            return Termination::EpisodeBudget;
+        }
+        step(s);
+        births += 1;
+        observer(s);
+    }
+}
+
 /// The index of the largest of `values`, the first on ties; `None` if there are none.
 pub(crate) fn first_max(values: impl Iterator<Item = f64>) -> Option<usize> {
     values
@@ -490,22 +518,17 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
 
     /// Births until the first rule of `stop` is met; `observer` sees the population after
     /// each birth.
-    pub fn run_until(&mut self, stop: Stop, mut observer: impl FnMut(&Self)) -> Termination {
-        let mut births = 0;
-        loop {
-            if self.best().fitness() > stop.target {
-                return Termination::TargetReached;
-            }
-            if births >= stop.max_births {
-                return Termination::BirthBudget;
-            }
-            if self.episodes >= stop.max_episodes {
-                return Termination::EpisodeBudget;
-            }
-            self.step();
-            births += 1;
-            observer(self);
-        }
+    pub fn run_until(&mut self, stop: Stop, observer: impl FnMut(&Self)) -> Termination {
+        drive(
+            self,
+            stop,
+            |p| p.best().fitness(),
+            |p| p.episodes,
+            |p| {
+                p.step();
+            },
+            observer,
+        )
     }
 
     /// The best member, with its `best_trials` trials.
