@@ -27,27 +27,63 @@ fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     files
 }
 
-/// `islands run FILE --out OUT --quiet --threads 1`, under `mpirun -n ranks` (none: alone).
+/// `mpirun`, with the flags this machine needs.
+fn mpirun() -> Command {
+    let mut c = Command::new("mpirun");
+    // Open MPI refuses root without it (CI runs as root); more ranks than cores.
+    if unsafe { libc::geteuid() } == 0 {
+        c.arg("--allow-run-as-root");
+    }
+    c.arg("--oversubscribe");
+    c
+}
+
+/// A job that is killed, with its ranks, if the test ends first.
+struct Job(std::process::Child);
+
+impl Drop for Job {
+    fn drop(&mut self) {
+        let _ = self.0.kill();
+        let _ = self.0.wait();
+    }
+}
+
+impl Job {
+    /// Its exit status, failing the test if it takes longer than `seconds`.
+    fn wait(&mut self, seconds: u64) -> std::process::ExitStatus {
+        let started = std::time::Instant::now();
+        loop {
+            if let Some(status) = self.0.try_wait().unwrap() {
+                return status;
+            }
+            assert!(
+                started.elapsed().as_secs() < seconds,
+                "still running after {seconds} s"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(50));
+        }
+    }
+}
+
+/// `islands run FILE --out OUT --quiet --threads 1`, under `mpirun -n ranks` (none: alone),
+/// in at most 5 minutes.
 fn run(ranks: Option<u32>, file: &Path, out: &Path) {
     let mut command = match ranks {
         Some(n) => {
-            let mut c = Command::new("mpirun");
-            // Open MPI refuses root without it (CI runs as root); more ranks than cores.
-            if unsafe { libc::geteuid() } == 0 {
-                c.arg("--allow-run-as-root");
-            }
-            c.args(["--oversubscribe", "-n", &n.to_string(), BIN]);
+            let mut c = mpirun();
+            c.args(["-n", &n.to_string(), BIN]);
             c
         }
         None => Command::new(BIN),
     };
     command.arg("run").arg(file).arg("--out").arg(out);
     command.args(["--quiet", "--threads", "1"]);
-    let output = command.output().expect("mpirun (Open MPI) is on the path");
+    command.stdout(std::process::Stdio::null());
+    let mut job = Job(command.spawn().expect("mpirun (Open MPI) is on the path"));
     assert!(
-        output.status.success(),
-        "{ranks:?} ranks: {}",
-        String::from_utf8_lossy(&output.stderr)
+        job.wait(300).success(),
+        "{ranks:?} ranks, into {}",
+        out.display()
     );
 }
 
@@ -65,6 +101,25 @@ fn any_number_of_ranks_writes_the_bytes_of_one_process_and_resumes_them() {
         run(Some(ranks), &file, &out);
         assert_eq!(snapshot(&out), expected, "{ranks} ranks");
     }
+    // An experiment of many arms (its text beyond MPI's eager limit, 4 KB here).
+    let arms: String = (0..30)
+        .map(|k| {
+            format!(
+                "\n[arms.more-{k}]\nprotocol = \"standard\"\nruns = 1\npopulation = 5\n\
+                 positions = [{}]\nmax_births = 2\ntarget = 325.0\n",
+                k % 9
+            )
+        })
+        .collect();
+    let wide = d.path().join("wide.toml");
+    std::fs::write(&wide, format!("{TINY}{arms}")).unwrap();
+    assert!(std::fs::metadata(&wide).unwrap().len() > 4096);
+    run(None, &wide, &d.path().join("wide-alone"));
+    run(Some(2), &wide, &d.path().join("wide-2"));
+    assert_eq!(
+        snapshot(&d.path().join("wide-2")),
+        snapshot(&d.path().join("wide-alone"))
+    );
     // Interrupted: some runs gone, one history too. Resumed by 2 ranks, then by 4.
     for (ranks, gone) in [(2, "islands/run-001"), (4, "standard/run-000")] {
         let out = d.path().join("ranks-4");
@@ -76,16 +131,27 @@ fn any_number_of_ranks_writes_the_bytes_of_one_process_and_resumes_them() {
     }
 }
 
-/// The processes whose environment says they are rank `rank` of an Open MPI job.
-fn ranks_processes(rank: u32) -> Vec<i32> {
+/// The processes of this program whose environment says they are rank `rank` of an Open
+/// MPI job and whose command line names `out`.
+fn ranks_processes(rank: u32, out: &Path) -> Vec<i32> {
     let wanted = format!("OMPI_COMM_WORLD_RANK={rank}");
+    let out = out.display().to_string();
     std::fs::read_dir("/proc")
         .unwrap()
         .filter_map(|e| e.ok()?.file_name().to_str()?.parse::<i32>().ok())
         .filter(|pid| {
-            let environ = std::fs::read(format!("/proc/{pid}/environ")).unwrap_or_default();
+            let read =
+                |what: &str| std::fs::read(format!("/proc/{pid}/{what}")).unwrap_or_default();
             let exe = std::fs::read_link(format!("/proc/{pid}/exe")).unwrap_or_default();
-            exe.ends_with("islands") && environ.split(|&b| b == 0).any(|v| v == wanted.as_bytes())
+            let words = |bytes: Vec<u8>| -> Vec<String> {
+                bytes
+                    .split(|&b| b == 0)
+                    .map(|w| String::from_utf8_lossy(w).into_owned())
+                    .collect()
+            };
+            exe.ends_with("islands")
+                && words(read("environ")).contains(&wanted)
+                && words(read("cmdline")).contains(&out)
         })
         .collect()
 }
@@ -100,23 +166,19 @@ fn a_killed_worker_ends_the_job_and_a_rerun_finishes_it() {
         .replace("max_births = 4\n", "max_births = 300\n");
     std::fs::write(&file, &long).unwrap();
     let out = d.path().join("out");
-    let mut command = Command::new("mpirun");
-    if unsafe { libc::geteuid() } == 0 {
-        command.arg("--allow-run-as-root");
-    }
-    let mut job = command
-        .args(["--oversubscribe", "-n", "3", BIN, "run"])
+    let mut command = mpirun();
+    command
+        .args(["-n", "3", BIN, "run"])
         .arg(&file)
         .arg("--out")
         .arg(&out)
         .args(["--quiet", "--threads", "1"])
         .stdout(std::process::Stdio::null())
-        .stderr(std::process::Stdio::null())
-        .spawn()
-        .unwrap();
+        .stderr(std::process::Stdio::null());
+    let mut job = Job(command.spawn().unwrap());
     let mut victims = Vec::new();
     for _ in 0..200 {
-        victims = ranks_processes(2);
+        victims = ranks_processes(2, &out);
         if !victims.is_empty() {
             break;
         }
@@ -126,18 +188,7 @@ fn a_killed_worker_ends_the_job_and_a_rerun_finishes_it() {
     std::thread::sleep(std::time::Duration::from_millis(500));
     unsafe { libc::kill(victims[0], libc::SIGKILL) };
     // The job ends, and fails, instead of waiting for the dead rank.
-    let started = std::time::Instant::now();
-    let status = loop {
-        if let Some(status) = job.try_wait().unwrap() {
-            break status;
-        }
-        assert!(
-            started.elapsed().as_secs() < 60,
-            "the job still runs a minute after a rank died"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(100));
-    };
-    assert!(!status.success());
+    assert!(!job.wait(60).success());
     // What it left resumes, without MPI, to the files of an uninterrupted run.
     run(None, &file, &out);
     let whole = d.path().join("whole");

@@ -20,9 +20,9 @@
 //!
 //! # Faults
 //!
-//! A panic on any rank calls `MPI_Abort`, which ends every rank (a panic would otherwise
-//! leave the others waiting). A run's error on a worker is sent to rank 0, which prints it
-//! and aborts the job. A rank that dies ends the job through the launcher. Files are
+//! A run that fails or panics on a worker is sent to rank 0 as a failure, which rank 0
+//! prints and then aborts the job. Any other panic, on any rank, calls `MPI_Abort`, which
+//! ends every rank (a panic would otherwise leave the others waiting). A rank that dies ends the job through the launcher. Files are
 //! written atomically by rank 0 alone, so nothing is left half-written, and a rerun resumes.
 
 use super::runner::{Done, Job, RunFiles, Streaming, Workers, compute_run};
@@ -33,8 +33,8 @@ use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, VecDeque};
-use std::sync::Mutex;
 use std::sync::mpsc;
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 /// Tags of the messages: a worker's threads (once), an experiment, a job, a result, stop.
@@ -109,6 +109,47 @@ fn wait_for(source: Option<i32>, tag: i32) -> (Vec<u8>, i32) {
     }
 }
 
+/// The experiments a worker holds, by number, with their tasks.
+type Held = BTreeMap<u64, Arc<(Experiment, BoxPushing)>>;
+
+/// Takes in the experiment of an EXPERIMENT message, in place of the one before: a new one
+/// comes only once the last one's runs are all done.
+fn install(experiments: &mut Held, bytes: &[u8]) {
+    let (number, text): (u64, String) =
+        serde_json::from_slice(bytes).expect("rank 0 sends an experiment as JSON");
+    let experiment = Experiment::parse("the experiment of rank 0", &text)
+        .expect("rank 0 sends a validated experiment");
+    let task = BoxPushing::new(experiment.world().clone());
+    experiments.clear();
+    experiments.insert(number, Arc::new((experiment, task)));
+}
+
+/// A worker's reply for `job`: its run's files, or why there are none.
+fn compute(experiment: &Experiment, task: &BoxPushing, job: &JobMessage) -> Reply {
+    match experiment.plans().find(|(name, _, _)| *name == job.arm) {
+        Some((arm, _, plan)) => {
+            let job = Job {
+                arm,
+                plan,
+                run: job.run,
+            };
+            match compute_run(experiment, task, &job, &mut |_| {}) {
+                Ok(files) => Reply::Files {
+                    arm: arm.to_owned(),
+                    run: job.run,
+                    files,
+                },
+                Err(e) => Reply::Failed {
+                    message: e.to_string(),
+                },
+            }
+        }
+        None => Reply::Failed {
+            message: format!("the experiment has no arm {}", job.arm),
+        },
+    }
+}
+
 fn send(to: i32, tag: i32, bytes: &[u8]) {
     world().process_at_rank(to).send_with_tag(bytes, tag);
 }
@@ -118,8 +159,16 @@ impl Cluster {
     /// if a launcher started several processes but each sees a world of one (the launcher
     /// is not of the MPI library this program was built with).
     pub fn start() -> Result<Option<Cluster>, String> {
-        let (universe, _) = mpi::initialize_with_threading(mpi::Threading::Serialized)
+        // Rank 0's calls come from a pool thread, one at a time; a panic's abort may come
+        // from any thread.
+        let (universe, granted) = mpi::initialize_with_threading(mpi::Threading::Multiple)
             .ok_or("MPI cannot be initialised twice")?;
+        if granted < mpi::Threading::Serialized {
+            return Err(format!(
+                "the MPI library grants threading level {granted:?}; islands needs Serialized \
+                 or Multiple"
+            ));
+        }
         let w = universe.world();
         let (rank, size) = (w.rank(), w.size());
         if size == 1 {
@@ -165,11 +214,22 @@ impl Cluster {
         world().abort(code)
     }
 
-    /// Rank 0, when all is done: tells every worker to stop.
+    /// Rank 0, when all is done: takes in the greetings of workers it never gave work, and
+    /// tells every worker to stop.
     pub fn finish(self) {
-        let _held = self.pool.lock();
+        let mut pool = self.pool.lock().unwrap_or_else(|e| e.into_inner());
+        self.greet(&mut pool);
         for r in 1..self.size {
             send(r, STOP, &[]);
+        }
+    }
+
+    /// Rank 0: every worker's number of threads, once.
+    fn greet(&self, pool: &mut Pool) {
+        while pool.free.len() < self.size as usize - 1 {
+            let (bytes, from) = wait_for(None, HELLO);
+            let threads = u64::from_le_bytes(bytes.try_into().unwrap_or([1, 0, 0, 0, 0, 0, 0, 0]));
+            pool.free.insert(from, threads.max(1) as usize);
         }
     }
 
@@ -183,8 +243,7 @@ impl Cluster {
             .map_err(|e| format!("cannot start the worker threads: {e}"))?;
         let threads = pool.current_num_threads().max(1);
         send(0, HELLO, &(threads as u64).to_le_bytes());
-        let mut experiments: BTreeMap<u64, std::sync::Arc<(Experiment, BoxPushing)>> =
-            BTreeMap::new();
+        let mut experiments = Held::new();
         let (tx, rx) = mpsc::channel::<Reply>();
         let mut running = 0usize;
         loop {
@@ -195,6 +254,14 @@ impl Cluster {
                 let _ = from.receive_vec_with_tag::<u8>(STOP);
                 return Ok(());
             }
+            // An experiment comes to a worker with nothing in flight, before its jobs; take
+            // it at once, so that rank 0's send of it (kilobytes, beyond the eager limit)
+            // ends.
+            if let Some(probed) = from.immediate_matched_probe_with_tag(EXPERIMENT) {
+                let (bytes, _) = probed.matched_receive_vec::<u8>();
+                install(&mut experiments, &bytes);
+                busy = true;
+            }
             if let Some(probed) = from.immediate_matched_probe_with_tag(JOB) {
                 let (bytes, _) = probed.matched_receive_vec::<u8>();
                 let job: JobMessage =
@@ -203,42 +270,28 @@ impl Cluster {
                 // seen in either order, so wait for it here if it is not in yet.
                 while !experiments.contains_key(&job.experiment) {
                     let (bytes, _) = wait_for(Some(0), EXPERIMENT);
-                    let (number, text): (u64, String) =
-                        serde_json::from_slice(&bytes).expect("rank 0 sends an experiment as JSON");
-                    let experiment = Experiment::parse("the experiment of rank 0", &text)
-                        .expect("rank 0 sends a validated experiment");
-                    let task = BoxPushing::new(experiment.world().clone());
-                    // A new experiment comes only once the last one's runs are all done.
-                    experiments.clear();
-                    experiments.insert(number, std::sync::Arc::new((experiment, task)));
+                    install(&mut experiments, &bytes);
                 }
                 let held = experiments[&job.experiment].clone();
                 let tx = tx.clone();
                 running += 1;
                 pool.spawn(move || {
                     let (experiment, task) = &*held;
-                    let reply = match experiment.plans().find(|(name, _, _)| *name == job.arm) {
-                        Some((arm, _, plan)) => {
-                            let job = Job {
-                                arm,
-                                plan,
-                                run: job.run,
-                            };
-                            match compute_run(experiment, task, &job, &mut |_| {}) {
-                                Ok(files) => Reply::Files {
-                                    arm: arm.to_owned(),
-                                    run: job.run,
-                                    files,
-                                },
-                                Err(e) => Reply::Failed {
-                                    message: e.to_string(),
-                                },
-                            }
-                        }
-                        None => Reply::Failed {
-                            message: format!("the experiment has no arm {}", job.arm),
-                        },
-                    };
+                    // A panic in a run comes back as a failure, for rank 0 to report and end
+                    // the job: this thread makes no MPI call.
+                    let computed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        compute(experiment, task, &job)
+                    }));
+                    let reply = computed.unwrap_or_else(|panic| Reply::Failed {
+                        message: format!(
+                            "a run panicked: {}",
+                            panic
+                                .downcast_ref::<String>()
+                                .map(String::as_str)
+                                .or_else(|| panic.downcast_ref::<&str>().copied())
+                                .unwrap_or("no message")
+                        ),
+                    });
                     let _ = tx.send(reply);
                 });
                 busy = true;
@@ -265,11 +318,7 @@ impl Workers for Cluster {
         done: &Done,
     ) -> Result<(), ExperimentError> {
         let mut pool = self.pool.lock().unwrap_or_else(|e| e.into_inner());
-        while pool.free.len() < self.size as usize - 1 {
-            let (bytes, from) = wait_for(None, HELLO);
-            let threads = u64::from_le_bytes(bytes.try_into().unwrap_or([1, 0, 0, 0, 0, 0, 0, 0]));
-            pool.free.insert(from, threads.max(1) as usize);
-        }
+        self.greet(&mut pool);
         pool.experiments += 1;
         let number = pool.experiments;
         let text = serde_json::to_vec(&(number, experiment.to_toml()))
