@@ -165,6 +165,14 @@ pub struct Population<'a, T: Task + ?Sized> {
     episodes: u64,
 }
 
+/// What parent selection reads of the population: nothing for the tournament, the case
+/// table (and each case's epsilon) for lexicase, the shared fitness for fitness sharing.
+enum Selector {
+    Tournament,
+    Lexicase { table: CaseTable, epsilon: Vec<f64> },
+    Sharing(Vec<f64>),
+}
+
 /// `k` distinct indices below `n` (all of them if `k >= n`), by Floyd's algorithm.
 /// Membership is looked up in the list for the paper's few draws, in a set beyond
 /// `LIST_LOOKUP` (a tournament may be as large as the population); the draws are the same.
@@ -191,17 +199,7 @@ fn sample_distinct(n: usize, k: usize, rng: &mut Rng) -> Vec<usize> {
 
 /// The fittest of `candidates`, the first on ties; `None` if there are none.
 fn fittest(members: &[Individual], candidates: impl Iterator<Item = usize>) -> Option<usize> {
-    candidates.reduce(|best, i| {
-        if members[i]
-            .fitness()
-            .total_cmp(&members[best].fitness())
-            .is_gt()
-        {
-            i
-        } else {
-            best
-        }
-    })
+    first_max_by(candidates, |&i| members[i].fitness())
 }
 
 /// Births by `step` until the first rule of `stop` is met, in its order: `best`'s value
@@ -232,18 +230,24 @@ pub(crate) fn drive<S>(
     }
 }
 
+/// The first of `items` whose `key` is the largest (in the total order of `f64`); `None` if
+/// there are none.
+pub(crate) fn first_max_by<T>(
+    items: impl Iterator<Item = T>,
+    key: impl Fn(&T) -> f64,
+) -> Option<T> {
+    items.reduce(|best, x| {
+        if key(&x).total_cmp(&key(&best)).is_gt() {
+            x
+        } else {
+            best
+        }
+    })
+}
+
 /// The index of the largest of `values`, the first on ties; `None` if there are none.
 pub(crate) fn first_max(values: impl Iterator<Item = f64>) -> Option<usize> {
-    values
-        .enumerate()
-        .reduce(|best, v| {
-            if v.1.total_cmp(&best.1).is_gt() {
-                v
-            } else {
-                best
-            }
-        })
-        .map(|(i, _)| i)
+    first_max_by(values.enumerate(), |&(_, v)| v).map(|(i, _)| i)
 }
 
 impl<'a, T: Task + ?Sized> Population<'a, T> {
@@ -382,24 +386,40 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
         fittest(&self.members, drawn.into_iter()).unwrap_or(self.best)
     }
 
-    /// A parent, by the EA's selection (see [`super::selection`]).
-    fn select(&self, rng: &mut Rng) -> usize {
+    /// What parent selection reads of the population, found once for a child's parents.
+    fn selector(&self) -> Selector {
         let table = || CaseTable::new(&self.members, &self.instances);
         match self.params.selection {
-            Selection::Tournament => self.tournament(rng),
-            Selection::Lexicase | Selection::DownSampledLexicase { .. } => {
-                table().lexicase(&vec![0.0; self.instances.len()], rng)
-            }
+            Selection::Tournament => Selector::Tournament,
+            Selection::Lexicase | Selection::DownSampledLexicase { .. } => Selector::Lexicase {
+                table: table(),
+                epsilon: vec![0.0; self.instances.len()],
+            },
             Selection::EpsilonLexicase => {
                 let table = table();
-                table.lexicase(&table.mad(), rng)
+                let epsilon = table.mad();
+                Selector::Lexicase { table, epsilon }
             }
-            Selection::FitnessSharing => {
-                let shared = table().shared();
+            Selection::FitnessSharing => Selector::Sharing(table().shared()),
+        }
+    }
+
+    /// A parent, by the EA's selection (see [`super::selection`]) as `selector` found it.
+    fn pick(&self, selector: &Selector, rng: &mut Rng) -> usize {
+        match selector {
+            Selector::Tournament => self.tournament(rng),
+            Selector::Lexicase { table, epsilon } => table.lexicase(epsilon, rng),
+            Selector::Sharing(shared) => {
                 let drawn = sample_distinct(self.members.len(), self.params.tournament_size, rng);
-                first_max(drawn.iter().map(|&i| shared[i])).map_or(self.best, |k| drawn[k])
+                first_max_by(drawn.into_iter(), |&i| shared[i]).unwrap_or(self.best)
             }
         }
+    }
+
+    /// A parent, by the EA's selection.
+    #[cfg(test)]
+    fn select(&self, rng: &mut Rng) -> usize {
+        self.pick(&self.selector(), rng)
     }
 
     /// Makes and evaluates one child: an operator drawn by weight, parents by the EA's
@@ -412,14 +432,20 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
         self.children += 1;
         let mut rng = place.child(0).rng();
         let operator = Operator::choose(&self.params.operator_weights, &mut rng);
+        let selector = self.selector();
         let chromosomes = match operator {
             Operator::Mutation(mutation) => {
-                let mut child = self.members[self.select(&mut rng)].chromosome.clone();
+                let mut child = self.members[self.pick(&selector, &mut rng)]
+                    .chromosome
+                    .clone();
                 mutation.apply(child.genome_mut(), self.params, &mut rng);
                 vec![child]
             }
             Operator::Crossover(crossover) => {
-                let (a, b) = (self.select(&mut rng), self.select(&mut rng));
+                let (a, b) = (
+                    self.pick(&selector, &mut rng),
+                    self.pick(&selector, &mut rng),
+                );
                 let (a, b) = (&self.members[a].chromosome, &self.members[b].chromosome);
                 crossover.apply(a, b, &mut rng).into()
             }
