@@ -33,7 +33,7 @@ use crate::evolve::population::first_max;
 use crate::evolve::{
     Chromosome, EaParams, Evaluation, Individual, InstanceFitness, IslandTag, Population, Stop,
     Task, Termination,
-    fitness::{evaluate_fresh, top_up},
+    fitness::{evaluate_fresh, evaluate_fresh_all, top_up},
 };
 use crate::network::Topology;
 use crate::seed::Seed;
@@ -948,13 +948,14 @@ impl Runner<'_> {
     /// A row of a MAP-Elites archive, whose episodes are the run's.
     fn archive_row<T: Task + ?Sized>(&mut self, a: &Archive<T>) {
         (self.births, self.episodes) = (a.births(), a.episodes());
+        let elites = a.mean_elite_fitness();
         self.history.push(HistoryRow {
             phase: Phase::MapElites,
             population: 0,
             births: a.births(),
             episodes: self.episodes,
-            best_fitness: a.mean_elite_fitness(),
-            mean_fitness: a.mean_elite_fitness(),
+            best_fitness: elites,
+            mean_fitness: elites,
         });
         self.report();
     }
@@ -1154,15 +1155,10 @@ fn probe<T: Task + ?Sized>(task: &T, setup: &Setup, a: &Adaptive, seed: Seed) ->
             Chromosome::random(setup.network, &setup.ea, 0, &mut rng).expect(VALIDATED)
         })
         .collect();
-    let mut trials: Vec<Evaluation> = (0..a.probe as u64)
-        .map(|j| Evaluation::new(seed.path(&[PROBE, j, 1]), &all))
-        .collect();
-    let mut batch: Vec<_> = members
-        .iter()
-        .map(Chromosome::genome)
-        .zip(trials.iter_mut())
-        .collect();
-    let episodes = top_up(task, &mut batch, 1);
+    let (trials, episodes) =
+        evaluate_fresh_all(task, members.iter().map(Chromosome::genome), &all, 1, |j| {
+            seed.path(&[PROBE, j, 1])
+        });
     let ratings: Vec<f64> = (0..all.len())
         .map(|k| {
             let mut on: Vec<f64> = trials
@@ -1204,15 +1200,13 @@ fn choose_champion<T: Task + ?Sized>(
 ) -> (usize, ChampionOutcome) {
     let all: Vec<usize> = (0..task.instances()).collect();
     let candidates = &candidates[..c.candidates.min(candidates.len())];
-    let mut fresh: Vec<Evaluation> = (0..candidates.len() as u64)
-        .map(|i| Evaluation::new(seed.path(&[CHAMPION, i]), &all))
-        .collect();
-    let mut batch: Vec<_> = candidates
-        .iter()
-        .map(Individual::genome)
-        .zip(fresh.iter_mut())
-        .collect();
-    let episodes = top_up(task, &mut batch, c.trials);
+    let (fresh, episodes) = evaluate_fresh_all(
+        task,
+        candidates.iter().map(Individual::genome),
+        &all,
+        c.trials,
+        |i| seed.path(&[CHAMPION, i]),
+    );
     let fitness: Vec<f64> = fresh.iter().map(Evaluation::fitness).collect();
     let chosen = first_max(fitness.iter().copied()).unwrap_or(0);
     let outcome = ChampionOutcome {

@@ -152,9 +152,27 @@ pub fn evaluate_fresh<T: Task + ?Sized>(
     trials: u32,
     identity: Seed,
 ) -> Evaluation {
-    let mut evaluation = Evaluation::new(identity, instances);
-    top_up(task, &mut [(genome, &mut evaluation)], trials);
-    evaluation
+    let (mut fresh, _) = evaluate_fresh_all(task, [genome], instances, trials, |_| identity);
+    fresh.swap_remove(0)
+}
+
+/// Fresh evaluations of `genomes`, all their episodes in parallel: the `i`-th gets `trials`
+/// trials on each of `instances`, seeded from `identity(i)`. Returns them, in order, and the
+/// episodes run.
+pub(crate) fn evaluate_fresh_all<'g, T: Task + ?Sized>(
+    task: &T,
+    genomes: impl IntoIterator<Item = &'g Genome>,
+    instances: &[usize],
+    trials: u32,
+    identity: impl Fn(u64) -> Seed,
+) -> (Vec<Evaluation>, u64) {
+    let genomes: Vec<&Genome> = genomes.into_iter().collect();
+    let mut fresh: Vec<Evaluation> = (0..genomes.len() as u64)
+        .map(|i| Evaluation::new(identity(i), instances))
+        .collect();
+    let mut batch: Vec<_> = genomes.into_iter().zip(fresh.iter_mut()).collect();
+    let episodes = top_up(task, &mut batch, trials);
+    (fresh, episodes)
 }
 
 #[cfg(test)]
