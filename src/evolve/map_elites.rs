@@ -26,10 +26,10 @@
 
 use super::fitness::{self, Evaluation};
 use super::operators::{Chromosome, Operator};
-use super::population::{Individual, PopulationError, Termination, drive, first_max};
+use super::population::{Individual, PopulationError, Termination, better_child, drive};
 use super::{EaParams, InstanceFitness, Stop, Task};
 use crate::network::{Genome, Topology};
-use crate::seed::Seed;
+use crate::seed::{Rng, Seed};
 use rand::RngExt;
 
 const INITIAL: u64 = 0;
@@ -111,7 +111,7 @@ impl<'a, T: Task + ?Sized> Archive<'a, T> {
     }
 
     /// A filled slot drawn uniformly.
-    fn any_elite(&self, rng: &mut crate::seed::Rng) -> &Individual {
+    fn any_elite(&self, rng: &mut Rng) -> &Individual {
         let filled: Vec<&Individual> = self.elites.iter().flatten().collect();
         filled[rng.random_range(0..filled.len())]
     }
@@ -124,31 +124,15 @@ impl<'a, T: Task + ?Sized> Archive<'a, T> {
         let slot = rng.random_range(0..self.instances.len());
         let operator = Operator::choose(&self.params.operator_weights, &mut rng);
         let first = match &self.elites[slot] {
-            Some(e) => e.chromosome().clone(),
-            None => self.any_elite(&mut rng).chromosome().clone(),
+            Some(e) => e,
+            None => self.any_elite(&mut rng),
         };
-        let chromosomes: Vec<Chromosome> = match operator {
-            Operator::Mutation(mutation) => {
-                let mut child = first;
-                mutation.apply(child.genome_mut(), self.params, &mut rng);
-                vec![child]
-            }
-            Operator::Crossover(crossover) => {
-                let second = self.any_elite(&mut rng).chromosome().clone();
-                crossover.apply(&first, &second, &mut rng).into()
-            }
-        };
+        let second = |rng: &mut Rng| self.any_elite(rng).chromosome();
+        let chromosomes = operator.breed(first.chromosome(), second, self.params, &mut rng);
         let instance = [self.instances[slot]];
-        let mut children: Vec<Individual> = chromosomes
-            .into_iter()
-            .zip(1..)
-            .map(|(c, i)| Individual::evaluated(c, Evaluation::new(place.child(i), &instance)))
-            .collect();
-        let mut batch: Vec<(&Genome, &mut Evaluation)> =
-            children.iter_mut().map(Individual::parts_mut).collect();
-        self.episodes += fitness::evaluate(self.task, self.params, &mut batch);
-        let pick = first_max(children.iter().map(Individual::fitness)).unwrap_or(0);
-        if self.offer(slot, children.swap_remove(pick)) {
+        let (child, episodes) = better_child(self.task, self.params, chromosomes, place, &instance);
+        self.episodes += episodes;
+        if self.offer(slot, child) {
             self.improvements += 1;
         }
     }

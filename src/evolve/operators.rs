@@ -136,6 +136,28 @@ impl Operator {
         // Only reached with all weights zero, which validation refuses.
         Operator::Mutation(Mutation::BiasedWeight)
     }
+
+    /// The children of `first`: a mutation's one, or a crossover's two with a second parent
+    /// that `second` draws (after `first` was drawn, before the crossover's own draws).
+    pub fn breed<'c>(
+        self,
+        first: &Chromosome,
+        second: impl FnOnce(&mut Rng) -> &'c Chromosome,
+        params: &EaParams,
+        rng: &mut Rng,
+    ) -> Vec<Chromosome> {
+        match self {
+            Operator::Mutation(mutation) => {
+                let mut child = first.clone();
+                mutation.apply(child.genome_mut(), params, rng);
+                vec![child]
+            }
+            Operator::Crossover(crossover) => {
+                let second = second(rng);
+                crossover.apply(first, second, rng).into()
+            }
+        }
+    }
 }
 
 impl Mutation {

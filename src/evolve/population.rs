@@ -433,43 +433,20 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
         let mut rng = place.child(0).rng();
         let operator = Operator::choose(&self.params.operator_weights, &mut rng);
         let selector = self.selector();
-        let chromosomes = match operator {
-            Operator::Mutation(mutation) => {
-                let mut child = self.members[self.pick(&selector, &mut rng)]
-                    .chromosome
-                    .clone();
-                mutation.apply(child.genome_mut(), self.params, &mut rng);
-                vec![child]
-            }
-            Operator::Crossover(crossover) => {
-                let (a, b) = (
-                    self.pick(&selector, &mut rng),
-                    self.pick(&selector, &mut rng),
-                );
-                let (a, b) = (&self.members[a].chromosome, &self.members[b].chromosome);
-                crossover.apply(a, b, &mut rng).into()
-            }
-        };
+        let first = &self.members[self.pick(&selector, &mut rng)].chromosome;
+        let second = |rng: &mut Rng| &self.members[self.pick(&selector, rng)].chromosome;
+        let chromosomes = operator.breed(first, second, self.params, &mut rng);
         // A crossover's two children share their cases, so that the better of them is.
         let cases = cases(
             self.params,
             &self.instances,
             self.seed.path(&[SAMPLE, CHILD, child]),
         );
-        let mut children: Vec<Individual> = chromosomes
-            .into_iter()
-            .zip(1..)
-            .map(|(chromosome, i)| Individual {
-                chromosome,
-                evaluation: Evaluation::new(place.child(i), &cases),
-            })
-            .collect();
-        let mut batch: Vec<(&Genome, &mut Evaluation)> =
-            children.iter_mut().map(Individual::parts_mut).collect();
-        self.episodes += fitness::evaluate(self.task, self.params, &mut batch);
-        let pick = fittest(&children, 0..children.len()).unwrap_or(0);
+        let (individual, episodes) =
+            better_child(self.task, self.params, chromosomes, place, &cases);
+        self.episodes += episodes;
         Offspring {
-            individual: children.swap_remove(pick),
+            individual,
             operator,
         }
     }
@@ -603,6 +580,31 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
     pub fn episodes(&self) -> u64 {
         self.episodes
     }
+}
+
+/// Of `chromosomes` (a mutation's child, or a crossover's two), each evaluated on `cases` by
+/// the re-trial rule, the `i`-th's trials seeded from `place/i` (from 1): the better, the
+/// first on ties, and the episodes run.
+pub(crate) fn better_child<T: Task + ?Sized>(
+    task: &T,
+    params: &EaParams,
+    chromosomes: Vec<Chromosome>,
+    place: Seed,
+    cases: &[usize],
+) -> (Individual, u64) {
+    let mut children: Vec<Individual> = chromosomes
+        .into_iter()
+        .zip(1..)
+        .map(|(chromosome, i)| Individual {
+            chromosome,
+            evaluation: Evaluation::new(place.child(i), cases),
+        })
+        .collect();
+    let mut batch: Vec<(&Genome, &mut Evaluation)> =
+        children.iter_mut().map(Individual::parts_mut).collect();
+    let episodes = fitness::evaluate(task, params, &mut batch);
+    let pick = fittest(&children, 0..children.len()).unwrap_or(0);
+    (children.swap_remove(pick), episodes)
 }
 
 /// The cases a new member is evaluated on: all of `instances`, or a down-sample drawn from
