@@ -298,30 +298,28 @@ impl Setup {
         self.network.validate().map_err(|_| {
             ParamError::new("network.hidden", self.network.hidden, "must be 1 to 32")
         })?;
-        if !(1..=crate::evolve::MAX_TRIALS).contains(&self.final_trials) {
-            return Err(ParamError::new(
-                "final_trials",
-                self.final_trials,
-                format!("must be 1 to {}", crate::evolve::MAX_TRIALS),
-            ));
-        }
+        let (trials, population) = (crate::evolve::MAX_TRIALS, crate::evolve::MAX_POPULATION);
+        one_to("final_trials", self.final_trials, trials, trials)?;
         if let Some(c) = self.champion {
-            if !(1..=crate::evolve::MAX_POPULATION).contains(&c.candidates) {
-                return Err(ParamError::new(
-                    "champion.candidates",
-                    c.candidates,
-                    format!("must be 1 to {}", crate::evolve::MAX_POPULATION),
-                ));
-            }
-            if !(1..=crate::evolve::MAX_TRIALS).contains(&c.trials) {
-                return Err(ParamError::new(
-                    "champion.trials",
-                    c.trials,
-                    format!("must be 1 to {}", crate::evolve::MAX_TRIALS),
-                ));
-            }
+            one_to("champion.candidates", c.candidates, population, population)?;
+            one_to("champion.trials", c.trials, trials, trials)?;
         }
         Ok(())
+    }
+}
+
+/// `value` if it is 1 to `max`, or the error naming `key`: "must be 1 to `upto`", where
+/// `upto` says what `max` is.
+pub(crate) fn one_to<N: Copy + PartialOrd + From<u8> + std::fmt::Display>(
+    key: impl Into<String>,
+    value: N,
+    max: N,
+    upto: impl std::fmt::Display,
+) -> Result<(), ParamError> {
+    if value >= N::from(1) && value <= max {
+        Ok(())
+    } else {
+        Err(ParamError::new(key, value, format!("must be 1 to {upto}")))
     }
 }
 
@@ -423,13 +421,8 @@ impl Checker<'_> {
 
     fn map_elites(&self, m: &MapElites) -> Result<(), ParamError> {
         self.positions("positions", &m.positions)?;
-        if !(1..=crate::evolve::MAX_POPULATION).contains(&m.initial) {
-            return Err(ParamError::new(
-                self.key("initial"),
-                m.initial,
-                format!("must be 1 to {}", crate::evolve::MAX_POPULATION),
-            ));
-        }
+        let most = crate::evolve::MAX_POPULATION;
+        one_to(self.key("initial"), m.initial, most, most)?;
         self.births("max_births", m.max_births)?;
         if self.setup.champion.is_none() {
             return Err(ParamError::new(
@@ -443,30 +436,12 @@ impl Checker<'_> {
     }
 
     fn adaptive(&self, a: &Adaptive) -> Result<(), ParamError> {
-        let bad = |key: &str, value: usize, expected: String| {
-            Err(ParamError::new(self.key(key), value, expected))
-        };
-        if !(1..=crate::evolve::MAX_POPULATION).contains(&a.probe) {
-            return bad(
-                "probe",
-                a.probe,
-                format!("must be 1 to {}", crate::evolve::MAX_POPULATION),
-            );
-        }
-        if !(1..=a.probe).contains(&a.probe_top) {
-            return bad(
-                "probe_top",
-                a.probe_top,
-                format!("must be 1 to the probe, {}", a.probe),
-            );
-        }
-        if !(1..=self.instances).contains(&a.hard) {
-            return bad(
-                "hard",
-                a.hard,
-                format!("must be 1 to the task's {} positions", self.instances),
-            );
-        }
+        let most = crate::evolve::MAX_POPULATION;
+        one_to(self.key("probe"), a.probe, most, most)?;
+        let probe = format!("the probe, {}", a.probe);
+        one_to(self.key("probe_top"), a.probe_top, a.probe, probe)?;
+        let positions = format!("the task's {} positions", self.instances);
+        one_to(self.key("hard"), a.hard, self.instances, positions)?;
         // Any `hard` positions stand for the ones the probe will choose.
         let some: Vec<usize> = (0..a.hard).collect();
         self.islands(&a.islands(&some))
@@ -512,13 +487,8 @@ impl Checker<'_> {
                 "must be 0 with a single island: there is nowhere to hop to",
             ));
         }
-        if !(1..=p.size).contains(&p.merge_best) {
-            return Err(ParamError::new(
-                self.key("merge_best"),
-                p.merge_best,
-                format!("must be 1 to the island size, {}", p.size),
-            ));
-        }
+        let size = format!("the island size, {}", p.size);
+        one_to(self.key("merge_best"), p.merge_best, p.size, size)?;
         let merged = count * p.merge_best;
         if merged < 2 {
             return Err(ParamError::new(

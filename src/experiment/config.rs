@@ -76,15 +76,7 @@ impl std::fmt::Debug for Experiment {
 
 /// `runs` if it is 1 to [`MAX_RUNS`].
 fn runs_in_range(runs: u32) -> Result<(), ParamError> {
-    if (1..=MAX_RUNS).contains(&runs) {
-        Ok(())
-    } else {
-        Err(ParamError::new(
-            "runs",
-            runs,
-            format!("must be 1 to {MAX_RUNS}"),
-        ))
-    }
+    crate::protocol::one_to("runs", runs, MAX_RUNS, MAX_RUNS)
 }
 
 /// The experiment's EA with an arm's `changes`, each key replacing the experiment's value.
