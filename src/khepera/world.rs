@@ -73,7 +73,8 @@ pub struct Bitmap {
 impl Bitmap {
     fn empty() -> Self {
         Bitmap {
-            bits: vec![0; WORDS_PER_ROW * PIXELS as usize],
+            // One word of padding after the last row, for `window`.
+            bits: vec![0; WORDS_PER_ROW * PIXELS as usize + 1],
             clearance: vec![0; (BLOCKS * BLOCKS) as usize],
         }
     }
@@ -147,7 +148,11 @@ impl Bitmap {
     /// A digest of the wall pixels (FNV-1a of the bitmap's words), to tell whether two
     /// bitmaps are the same.
     pub fn digest(&self) -> u64 {
-        crate::seed::fnv1a(self.bits.iter().flat_map(|w| w.to_le_bytes()))
+        crate::seed::fnv1a(
+            self.bits[..WORDS_PER_ROW * PIXELS as usize]
+                .iter()
+                .flat_map(|w| w.to_le_bytes()),
+        )
     }
 
     /// Set every pixel whose centre lies inside the brick.
@@ -185,87 +190,64 @@ impl Bitmap {
         (word >> (i & 63)) & 1 == 1
     }
 
-    /// The rows of pixels a disc may cover that may hold wall inside it, each with the first
-    /// and last pixel whose centre may lie inside the disc: (row, first, last). A row of the
-    /// world with no wall bit across the disc's whole width is left out before its exact
-    /// width (a square root) is worked out: it can hold no wall pixel inside the disc.
-    fn disc_rows(&self, x: f64, y: f64, r: f64) -> impl Iterator<Item = (i32, i32, i32)> + '_ {
+    /// Pixels `lo..lo + len` of row `j` (`len` from 1 to 64), bit k for pixel lo + k; pixels
+    /// outside the world are wall.
+    #[inline(always)]
+    fn window(&self, j: i32, lo: i32, len: u32) -> u64 {
+        let hi = lo + len as i32 - 1;
+        if !(lo >= 0 && hi < PIXELS && (0..PIXELS).contains(&j)) {
+            return (0..len)
+                .filter(|&k| self.occupied(lo + k as i32, j))
+                .fold(0, |w, k| w | 1 << k);
+        }
+        let at = j as usize * WORDS_PER_ROW + (lo as usize >> 6);
+        let shift = lo as u32 & 63;
+        // The next word fills the top bits: of this row, or (past the row's last pixel, so
+        // masked off) the next row's first word or the padding word after the last row.
+        let low = self.bits[at] >> shift;
+        let high = (self.bits[at + 1] << 1) << (63 - shift);
+        (low | high) & (u64::MAX >> (64 - len))
+    }
+
+    /// Visit the wall pixels whose centres lie strictly inside the disc, row by row, left to
+    /// right: `visit(i, j)` for each until it returns true (and then so does this).
+    ///
+    /// Only the wall pixels across the disc's width are visited, a set bit at a time, and
+    /// each is tested against the disc as the plain rule tests it; open pixels cost nothing.
+    /// (Near a wall only a few of a row's pixels are wall, so this is cheaper than working
+    /// out each row's chord, which takes a square root.)
+    #[inline(always)]
+    fn visit_disc_walls(
+        &self,
+        (x, y, r): (f64, f64, f64),
+        mut visit: impl FnMut(i32, i32) -> bool,
+    ) -> bool {
         let (j0, j1) = (floor_i32((y - r) / PIXEL), floor_i32((y + r) / PIXEL));
-        let (wide_lo, wide_hi) = (
+        let (lo, hi) = (
             floor_i32((x - r) / PIXEL - 0.5),
             ceil_i32((x + r) / PIXEL - 0.5),
         );
-        let in_world = wide_lo >= 0 && wide_hi < PIXELS;
-        (j0..=j1)
-            .filter(move |&j| {
-                !(in_world && (0..PIXELS).contains(&j)) || self.row_has_wall(j, wide_lo, wide_hi)
-            })
-            .map(move |j| {
-                let dy = pixel_centre(0, j).1 - y;
-                let half = (r * r - dy * dy).max(0.0).sqrt();
-                let lo = floor_i32((x - half) / PIXEL - 0.5);
-                let hi = ceil_i32((x + half) / PIXEL - 0.5);
-                (j, lo, hi)
-            })
-    }
-
-    /// The words of row `j` that hold pixels `lo` to `hi` (all inside the world), each with
-    /// its index in the row and only those pixels' bits kept.
-    #[inline(always)]
-    fn row_words(&self, j: i32, lo: i32, hi: i32) -> impl Iterator<Item = (usize, u64)> + '_ {
-        let row = &self.bits[j as usize * WORDS_PER_ROW..(j as usize + 1) * WORDS_PER_ROW];
-        let (w0, w1) = (lo as usize >> 6, hi as usize >> 6);
-        (w0..=w1).map(move |w| {
-            let from = if w == w0 { lo as u32 & 63 } else { 0 };
-            let to = if w == w1 { hi as u32 & 63 } else { 63 };
-            (w, row[w] & (u64::MAX >> (63 - to)) & (u64::MAX << from))
-        })
-    }
-
-    /// Whether row `j` has a wall pixel from `lo` to `hi` (all inside the world).
-    #[inline(always)]
-    fn row_has_wall(&self, j: i32, lo: i32, hi: i32) -> bool {
-        self.row_words(j, lo, hi).any(|(_, bits)| bits != 0)
-    }
-
-    /// The wall pixels of row `j`, from `lo` to `hi`, whose centres lie strictly inside the
-    /// disc: their count and the sum of their column indices. Pixels outside the world count
-    /// as wall, at their would-be indices.
-    ///
-    /// Only the row's wall pixels are visited, a set bit at a time. The two pixels at each
-    /// end are tested against the disc; those between them lie inside it by a pixel's width
-    /// or more.
-    fn row_hits(&self, (x, y, r): (f64, f64, f64), j: i32, lo: i32, hi: i32) -> (u32, i64) {
-        let inside = |i: i32| {
-            let (cx, cy) = pixel_centre(i, j);
-            (cx - x).powi(2) + (cy - y).powi(2) < r * r
-        };
-        let counted = |i: i32| (lo + 2..=hi - 2).contains(&i) || inside(i);
-        if !(lo >= 0 && hi < PIXELS && (0..PIXELS).contains(&j)) {
-            return (lo..=hi)
-                .filter(|&i| self.occupied(i, j) && inside(i))
-                .fold((0, 0), |(n, sum), i| (n + 1, sum + i64::from(i)));
-        }
-        let (mut n, mut sum) = (0, 0);
-        for (w, mut bits) in self.row_words(j, lo, hi) {
-            while bits != 0 {
-                let i = (w * 64) as i32 + bits.trailing_zeros() as i32;
-                bits &= bits - 1;
-                if counted(i) {
-                    n += 1;
-                    sum += i64::from(i);
+        for j in j0..=j1 {
+            let dy2 = (pixel_centre(0, j).1 - y).powi(2);
+            let mut c = lo;
+            while c <= hi {
+                let mut bits = self.window(j, c, (hi - c + 1).min(64) as u32);
+                while bits != 0 {
+                    let i = c + bits.trailing_zeros() as i32;
+                    bits &= bits - 1;
+                    if (pixel_centre(i, 0).0 - x).powi(2) + dy2 < r * r && visit(i, j) {
+                        return true;
+                    }
                 }
+                c += 64;
             }
         }
-        (n, sum)
+        false
     }
 
     /// Whether a disc overlaps wall: some wall pixel's centre lies strictly inside it.
     pub fn disc_hits_wall(&self, x: f64, y: f64, r: f64) -> bool {
-        !self.clear_of(x, y, r)
-            && self
-                .disc_rows(x, y, r)
-                .any(|(j, lo, hi)| self.row_hits((x, y, r), j, lo, hi).0 > 0)
+        !self.clear_of(x, y, r) && self.visit_disc_walls((x, y, r), |_, _| true)
     }
 
     /// Whether a disc is provably clear of wall: every pixel it can touch lies within
@@ -284,12 +266,12 @@ impl Bitmap {
             return None;
         }
         let (mut n, mut sum_i, mut sum_j) = (0i64, 0i64, 0i64);
-        for (j, lo, hi) in self.disc_rows(x, y, r) {
-            let (count, sum) = self.row_hits((x, y, r), j, lo, hi);
-            n += i64::from(count);
-            sum_i += sum;
-            sum_j += i64::from(count) * i64::from(j);
-        }
+        self.visit_disc_walls((x, y, r), |i, j| {
+            n += 1;
+            sum_i += i64::from(i);
+            sum_j += i64::from(j);
+            false
+        });
         if n == 0 {
             return None;
         }
@@ -707,11 +689,21 @@ mod tests {
         let mut hits = 0;
         for _ in 0..20_000 {
             use rand::RngExt;
-            let (x, y) = (
-                rng.random_range(330.0..670.0),
-                rng.random_range(10.0..990.0),
-            );
-            let r = rng.random_range(3.0..40.0);
+            // Mostly box-sized discs in the corridor; a tenth of them up to the largest box
+            // (wider than a 64-pixel chunk) anywhere, off the world's edges too.
+            let (x, y, r) = if rng.random_range(0..10) == 0 {
+                (
+                    rng.random_range(-120.0..1120.0),
+                    rng.random_range(-120.0..1120.0),
+                    rng.random_range(3.0..100.0),
+                )
+            } else {
+                (
+                    rng.random_range(330.0..670.0),
+                    rng.random_range(10.0..990.0),
+                    rng.random_range(3.0..40.0),
+                )
+            };
             let hit = reference::disc_hits_wall(b, x, y, r);
             assert_eq!(b.disc_hits_wall(x, y, r), hit, "({x}, {y}), r = {r}");
             let normal = reference::wall_normal(b, x, y, r);
