@@ -17,7 +17,7 @@ pub use params::{ParamError, WallParams, WorldParams};
 pub use pushing::OVERLAP_TOLERANCE;
 pub use robot::{Motors, PROBES, Pose, wrap as wrap_angle};
 pub use sensors::SENSORS;
-pub use trial::{Constant, Controller, Outcome, STEPS, Trace, traced_trial, trial};
+pub use trial::{Constant, Controller, Episode, Outcome, STEPS, Trace, traced_trial, trial};
 pub use world::{Bitmap, Brick, PIXEL, StartPosition, World, pixel_of};
 
 /// The Khepera's radius: half its 55 mm diameter. [ksim]

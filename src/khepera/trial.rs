@@ -6,6 +6,7 @@ use super::sensors::{self, Disc, SENSORS};
 use super::world::{Bitmap, StartPosition, World};
 use crate::math::hypot;
 use crate::seed::{Rng, Seed};
+use std::ops::Deref;
 
 /// Steps in one trial. [paper]
 pub const STEPS: usize = 100;
@@ -120,36 +121,191 @@ pub(super) fn run<C: Controller + ?Sized, R: Rules>(
     seed: Seed,
     mut trace: Option<&mut Trace>,
 ) -> Outcome {
-    let mut rng = seed.rng();
-    let noise = world.noise();
-    let bitmap = world.bitmap();
-    let r = world.box_radius();
-    let (mut robot, start_box) = world.start(position);
-    let mut the_box = start_box;
+    let mut episode = Episode::start::<R>(world, position, seed);
     controller.reset();
     if let Some(t) = trace.as_deref_mut() {
-        t.record(robot, the_box);
+        t.record(episode.robot, episode.the_box);
     }
-    for _ in 0..STEPS {
-        let disc = Disc {
-            x: the_box.0,
-            y: the_box.1,
-            r,
-        };
-        let readings = R::read(bitmap, &disc, robot, noise.then_some(&mut rng));
-        let motors = controller.act(&readings).clamped();
-        let moved = kinematics(robot, motors, noise.then_some(&mut rng));
-        let moved = collide(bitmap, robot, moved, world.refuse_blocked_slides());
-        (robot, the_box) = push::<R>(world, robot, the_box, moved);
+    while !episode.done() {
+        let motors = controller.act(&episode.sensors);
+        episode.advance::<R>(motors);
         if let Some(t) = trace.as_deref_mut() {
-            t.record(robot, the_box);
+            t.record(episode.robot, episode.the_box);
         }
     }
-    let box_displacement = hypot(the_box.0 - start_box.0, the_box.1 - start_box.1);
-    let final_distance = hypot(robot.x - the_box.0, robot.y - the_box.1);
-    Outcome {
-        fitness: box_displacement - DISTANCE_WEIGHT * final_distance,
-        box_displacement,
-        final_distance,
+    episode.outcome()
+}
+
+/// One trial a step at a time, for a controller outside the simulator (an agent of a
+/// reinforcement-learning library, say): the very steps, draws and outcome of [`trial`] for
+/// the same world, position and seed, whatever drives it.
+///
+/// Each step answers the sensor readings of [`Episode::sensors`] with two motor commands;
+/// the trial ends after [`STEPS`] steps.
+/// `W` is how the episode holds its world: `&World` borrowed, or an `Arc<World>` shared.
+#[derive(Clone, Debug)]
+pub struct Episode<W: Deref<Target = World>> {
+    world: W,
+    rng: Rng,
+    robot: Pose,
+    the_box: (f64, f64),
+    start_box: (f64, f64),
+    steps: usize,
+    sensors: [u16; SENSORS],
+}
+
+impl<W: Deref<Target = World>> Episode<W> {
+    /// The trial from `position` whose noise is drawn from `seed`, before its first step.
+    pub fn new(world: W, position: StartPosition, seed: Seed) -> Self {
+        Episode::start::<Fast>(world, position, seed)
+    }
+
+    fn start<R: Rules>(world: W, position: StartPosition, seed: Seed) -> Self {
+        let (robot, start_box) = world.start(position);
+        let mut episode = Episode {
+            world,
+            rng: seed.rng(),
+            robot,
+            the_box: start_box,
+            start_box,
+            steps: 0,
+            sensors: [0; SENSORS],
+        };
+        episode.sense::<R>(true);
+        episode
+    }
+
+    /// The readings, 0 to 1023 each, that the next step's motor commands answer (noise
+    /// included). After the last step: the final pose's readings without noise, since no
+    /// step follows that would draw it.
+    pub fn sensors(&self) -> &[u16; SENSORS] {
+        &self.sensors
+    }
+
+    /// Steps taken so far, 0 to [`STEPS`].
+    pub fn steps(&self) -> usize {
+        self.steps
+    }
+
+    /// Whether all [`STEPS`] steps are taken.
+    pub fn done(&self) -> bool {
+        self.steps == STEPS
+    }
+
+    /// The robot's pose now.
+    pub fn robot(&self) -> Pose {
+        self.robot
+    }
+
+    /// The box's centre now, mm.
+    pub fn box_centre(&self) -> (f64, f64) {
+        self.the_box
+    }
+
+    /// The paper's fitness of the trial as it stands: after the last step, the trial's
+    /// [`Outcome`].
+    pub fn outcome(&self) -> Outcome {
+        let (robot, the_box) = (self.robot, self.the_box);
+        let box_displacement = hypot(the_box.0 - self.start_box.0, the_box.1 - self.start_box.1);
+        let final_distance = hypot(robot.x - the_box.0, robot.y - the_box.1);
+        Outcome {
+            fitness: box_displacement - DISTANCE_WEIGHT * final_distance,
+            box_displacement,
+            final_distance,
+        }
+    }
+
+    /// One step with `motors` (each clamped to -10..=10). `false`, and nothing done, once the
+    /// trial is over.
+    pub fn step(&mut self, motors: Motors) -> bool {
+        if self.done() {
+            return false;
+        }
+        self.advance::<Fast>(motors);
+        if self.done() {
+            self.sense::<Fast>(false);
+        }
+        true
+    }
+
+    /// The readings for the pose now, noisy when the world is and `noisy` asks.
+    fn sense<R: Rules>(&mut self, noisy: bool) {
+        let disc = Disc {
+            x: self.the_box.0,
+            y: self.the_box.1,
+            r: self.world.box_radius(),
+        };
+        let rng = (noisy && self.world.noise()).then_some(&mut self.rng);
+        self.sensors = R::read(self.world.bitmap(), &disc, self.robot, rng);
+    }
+
+    /// A step by the rules `R`: motion, collisions and the box, then (unless it was the last)
+    /// the next step's readings.
+    #[inline(always)]
+    fn advance<R: Rules>(&mut self, motors: Motors) {
+        let world = &*self.world;
+        let noise = world.noise().then_some(&mut self.rng);
+        let moved = kinematics(self.robot, motors.clamped(), noise);
+        let moved = collide(
+            world.bitmap(),
+            self.robot,
+            moved,
+            world.refuse_blocked_slides(),
+        );
+        (self.robot, self.the_box) = push::<R>(world, self.robot, self.the_box, moved);
+        self.steps += 1;
+        if !self.done() {
+            self.sense::<R>(true);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::khepera::WorldParams;
+
+    /// Steers away from whichever side reads more: its path depends on every reading.
+    struct Steering;
+
+    impl Controller for Steering {
+        fn reset(&mut self) {}
+        fn act(&mut self, s: &[u16; SENSORS]) -> Motors {
+            let left = i32::from(s[0]) + i32::from(s[1]) + i32::from(s[2]);
+            let right = i32::from(s[3]) + i32::from(s[4]) + i32::from(s[5]);
+            let turn = ((left - right) / 300).clamp(-5, 5);
+            Motors::new(10 - turn.max(0), 10 + turn.min(0))
+        }
+    }
+
+    #[test]
+    fn an_episode_stepped_from_outside_is_the_trial() {
+        let world = World::new(&WorldParams::default()).unwrap();
+        for position in StartPosition::all() {
+            let seed = Seed::new(40 + position.index() as u64);
+            let mut episode = Episode::new(&world, position, seed);
+            let mut path = vec![(episode.robot(), episode.box_centre())];
+            while !episode.done() {
+                let sensors = *episode.sensors();
+                assert!(episode.step(Steering.act(&sensors)));
+                path.push((episode.robot(), episode.box_centre()));
+            }
+            let (outcome, trace) = traced_trial(&world, &mut Steering, position, seed);
+            assert_eq!(episode.outcome(), outcome, "position {position}");
+            assert_eq!(episode.steps(), STEPS);
+            let traced: Vec<_> = trace.robot.into_iter().zip(trace.boxes).collect();
+            assert_eq!(path, traced, "position {position}");
+            // Over: no more steps, and the final readings are the final pose's, noiseless.
+            assert!(!episode.step(Motors::new(10, 10)));
+            assert_eq!(episode.outcome(), outcome);
+            let (x, y) = episode.box_centre();
+            let disc = Disc {
+                x,
+                y,
+                r: world.box_radius(),
+            };
+            let still = sensors::read(world.bitmap(), &disc, episode.robot(), None);
+            assert_eq!(*episode.sensors(), still);
+        }
     }
 }
