@@ -4,20 +4,14 @@ use anyhow::{Context, Result, bail};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 use islands::calibrate::{self as calibration, Plan};
-use islands::controller::{ControllerFile, Origin, PositionFitness};
-use islands::evolve::{EaParams, PAPER_TARGET_FITNESS, Population};
+use islands::commands::{self, Driver, EvolveOptions, MAX_SIMULATED_TRIALS, on_threads};
+use islands::evolve::PAPER_TARGET_FITNESS;
 use islands::experiment::{self, Experiment, Workers};
-use islands::files::{read_text, write_atomic};
-use islands::khepera::{
-    Constant, Controller, Motors, SENSORS, StartPosition, World, WorldParams, trial,
-};
-use islands::network::{MirroredController, Topology};
+use islands::files::write_atomic;
+use islands::khepera::{Motors, StartPosition, World};
 use islands::report::figure::{Panel, trajectories_svg};
 use islands::report::write_report;
 use islands::seed::Seed;
-use islands::stats::Running;
-use islands::task::BoxPushing;
-use rayon::prelude::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -43,9 +37,6 @@ fn emit(text: &str) -> Result<()> {
 fn note(text: std::fmt::Arguments) {
     let _ = writeln!(std::io::stderr(), "{text}");
 }
-
-/// The most trials `simulate` runs: about four days of one core. [default]
-const MAX_SIMULATED_TRIALS: u64 = 10_000_000_000;
 
 /// The most candidates of each stage of a calibration. [default]
 const MAX_CANDIDATES: i64 = 10_000;
@@ -273,86 +264,33 @@ fn parse_motors(s: &str) -> Result<Motors, String> {
         return Err(format!("'{s}' is not LEFT,RIGHT"));
     };
     let speed = |v: &str| -> Result<i32, String> {
-        let n: i32 = v
-            .trim()
+        v.trim()
             .parse()
-            .map_err(|_| format!("'{v}' is not a whole number"))?;
-        if !(-Motors::MAX..=Motors::MAX).contains(&n) {
-            return Err(format!("speed {n} is outside -10..10"));
-        }
-        Ok(n)
+            .map_err(|_| format!("'{v}' is not a whole number"))
     };
-    Ok(Motors::new(speed(l)?, speed(r)?))
-}
-
-/// A controller chosen on the command line.
-#[derive(Clone)]
-enum Driver {
-    Constant(Constant),
-    Network(Box<MirroredController>),
-}
-
-impl Controller for Driver {
-    fn reset(&mut self) {
-        match self {
-            Driver::Constant(c) => c.reset(),
-            Driver::Network(n) => Controller::reset(n.as_mut()),
-        }
-    }
-    fn act(&mut self, sensors: &[u16; SENSORS]) -> Motors {
-        match self {
-            Driver::Constant(c) => c.act(sensors),
-            Driver::Network(n) => n.act(sensors),
-        }
-    }
+    Motors::checked(speed(l)?, speed(r)?)
 }
 
 impl DriverArgs {
     /// The driver and a label for it; `fallback` when neither option is given.
     fn load(&self, fallback: Option<Motors>) -> Result<(Driver, String)> {
         if let Some(path) = &self.controller {
-            let file = ControllerFile::load(path)?;
             let label = format!("controller {}", path.display());
-            return Ok((
-                Driver::Network(Box::new(MirroredController::new(&file.genome))),
-                label,
-            ));
+            return Ok((Driver::load(path)?, label));
         }
         let Some(m) = self.constant.or(fallback) else {
             bail!("give --constant L,R or --controller FILE");
         };
         let label = format!("constant ({}, {})", m.left, m.right);
-        Ok((Driver::Constant(Constant(m)), label))
+        Ok((Driver::constant(m.left, m.right)?, label))
     }
 }
 
 impl WorldArg {
     /// The world to simulate: the default, or the file's, validated.
     fn load(&self) -> Result<World> {
-        let params = match &self.world {
-            None => WorldParams::default(),
-            Some(path) => load_world_params(path)?,
-        };
-        let world = World::new(&params).map_err(|e| match &self.world {
-            Some(path) => anyhow::anyhow!("{}: {e}", path.display()),
-            None => anyhow::anyhow!("the default world: {e}"),
-        })?;
-        Ok(world)
+        Ok(commands::load_world(self.world.as_deref())?)
     }
-}
-
-fn load_world_params(path: &Path) -> Result<WorldParams> {
-    let text = read_text(path)?;
-    WorldParams::from_toml(&text).map_err(|e| toml_error(path, &text, &e))
-}
-
-/// A TOML error on one line: the file, the line, the key and what is wrong.
-fn toml_error(path: &Path, text: &str, e: &toml::de::Error) -> anyhow::Error {
-    anyhow::anyhow!(
-        "{}: {}",
-        path.display(),
-        islands::files::toml_problem(text, e)
-    )
 }
 
 impl Cli {
@@ -392,63 +330,10 @@ impl Cli {
     }
 }
 
-#[derive(serde::Serialize)]
-struct SimulateReport {
-    position: usize,
-    trials: u64,
-    mean: f64,
-    sd: f64,
-    min: f64,
-    max: f64,
-    box_displacement_mean: f64,
-}
-
-/// Trials summarised per parallel task of `simulate`, and tasks per round: the trials'
-/// summaries merge in this fixed order, so the figures are the same for any number of
-/// threads, in memory that does not grow with the trials.
-const TRIALS_PER_TASK: u64 = 1024;
-const TASKS_PER_ROUND: u64 = 256;
-
 fn simulate(a: SimulateArgs) -> Result<()> {
     let world = a.world.load()?;
     let (driver, label) = a.driver.load(None)?;
-    let root = Seed::new(a.seed);
-    let (mut fitness, mut boxes) = (Running::default(), Running::default());
-    let tasks = a.trials.div_ceil(TRIALS_PER_TASK);
-    for round in (0..tasks).step_by(TASKS_PER_ROUND as usize) {
-        let summaries: Vec<(Running, Running)> = (round..tasks.min(round + TASKS_PER_ROUND))
-            .into_par_iter()
-            .map_init(
-                || driver.clone(),
-                |d, task| {
-                    let (mut f, mut b) = (Running::default(), Running::default());
-                    let first = task * TRIALS_PER_TASK;
-                    for i in first..a.trials.min(first + TRIALS_PER_TASK) {
-                        let o = trial(&world, d, a.position, root.child(i));
-                        f.push(o.fitness);
-                        b.push(o.box_displacement);
-                    }
-                    (f, b)
-                },
-            )
-            .collect();
-        for (f, b) in &summaries {
-            fitness.merge(f);
-            boxes.merge(b);
-        }
-    }
-    let (Some(f), Some(b)) = (fitness.summary(), boxes.summary()) else {
-        bail!("no trials were run");
-    };
-    let report = SimulateReport {
-        position: a.position.index(),
-        trials: a.trials,
-        mean: f.mean,
-        sd: f.sd,
-        min: f.min,
-        max: f.max,
-        box_displacement_mean: b.mean,
-    };
+    let report = commands::simulate(&world, &driver, a.position, (a.trials, a.seed), &|| {})?;
     if a.json {
         emit(&format!("{}\n", serde_json::to_string(&report)?))
     } else {
@@ -467,7 +352,7 @@ fn simulate(a: SimulateArgs) -> Result<()> {
 
 fn draw(a: DrawArgs) -> Result<()> {
     let world = a.world.load()?;
-    check_writable_dir_of(&a.out)?;
+    commands::check_writable_dir_of(&a.out)?;
     let (mut driver, label) = a.driver.load(Some(Motors::new(10, 10)))?;
     let panels = Panel::traced(&world, &mut driver, a.positions, Seed::new(a.seed));
     let title = format!("{label}, seed {}", a.seed);
@@ -477,111 +362,24 @@ fn draw(a: DrawArgs) -> Result<()> {
     Ok(())
 }
 
-/// Fail early, before any work, if `path` cannot be written into.
-fn check_writable_dir_of(path: &Path) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    if !dir.is_dir() {
-        bail!("{}: no such directory", dir.display());
-    }
-    Ok(())
-}
-
-/// Run `f` on a pool of `threads` workers, or on the default pool.
-fn with_threads<R: Send>(threads: Option<u16>, f: impl FnOnce() -> R + Send) -> Result<R> {
-    match threads {
-        None => Ok(f()),
-        Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(usize::from(n))
-                .build()
-                .context("cannot start the worker threads")?;
-            Ok(pool.install(f))
-        }
-    }
-}
-
-#[derive(serde::Serialize)]
-struct EvolveReport {
-    births: u64,
-    episodes: u64,
-    overall: f64,
-    per_position: Vec<PositionReport>,
-}
-
-#[derive(serde::Serialize)]
-struct PositionReport {
-    position: usize,
-    fitness: f64,
-}
-
 fn evolve(a: EvolveArgs) -> Result<()> {
     let world = a.world.load()?;
-    check_writable_dir_of(&a.out)?;
-    if !a.target.is_finite() {
-        bail!("--target {}: must be a finite number", a.target);
-    }
-    let task = BoxPushing::new(world);
-    let params = EaParams::default();
-    let positions = a.positions.0.clone();
+    let options = EvolveOptions {
+        positions: a.positions.0,
+        population: a.population,
+        births: a.births,
+        target: a.target,
+        seed: a.seed,
+    };
     let bar = progress_bar(a.quiet, a.births, "{pos}/{len} births, eta {eta} {msg}");
-    let (births, episodes, best) = with_threads(a.threads, || -> Result<_> {
-        let mut population = Population::random(
-            &task,
-            &params,
-            Topology::default(),
-            &positions,
-            a.population,
-            0,
-            Seed::new(a.seed),
-        )
-        .map_err(|e| anyhow::anyhow!("--population {}: {e}", a.population))?;
-        population.run(a.births, a.target, |p| {
-            bar.set_position(p.births());
-            bar.set_message(format!("best {:.1}", p.best().fitness()));
-        });
-        Ok((
-            population.births(),
-            population.episodes(),
-            population.best().clone(),
-        ))
+    let evolved = on_threads(a.threads, || {
+        commands::evolve(world, &options, &a.out, &mut |births, best| {
+            bar.set_position(births);
+            bar.set_message(format!("best {best:.1}"));
+        })
     })??;
     bar.finish_and_clear();
-    let per_position: Vec<PositionFitness> = best
-        .evaluation()
-        .per_instance()
-        .map(|f| PositionFitness {
-            position: f.instance,
-            fitness: f.mean,
-            trials: f.trials,
-        })
-        .collect();
-    let origin = Origin {
-        source: "evolve".to_owned(),
-        seed: a.seed,
-        positions,
-        births,
-        fitness: best.fitness(),
-        per_position: per_position.clone(),
-    };
-    ControllerFile::new(origin, best.genome().clone())
-        .save(&a.out)
-        .context("cannot save the controller")?;
-    let report = EvolveReport {
-        births,
-        episodes,
-        overall: best.fitness(),
-        per_position: per_position
-            .iter()
-            .map(|p| PositionReport {
-                position: p.position,
-                fitness: p.fitness,
-            })
-            .collect(),
-    };
-    emit(&format!("{}\n", serde_json::to_string(&report)?))
+    emit(&format!("{}\n", serde_json::to_string(&evolved)?))
 }
 
 /// A progress bar on stderr drawn by `template` after `{elapsed_precise} [{bar:40}] `, hidden
@@ -615,7 +413,7 @@ fn calibrate(a: CalibrateArgs, workers: &dyn Workers) -> Result<()> {
         "{pos}/{len} candidates, eta {eta} {msg}",
     );
     let started = Instant::now();
-    let result = with_threads(a.threads, || {
+    let result = on_threads(a.threads, || {
         let progress = |candidate, p: &experiment::Progress| {
             bar.set_position(u64::from(candidate));
             bar.set_message(format!(
@@ -644,18 +442,9 @@ fn run_experiment(
     o: &RunOptions,
     workers: &dyn Workers,
 ) -> Result<()> {
-    let mut experiment = experiment;
-    if let Some(runs) = o.runs {
-        experiment = experiment.with_runs(runs)?;
-    }
-    if let Some(seed) = o.seed {
-        experiment = experiment.with_seed(seed);
-    }
-    std::fs::create_dir_all(out)
-        .with_context(|| format!("{}: cannot create the results directory", out.display()))?;
     let bar = progress_bar(o.quiet, 1, "{percent}% of births, eta {eta} {msg}");
     let started = Instant::now();
-    let summary = with_threads(o.threads, || {
+    let summary = on_threads(o.threads, || {
         let progress = |p: &experiment::Progress| {
             bar.set_length(p.max_births.max(1));
             bar.set_position(p.births);
@@ -664,7 +453,7 @@ fn run_experiment(
                 p.runs_done, p.runs_to_run, p.runs_reused, p.episodes
             ));
         };
-        experiment::run_on(&experiment, out, &progress, workers)
+        commands::run_experiment(experiment, out, o.runs, o.seed, &progress, workers)
     })??;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();

@@ -3,6 +3,7 @@
 mod cli;
 
 use clap::Parser;
+use islands::commands::{message, one_line};
 use std::io::Write;
 use std::process::ExitCode;
 
@@ -61,37 +62,8 @@ fn finish(result: anyhow::Result<()>) -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) if e.is::<cli::ClosedPipe>() => ExitCode::SUCCESS,
         Err(e) => {
-            let _ = writeln!(std::io::stderr(), "error: {}", message(&e));
+            let _ = writeln!(std::io::stderr(), "error: {}", message(e.as_ref()));
             ExitCode::from(FAILURE)
         }
     }
-}
-
-/// An error and its causes on one line, each said once: a cause whose message the line
-/// already holds (an error that prints its source) is not repeated.
-fn message(e: &anyhow::Error) -> String {
-    let mut line = String::new();
-    for cause in e.chain() {
-        let said = one_line(&cause.to_string());
-        if line.contains(&said) {
-            continue;
-        }
-        if !line.is_empty() {
-            line.push_str(": ");
-        }
-        line.push_str(&said);
-    }
-    line
-}
-
-/// Fold a message onto one line, dropping clap's usage and help hints.
-fn one_line(message: &str) -> String {
-    message
-        .lines()
-        .map(str::trim)
-        .filter(|l| {
-            !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more information")
-        })
-        .collect::<Vec<_>>()
-        .join(" ")
 }

@@ -11,6 +11,10 @@ use rand_xoshiro::Xoshiro256PlusPlus;
 /// fully specified, so the same seed gives the same stream on every platform.
 pub type Rng = Xoshiro256PlusPlus;
 
+/// What draws from an [`Rng`] (`random_range`, `random_bool`, ...): `rand`'s, re-exported so
+/// that a task can draw from its episode's seed without depending on `rand` itself.
+pub use rand::RngExt;
+
 /// A node in the tree of seeds.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Seed(u64);

@@ -31,6 +31,16 @@ impl Motors {
         Motors { left, right }
     }
 
+    /// Commands given by a user: each must be in -10..=10.
+    pub fn checked(left: i32, right: i32) -> Result<Self, String> {
+        for n in [left, right] {
+            if !(-Self::MAX..=Self::MAX).contains(&n) {
+                return Err(format!("speed {n} is outside -10..10"));
+            }
+        }
+        Ok(Motors { left, right })
+    }
+
     /// Both commands held to -10..=10.
     pub fn clamped(self) -> Self {
         Motors {

@@ -63,7 +63,7 @@ fn numbers_the_core_cannot_live_with_are_refused_before_anything_runs() {
             &["evolve", "--population", "3000000000", "--out", "x.json"],
             d,
         ),
-        "--population 3000000000",
+        "population size = 3000000000",
     );
     let mut huge = SIM.to_vec();
     huge.extend(["--trials", "18446744073709551615"]);

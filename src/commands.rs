@@ -1,0 +1,379 @@
+//! What the commands do, as library calls: the command line and the Python package both run
+//! these, so that they give the same answers, and refuse the same input with the same
+//! messages. Progress is reported to a callback; nothing here prints.
+
+use crate::controller::{ControllerFile, ControllerFileError, Origin, PositionFitness};
+use crate::evolve::{EaParams, Population};
+use crate::experiment::{self, Experiment, ExperimentError, Workers};
+use crate::files::{FileError, read_text, toml_problem};
+use crate::khepera::{Constant, Controller, Motors, SENSORS, StartPosition, World, WorldParams};
+use crate::network::{MirroredController, Topology};
+use crate::report::ReportError;
+use crate::seed::Seed;
+use crate::stats::Running;
+use crate::task::BoxPushing;
+use rayon::prelude::*;
+use std::path::Path;
+
+/// Why a command could not do what it was asked. Every message names the file, the
+/// argument or the key, and its value.
+#[derive(Debug, thiserror::Error)]
+pub enum CommandError {
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error(transparent)]
+    Controller(#[from] ControllerFileError),
+    #[error(transparent)]
+    Experiment(#[from] ExperimentError),
+    #[error(transparent)]
+    Report(#[from] ReportError),
+    #[error("{}: cannot create the directory", path.display())]
+    CreateDir {
+        path: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    /// An argument or a file that is refused: what and why, on one line.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl CommandError {
+    /// Whether the operating system refused something (a file, a directory): the rest is
+    /// input that is wrong.
+    pub fn is_io(&self) -> bool {
+        let mut cause: Option<&(dyn std::error::Error + 'static)> = Some(self);
+        while let Some(e) = cause {
+            if e.is::<std::io::Error>() {
+                return true;
+            }
+            cause = e.source();
+        }
+        false
+    }
+}
+
+/// An error and its causes on one line, each said once: a cause whose message the line
+/// already holds (an error that prints its source) is not repeated; line breaks and the
+/// command line's usage hints are folded away.
+pub fn message(e: &(dyn std::error::Error + 'static)) -> String {
+    let mut line = String::new();
+    let mut cause = Some(e);
+    while let Some(e) = cause {
+        let said = one_line(&e.to_string());
+        if !line.contains(&said) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(&said);
+        }
+        cause = e.source();
+    }
+    line
+}
+
+/// A message folded onto one line, without the command line's usage hints.
+pub fn one_line(message: &str) -> String {
+    message
+        .lines()
+        .map(str::trim)
+        .filter(|l| {
+            !l.is_empty() && !l.starts_with("Usage:") && !l.starts_with("For more information")
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The world to simulate: the default one, or a world file's, validated.
+pub fn load_world(path: Option<&Path>) -> Result<World, CommandError> {
+    let params = match path {
+        None => WorldParams::default(),
+        Some(path) => {
+            let text = read_text(path)?;
+            WorldParams::from_toml(&text).map_err(|e| {
+                CommandError::Invalid(format!("{}: {}", path.display(), toml_problem(&text, &e)))
+            })?
+        }
+    };
+    World::new(&params).map_err(|e| {
+        CommandError::Invalid(match path {
+            Some(path) => format!("{}: {e}", path.display()),
+            None => format!("the default world: {e}"),
+        })
+    })
+}
+
+/// What drives the robot: constant motor commands, or the network of a controller file.
+#[derive(Clone, Debug)]
+pub enum Driver {
+    Constant(Constant),
+    Network(Box<MirroredController>),
+}
+
+impl Driver {
+    /// Constant commands, each in -10..=10.
+    pub fn constant(left: i32, right: i32) -> Result<Self, CommandError> {
+        let motors = Motors::checked(left, right).map_err(CommandError::Invalid)?;
+        Ok(Driver::Constant(Constant(motors)))
+    }
+
+    /// The network of a controller file.
+    pub fn load(path: &Path) -> Result<Self, CommandError> {
+        let file = ControllerFile::load(path)?;
+        Ok(Driver::Network(Box::new(MirroredController::new(
+            &file.genome,
+        ))))
+    }
+}
+
+impl Controller for Driver {
+    fn reset(&mut self) {
+        match self {
+            Driver::Constant(c) => c.reset(),
+            Driver::Network(n) => Controller::reset(n.as_mut()),
+        }
+    }
+    fn act(&mut self, sensors: &[u16; SENSORS]) -> Motors {
+        match self {
+            Driver::Constant(c) => c.act(sensors),
+            Driver::Network(n) => n.act(sensors),
+        }
+    }
+}
+
+/// The most trials [`simulate`] runs: about four days of one core. [default]
+pub const MAX_SIMULATED_TRIALS: u64 = 10_000_000_000;
+
+/// Trials summarised per parallel task of [`simulate`], and tasks per round: the trials'
+/// summaries merge in this fixed order, so the figures are the same for any number of
+/// threads, in memory that does not grow with the trials.
+const TRIALS_PER_TASK: u64 = 1024;
+const TASKS_PER_ROUND: u64 = 256;
+
+/// The fitness of many trials of one controller from one starting position.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Simulation {
+    pub position: usize,
+    pub trials: u64,
+    pub mean: f64,
+    pub sd: f64,
+    pub min: f64,
+    pub max: f64,
+    pub box_displacement_mean: f64,
+}
+
+/// Runs `trials` trials of `driver` from `position` (trial i draws its noise from the seed's
+/// child i) on the current rayon pool, and summarises their fitness. `progress` is called
+/// from the worker threads after every thousand or so trials.
+pub fn simulate(
+    world: &World,
+    driver: &Driver,
+    position: StartPosition,
+    (trials, seed): (u64, u64),
+    progress: &(dyn Fn() + Sync),
+) -> Result<Simulation, CommandError> {
+    if !(1..=MAX_SIMULATED_TRIALS).contains(&trials) {
+        return Err(CommandError::Invalid(format!(
+            "trials {trials}: must be 1 to {MAX_SIMULATED_TRIALS}"
+        )));
+    }
+    let root = Seed::new(seed);
+    let (mut fitness, mut boxes) = (Running::default(), Running::default());
+    let tasks = trials.div_ceil(TRIALS_PER_TASK);
+    for round in (0..tasks).step_by(TASKS_PER_ROUND as usize) {
+        let summaries: Vec<(Running, Running)> = (round..tasks.min(round + TASKS_PER_ROUND))
+            .into_par_iter()
+            .map_init(
+                || driver.clone(),
+                |d, task| {
+                    let (mut f, mut b) = (Running::default(), Running::default());
+                    let first = task * TRIALS_PER_TASK;
+                    for i in first..trials.min(first + TRIALS_PER_TASK) {
+                        let o = crate::khepera::trial(world, d, position, root.child(i));
+                        f.push(o.fitness);
+                        b.push(o.box_displacement);
+                    }
+                    progress();
+                    (f, b)
+                },
+            )
+            .collect();
+        for (f, b) in &summaries {
+            fitness.merge(f);
+            boxes.merge(b);
+        }
+    }
+    let (Some(f), Some(b)) = (fitness.summary(), boxes.summary()) else {
+        unreachable!("at least one trial ran");
+    };
+    Ok(Simulation {
+        position: position.index(),
+        trials,
+        mean: f.mean,
+        sd: f.sd,
+        min: f.min,
+        max: f.max,
+        box_displacement_mean: b.mean,
+    })
+}
+
+/// Refuses, before any work, a file to write whose directory does not exist.
+pub fn check_writable_dir_of(path: &Path) -> Result<(), CommandError> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    if !dir.is_dir() {
+        return Err(CommandError::Invalid(format!(
+            "{}: no such directory",
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Runs `f` on a pool of `threads` workers, or on the current pool.
+pub fn on_threads<R: Send>(
+    threads: Option<u16>,
+    f: impl FnOnce() -> R + Send,
+) -> Result<R, CommandError> {
+    match threads {
+        None => Ok(f()),
+        Some(0) => Err(CommandError::Invalid(
+            "threads 0: must be at least 1".into(),
+        )),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(usize::from(n))
+                .build()
+                .map_err(|e| {
+                    CommandError::Invalid(format!("cannot start the worker threads: {e}"))
+                })?;
+            Ok(pool.install(f))
+        }
+    }
+}
+
+/// One population evolved on starting positions with the paper's algorithm.
+#[derive(Clone, Debug)]
+pub struct EvolveOptions {
+    /// The starting positions, increasing, each once.
+    pub positions: Vec<usize>,
+    /// [paper: 90]
+    pub population: usize,
+    /// Births before the run stops, at most [`crate::protocol::MAX_BIRTHS`]. [paper: 4410]
+    pub births: u64,
+    /// The run stops once its best exceeds this. [paper: 325]
+    pub target: f64,
+    pub seed: u64,
+}
+
+/// What [`evolve`] achieved: its best individual's fitness overall and on each position.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+pub struct Evolved {
+    pub births: u64,
+    pub episodes: u64,
+    pub overall: f64,
+    pub per_position: Vec<PositionScore>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct PositionScore {
+    pub position: usize,
+    pub fitness: f64,
+}
+
+/// Evolves a population in `world` on the current rayon pool and saves its best controller
+/// to `out` (atomically); `progress` sees the births so far and the best fitness after
+/// every birth.
+pub fn evolve(
+    world: World,
+    o: &EvolveOptions,
+    out: &Path,
+    progress: &mut dyn FnMut(u64, f64),
+) -> Result<Evolved, CommandError> {
+    check_writable_dir_of(out)?;
+    if !o.target.is_finite() {
+        return Err(CommandError::Invalid(format!(
+            "target {}: must be a finite number",
+            o.target
+        )));
+    }
+    if o.births > crate::protocol::MAX_BIRTHS {
+        return Err(CommandError::Invalid(format!(
+            "births {}: must be at most {}",
+            o.births,
+            crate::protocol::MAX_BIRTHS
+        )));
+    }
+    let task = BoxPushing::new(world);
+    let params = EaParams::default();
+    let mut population = Population::random(
+        &task,
+        &params,
+        Topology::default(),
+        &o.positions,
+        o.population,
+        0,
+        Seed::new(o.seed),
+    )
+    .map_err(|e| CommandError::Invalid(e.to_string()))?;
+    population.run(o.births, o.target, |p| {
+        progress(p.births(), p.best().fitness());
+    });
+    let best = population.best();
+    let per_position: Vec<PositionFitness> = best
+        .evaluation()
+        .per_instance()
+        .map(|f| PositionFitness {
+            position: f.instance,
+            fitness: f.mean,
+            trials: f.trials,
+        })
+        .collect();
+    let origin = Origin {
+        source: "evolve".to_owned(),
+        seed: o.seed,
+        positions: o.positions.clone(),
+        births: population.births(),
+        fitness: best.fitness(),
+        per_position: per_position.clone(),
+    };
+    ControllerFile::new(origin, best.genome().clone()).save(out)?;
+    Ok(Evolved {
+        births: population.births(),
+        episodes: population.episodes(),
+        overall: best.fitness(),
+        per_position: per_position
+            .iter()
+            .map(|p| PositionScore {
+                position: p.position,
+                fitness: p.fitness,
+            })
+            .collect(),
+    })
+}
+
+/// Runs `experiment` into `out` on the current rayon pool (its runs computed by `workers`),
+/// with `runs` of each arm and `seed` in place of the file's if given; `progress` is
+/// [`experiment::run_on`]'s.
+pub fn run_experiment(
+    experiment: Experiment,
+    out: &Path,
+    runs: Option<u32>,
+    seed: Option<u64>,
+    progress: &(dyn Fn(&experiment::Progress) + Sync),
+    workers: &dyn Workers,
+) -> Result<experiment::Summary, CommandError> {
+    let mut experiment = experiment;
+    if let Some(runs) = runs {
+        experiment = experiment.with_runs(runs)?;
+    }
+    if let Some(seed) = seed {
+        experiment = experiment.with_seed(seed);
+    }
+    std::fs::create_dir_all(out).map_err(|source| CommandError::CreateDir {
+        path: out.to_owned(),
+        source,
+    })?;
+    Ok(experiment::run_on(&experiment, out, progress, workers)?)
+}
