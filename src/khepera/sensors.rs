@@ -157,6 +157,42 @@ pub fn sample_pixel(px: i32, py: i32, c: f64, s: f64, sx: f64, sy: f64) -> (i32,
     (px + (sy * c + sx * s) as i32, py + (sx * c - sy * s) as i32)
 }
 
+/// A sensor's direction as KSim places its samples by it: a cosine and a sine, each known to
+/// be at most 1 in size (as every finite heading's are), so that a sample's offset, at most
+/// 2 x 127 pixels for the table's offsets, is far inside `i32`.
+#[derive(Clone, Copy, Debug)]
+struct Direction {
+    c: f64,
+    s: f64,
+}
+
+impl Direction {
+    /// `None` for a cosine or sine beyond 1 in size, or NaN (which no finite heading gives).
+    #[inline(always)]
+    fn new(c: f64, s: f64) -> Option<Self> {
+        (c.abs() <= 1.0 && s.abs() <= 1.0).then_some(Direction { c, s })
+    }
+
+    /// [`sample_pixel`] of a table sample, the same pixel in fewer instructions: the offsets
+    /// are in range, so they are truncated by the machine's conversion alone, without the
+    /// saturation and the NaN test of Rust's `as` (which are a sixth of a robot-step's time
+    /// in the sensors' samples).
+    #[inline(always)]
+    fn sample_pixel(self, px: i32, py: i32, sx: i8, sy: i8) -> (i32, i32) {
+        let (sx, sy) = (f64::from(sx), f64::from(sy));
+        let (u, v) = (sy * self.c + sx * self.s, sx * self.c - sy * self.s);
+        // SAFETY: |c|, |s| <= 1 (`new`) and |sx|, |sy| <= 128 (i8), so u and v are finite and
+        // at most 256 in size: representable in i32, which is all that
+        // `to_int_unchecked` asks (it truncates toward zero, as `as` does).
+        unsafe {
+            (
+                px.wrapping_add(u.to_int_unchecked::<i32>()),
+                py.wrapping_add(v.to_int_unchecked::<i32>()),
+            )
+        }
+    }
+}
+
 /// For each sample, the smallest clearance (see [`Bitmap::clearance`]) at which it cannot
 /// land on a wall. From the sensor's pixel, the sample's pixel lies at most
 /// floor(|(sx, sy)|) pixels away along either axis (rotation keeps the length, truncating
@@ -243,6 +279,10 @@ fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize)
     }
     // KSim's direction, for the samples: cosine and sine of the normalised angle.
     let (exact_s, exact_c) = heading.direction(k);
+    let Some(direction) = Direction::new(exact_c, exact_s) else {
+        // A heading with no finite cosine: the plain rule, which `as` handles.
+        return super::reference::reading(bitmap, the_box, heading.pose, k);
+    };
     let mut sum = 0;
     for (r, ray) in RAYS.iter().enumerate() {
         let (x0, x1, y0, y1) = RAY_BOUNDS[r];
@@ -263,13 +303,13 @@ fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize)
         }
         for (&(sx, sy, value), &free) in ray.iter().zip(&WALL_FREE[r]) {
             let walls = walls_near_ray && clearance < free;
-            let (sx, sy) = (f64::from(sx), f64::from(sy));
+            let (fx, fy) = (f64::from(sx), f64::from(sy));
             let box_near = box_near_ray
-                && (sx - box_sx).powi(2) + (sy - box_sy).powi(2) < box_reach * box_reach;
+                && (fx - box_sx).powi(2) + (fy - box_sy).powi(2) < box_reach * box_reach;
             if !walls && !box_near {
                 continue;
             }
-            let (i, j) = sample_pixel(px, py, exact_c, exact_s, sx, sy);
+            let (i, j) = direction.sample_pixel(px, py, sx, sy);
             if (walls && bitmap.occupied(i, j)) || (box_near && the_box.covers_pixel(i, j)) {
                 sum += u32::from(value);
                 break;
@@ -472,6 +512,34 @@ mod tests {
             }
         }
         assert!(seen > 20_000, "only {seen} readings saw anything");
+    }
+
+    #[test]
+    fn a_direction_places_samples_as_the_plain_rule_does() {
+        use rand::RngExt;
+        let mut rng = crate::seed::Seed::new(8).rng();
+        for n in 0..20_000 {
+            // Any heading, and headings on multiples of pi/8 where offsets are whole.
+            let alpha = if n % 4 == 0 {
+                f64::from(rng.random_range(-8..=8)) * PI / 8.0
+            } else {
+                rng.random_range(-PI..=PI)
+            };
+            let (s, c) = sin_cos(alpha);
+            let d = Direction::new(c, s).unwrap();
+            let (px, py) = (rng.random_range(-5..505), rng.random_range(-5..505));
+            for &(sx, sy, _) in RAYS.iter().flatten() {
+                let plain = sample_pixel(px, py, c, s, f64::from(sx), f64::from(sy));
+                assert_eq!(
+                    d.sample_pixel(px, py, sx, sy),
+                    plain,
+                    "{alpha} ({sx}, {sy})"
+                );
+            }
+        }
+        for bad in [f64::NAN, 1.0 + 1e-15, -2.0, f64::INFINITY] {
+            assert!(Direction::new(bad, 0.0).is_none() && Direction::new(0.0, bad).is_none());
+        }
     }
 
     #[test]
