@@ -23,7 +23,7 @@ from typing import Iterable, Optional, Tuple
 import gymnasium
 
 from . import _islands
-from ._islands import Controller, Episode
+from ._islands import Controller, Episode, World
 from .env import BoxPushingEnv
 from .results import load
 
@@ -31,6 +31,7 @@ __all__ = [
     "BoxPushingEnv",
     "Controller",
     "Episode",
+    "World",
     "evolve",
     "load",
     "report",

@@ -39,8 +39,9 @@ class BoxPushingEnv(gymnasium.Env):
         super().__init__()
         self.position = int(position)
         self.world = None if world is None else os.fspath(world)
-        # Refuse a bad position or world now, not at the first reset.
-        _islands.Episode(self.position, 0, self.world)
+        # Built once, for every episode; a bad world or position is refused now.
+        self._world = _islands.World(self.world)
+        _islands.Episode(self._world, self.position, 0)
         self.observation_space = spaces.Box(0, MAX_READING, (8,))
         self.action_space = spaces.MultiDiscrete(
             [2 * MAX_MOTOR + 1] * 2, start=[-MAX_MOTOR, -MAX_MOTOR]
@@ -66,7 +67,7 @@ class BoxPushingEnv(gymnasium.Env):
         super().reset(seed=seed)
         if seed is None:
             seed = int(self.np_random.integers(0, 2**63))
-        self._episode = _islands.Episode(self.position, int(seed), self.world)
+        self._episode = _islands.Episode(self._world, self.position, int(seed))
         self._fitness = 0.0
         return self._observation(), self._info()
 

@@ -248,6 +248,24 @@ fn results(py: Python<'_>, dir: PathBuf) -> PyResult<Vec<Row>> {
     Ok(rows)
 }
 
+/// A world, built once (its bitmap and clearance map take milliseconds) for many episodes.
+#[pyclass(module = "islands._islands", name = "World", frozen)]
+struct PyWorld {
+    world: Arc<World>,
+}
+
+#[pymethods]
+impl PyWorld {
+    /// The default world, or a world file's (TOML).
+    #[new]
+    #[pyo3(signature = (path=None))]
+    fn new(path: Option<PathBuf>) -> PyResult<Self> {
+        Ok(PyWorld {
+            world: Arc::new(self::world(path.as_deref())?),
+        })
+    }
+}
+
 /// A trial a step at a time: the very trial that `simulate(position, ..., trials=1,
 /// seed=seed)` runs, driven from Python.
 #[pyclass(module = "islands._islands")]
@@ -258,12 +276,10 @@ struct Episode {
 #[pymethods]
 impl Episode {
     #[new]
-    #[pyo3(signature = (position, seed, world=None))]
-    fn new(position: i64, seed: u64, world: Option<PathBuf>) -> PyResult<Self> {
+    fn new(world: &PyWorld, position: i64, seed: u64) -> PyResult<Self> {
         let position = self::position(position)?;
-        let world = Arc::new(self::world(world.as_deref())?);
         // Trial i of `simulate` draws from the seed's child i; this is its trial 0.
-        let steps = Steps::new(world, position, Seed::new(seed).child(0));
+        let steps = Steps::new(world.world.clone(), position, Seed::new(seed).child(0));
         Ok(Episode { steps })
     }
 
@@ -349,6 +365,7 @@ fn _islands(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(report, m)?)?;
     m.add_function(wrap_pyfunction!(results, m)?)?;
+    m.add_class::<PyWorld>()?;
     m.add_class::<Episode>()?;
     m.add_class::<Controller>()?;
     Ok(())
