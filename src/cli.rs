@@ -9,7 +9,7 @@ use islands::evolve::PAPER_TARGET_FITNESS;
 use islands::experiment::{self, Experiment, Workers};
 use islands::files::write_atomic;
 use islands::khepera::{Motors, StartPosition, World};
-use islands::report::figure::{Panel, trajectories_svg};
+use islands::report::trajectories::{Panel, trajectories_svg};
 use islands::report::write_report;
 use islands::seed::Seed;
 use std::io::Write;

@@ -5,20 +5,23 @@
 //! sensor readings into two motor commands, and a [`trial`] is a pure function of (world,
 //! controller, starting position, seed).
 
+mod bitmap;
 mod params;
 mod pushing;
 pub mod reference;
 pub mod robot;
+mod rules;
 pub mod sensors;
 mod trial;
 mod world;
 
+pub use bitmap::{Bitmap, PIXEL, pixel_of};
 pub use params::{ParamError, WallParams, WorldParams};
 pub use pushing::OVERLAP_TOLERANCE;
 pub use robot::{Motors, PROBES, Pose, wrap as wrap_angle};
 pub use sensors::SENSORS;
 pub use trial::{Constant, Controller, Episode, Outcome, STEPS, Trace, traced_trial, trial};
-pub use world::{Bitmap, Brick, PIXEL, StartPosition, World, pixel_of};
+pub use world::{Brick, StartPosition, World};
 
 /// The Khepera's radius: half its 55 mm diameter. [ksim]
 pub const ROBOT_RADIUS: f64 = 27.5;

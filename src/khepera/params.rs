@@ -6,6 +6,11 @@
 
 use serde::{Deserialize, Serialize};
 
+/// A KSim BRICK is a rectangle this thick, mm. [ksim]
+pub const BRICK_THICKNESS: f64 = 20.0;
+/// A KSim BRICK is a rectangle this long, mm. [ksim]
+pub const BRICK_LENGTH: f64 = 50.0;
+
 /// One wall of the corridor: its roughness and its friction against the box.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -154,8 +159,8 @@ impl WorldParams {
             }
         }
         // The walls are 20 mm thick; leave them room inside the 1000 mm world.
-        let lo = super::world::BRICK_THICKNESS;
-        let hi = super::world::WORLD_SIZE - lo;
+        let lo = BRICK_THICKNESS;
+        let hi = super::bitmap::WORLD_SIZE - lo;
         for (key, v) in [
             ("corridor_left", self.corridor_left),
             ("corridor_right", self.corridor_right),

@@ -4,7 +4,7 @@
 //! [default]).
 
 use super::robot::{Pose, probes_clear};
-use super::trial::Rules;
+use super::rules::Rules;
 use super::world::World;
 use crate::math::{hypot, sin_cos};
 
@@ -121,7 +121,7 @@ fn slide<R: Rules>(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64,
 mod tests {
     use super::*;
     use crate::khepera::WorldParams;
-    use crate::khepera::trial::Fast;
+    use crate::khepera::rules::Fast;
     use std::f64::consts::FRAC_PI_2;
 
     /// Smooth walls of the given friction and a box of radius 20, so touching is 47.5 mm,

@@ -7,38 +7,18 @@
 //! disc). Kinematics, the robot's collisions and the pushing rule are shared: a trial here
 //! runs the same code as [`super::trial()`], with these rules in place of the fast ones.
 
-use super::robot::{Pose, wrap};
-use super::sensors::{Disc, POSES, RAYS, SENSORS, noisy};
-use super::trial::{Controller, Outcome, Rules, Trace, run};
-use super::world::{Bitmap, NORMAL_UNDEFINED, PIXEL, StartPosition, World, pixel_centre};
-use crate::math::{hypot, sin_cos};
+use super::bitmap::{Bitmap, NORMAL_UNDEFINED, PIXEL, pixel_centre};
+use super::robot::Pose;
+use super::rules::Rules;
+use super::sensors::{Disc, SENSORS, noisy};
+use super::trial::{Controller, Outcome, Trace, run};
+use super::world::{StartPosition, World};
+use crate::math::hypot;
 use crate::seed::{Rng, Seed};
 
-/// The noiseless sum of sensor `k`'s three rays, by KSim's rule (`InitSensors`,
-/// `IRSensorDistanceValue`) written out: the sensor's position truncated to whole mm and
-/// halved to a pixel; its direction `alpha + a_k` normalised and its cosine and sine taken;
-/// each ray worth the value of its first sample (nearest first) whose pixel is wall or has its
-/// centre inside the box, the sample's pixel being the sensor's plus the truncated offset.
-pub fn reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u32 {
-    let (xi, yi, turn) = POSES[k];
-    let (sin_a, cos_a) = sin_cos(pose.alpha);
-    let xc = (pose.x - yi * sin_a + xi * cos_a) as i32;
-    let yc = (pose.y - yi * cos_a - xi * sin_a) as i32;
-    let (px, py) = (xc / 2, yc / 2);
-    let (s, c) = sin_cos(wrap(pose.alpha + turn));
-    RAYS.iter()
-        .map(|ray| {
-            ray.iter()
-                .find(|&&(sx, sy, _)| {
-                    let (sx, sy) = (f64::from(sx), f64::from(sy));
-                    let i = px + (sy * c + sx * s) as i32;
-                    let j = py + (sx * c - sy * s) as i32;
-                    bitmap.occupied(i, j) || the_box.covers_pixel(i, j)
-                })
-                .map_or(0, |&(_, _, v)| u32::from(v))
-        })
-        .sum()
-}
+/// The noiseless sum of sensor `k`'s three rays by KSim's rule written out, every sample of
+/// every ray tested: [`super::sensors::plain_reading`].
+pub use super::sensors::plain_reading as reading;
 
 /// All 8 readings, every ray cast, with KSim's noise when a generator is given (drawn in the
 /// same order as the fast path draws it).

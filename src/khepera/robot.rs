@@ -1,7 +1,7 @@
 //! The Khepera's body as KSim moves it: kinematics with motor noise, and the wall collisions
 //! of its ring of 8 probe points.
 
-use super::world::{Bitmap, pixel_of};
+use super::bitmap::{Bitmap, pixel_of};
 use crate::math::sin_cos;
 use crate::seed::Rng;
 use rand::RngExt;

@@ -4,9 +4,9 @@
 //! occupied sample, a reading is the sum of the 3 rays with KSim's noise on top. A sample is
 //! occupied when its pixel is wall, or when the pixel's centre lies inside the box.
 
+use super::bitmap::{Bitmap, PIXEL, pixel_centre, pixel_of};
 use super::robot::Pose;
 use super::robot::{factor, wrap};
-use super::world::{Bitmap, PIXEL, pixel_centre, pixel_of};
 use crate::math::sin_cos;
 use crate::seed::Rng;
 use rand::RngExt;
@@ -281,7 +281,7 @@ fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize)
     let (exact_s, exact_c) = heading.direction(k);
     let Some(direction) = Direction::new(exact_c, exact_s) else {
         // A heading with no finite cosine: the plain rule, which `as` handles.
-        return super::reference::reading(bitmap, the_box, heading.pose, k);
+        return plain_reading(bitmap, the_box, heading.pose, k);
     };
     let mut sum = 0;
     for (r, ray) in RAYS.iter().enumerate() {
@@ -317,6 +317,32 @@ fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize)
         }
     }
     sum
+}
+
+/// The noiseless sum of sensor `k`'s three rays, by KSim's rule (`InitSensors`,
+/// `IRSensorDistanceValue`) written out: the sensor's position truncated to whole mm and
+/// halved to a pixel; its direction `alpha + a_k` normalised and its cosine and sine taken;
+/// each ray worth the value of its first sample (nearest first) whose pixel is wall or has its
+/// centre inside the box, the sample's pixel being the sensor's plus the truncated offset.
+pub fn plain_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u32 {
+    let (xi, yi, turn) = POSES[k];
+    let (sin_a, cos_a) = sin_cos(pose.alpha);
+    let xc = (pose.x - yi * sin_a + xi * cos_a) as i32;
+    let yc = (pose.y - yi * cos_a - xi * sin_a) as i32;
+    let (px, py) = (xc / 2, yc / 2);
+    let (s, c) = sin_cos(wrap(pose.alpha + turn));
+    RAYS.iter()
+        .map(|ray| {
+            ray.iter()
+                .find(|&&(sx, sy, _)| {
+                    let (sx, sy) = (f64::from(sx), f64::from(sy));
+                    let i = px + (sy * c + sx * s) as i32;
+                    let j = py + (sx * c - sy * s) as i32;
+                    bitmap.occupied(i, j) || the_box.covers_pixel(i, j)
+                })
+                .map_or(0, |&(_, _, v)| u32::from(v))
+        })
+        .sum()
 }
 
 /// KSim's noise on a sum of rays: background noise below 7, saturation above 1022, a

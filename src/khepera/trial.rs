@@ -2,8 +2,9 @@
 
 use super::pushing::push;
 use super::robot::{Motors, Pose, collide, kinematics};
-use super::sensors::{self, Disc, SENSORS};
-use super::world::{Bitmap, StartPosition, World};
+use super::rules::{Fast, Rules};
+use super::sensors::{Disc, SENSORS};
+use super::world::{StartPosition, World};
 use crate::math::hypot;
 use crate::seed::{Rng, Seed};
 use std::ops::Deref;
@@ -57,33 +58,6 @@ impl Trace {
     fn record(&mut self, robot: Pose, the_box: (f64, f64)) {
         self.robot.push(robot);
         self.boxes.push(the_box);
-    }
-}
-
-/// The rules of a trial that have a fast implementation, with shortcuts that provably change
-/// no result, and a plain one to check it against ([`super::reference`]): the 8 readings and
-/// the box's tests against the walls. Everything else a trial does is shared.
-pub(crate) trait Rules {
-    fn read(b: &Bitmap, the_box: &Disc, pose: Pose, rng: Option<&mut Rng>) -> [u16; SENSORS];
-    fn wall_normal(b: &Bitmap, x: f64, y: f64, r: f64) -> Option<(f64, f64)>;
-    fn disc_hits_wall(b: &Bitmap, x: f64, y: f64, r: f64) -> bool;
-}
-
-/// The fast rules: what [`trial`] runs.
-pub(crate) struct Fast;
-
-impl Rules for Fast {
-    #[inline(always)]
-    fn read(b: &Bitmap, the_box: &Disc, pose: Pose, rng: Option<&mut Rng>) -> [u16; SENSORS] {
-        sensors::read(b, the_box, pose, rng)
-    }
-    #[inline(always)]
-    fn wall_normal(b: &Bitmap, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
-        b.wall_normal(x, y, r)
-    }
-    #[inline(always)]
-    fn disc_hits_wall(b: &Bitmap, x: f64, y: f64, r: f64) -> bool {
-        b.disc_hits_wall(x, y, r)
     }
 }
 
@@ -263,7 +237,7 @@ impl<W: Deref<Target = World>> Episode<W> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::khepera::WorldParams;
+    use crate::khepera::{WorldParams, sensors};
 
     /// Steers away from whichever side reads more: its path depends on every reading.
     struct Steering;

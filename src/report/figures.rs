@@ -9,8 +9,8 @@
 //! marked in the legend. Only the final fitness compares every arm alike.
 
 use super::chart::{Band, Curves, band_svg, fitness_svg, quantile, strip_svg};
-use super::figure::{Panel, trajectories_svg};
 use super::table::ReportError;
+use super::trajectories::{Panel, trajectories_svg};
 use crate::controller::ControllerFile;
 use crate::evolve::PAPER_TARGET_FITNESS;
 use crate::experiment::runner::{controller_path, history_path};

@@ -2,9 +2,9 @@
 //! and fitness histories.
 
 pub mod chart;
-pub mod figure;
 pub mod figures;
 pub mod table;
+pub mod trajectories;
 
 use crate::experiment::read_results;
 use crate::experiment::runner::EXPERIMENT_COPY;

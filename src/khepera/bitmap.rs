@@ -1,0 +1,287 @@
+//! The world as KSim sees it: a bitmap of 2 mm pixels, wall or free, with a map of each
+//! block's clearance, and the tests of points and discs against it. A leaf: it knows nothing
+//! of bricks, robots or the box.
+//!
+//! Frame [ksim]: x to the right, y downwards, mm; a pixel is 2 mm square, pixel (i, j) covers
+//! x in [2i, 2i + 2) and y in [2j, 2j + 2). Everything outside the world counts as wall.
+
+use crate::math::hypot;
+
+/// The world is a square of this side, mm. [ksim]
+pub const WORLD_SIZE: f64 = 1000.0;
+/// Side of one bitmap pixel, mm. [ksim]
+pub const PIXEL: f64 = 2.0;
+/// Pixels along each side of the bitmap: 500. [ksim]
+pub const PIXELS: i32 = 500;
+
+/// 64-bit words per bitmap row.
+const WORDS_PER_ROW: usize = (PIXELS as usize).div_ceil(64);
+
+/// Side of a block of the clearance map, in pixels.
+pub(super) const BLOCK: i32 = 4;
+const BLOCKS: i32 = (PIXELS + BLOCK - 1) / BLOCK;
+
+/// Clearances are counted up to this many pixels; anything farther is "far".
+pub(super) const CLEARANCE_CAP: u8 = 64;
+
+/// The bitmap of wall pixels, one bit each (about 31 KB), with a map that lets the hot paths
+/// skip work that provably finds nothing, and changes no result:
+/// for each block of 4 x 4 pixels its clearance, the least
+/// Chebyshev distance in pixels from a pixel of the block to the nearest wall pixel or the
+/// world's edge. (Blocks, not pixels, so that the map is 16 KB and stays in cache beside the
+/// bitmap: a map per pixel is faster to consult only in theory.)
+#[derive(Clone, Debug)]
+pub struct Bitmap {
+    bits: Vec<u64>,
+    clearance: Vec<u8>,
+}
+
+impl Bitmap {
+    pub(super) fn empty() -> Self {
+        Bitmap {
+            // One word of padding after the last row, for `window`.
+            bits: vec![0; WORDS_PER_ROW * PIXELS as usize + 1],
+            clearance: vec![0; (BLOCKS * BLOCKS) as usize],
+        }
+    }
+
+    /// Measure every pixel's clearance: the two-pass distance transform with the 3 x 3
+    /// mask of ones, exact for the Chebyshev distance. Outside the world counts as wall.
+    pub(super) fn measure_clearance(&mut self) {
+        let n = PIXELS;
+        let at = |i: i32, j: i32| (j * n + i) as usize;
+        let mut d: Vec<u8> = (0..n * n)
+            .map(|k| {
+                if self.occupied(k % n, k / n) {
+                    0
+                } else {
+                    CLEARANCE_CAP
+                }
+            })
+            .collect();
+        // Outside the world is wall, one pixel beyond the edge.
+        let get = |d: &[u8], i: i32, j: i32| {
+            if i < 0 || j < 0 || i >= n || j >= n {
+                0
+            } else {
+                d[at(i, j)]
+            }
+        };
+        // Forward over the pixels with the neighbours already visited, then backward.
+        let forward: Vec<(i32, i32)> = (0..n).flat_map(|j| (0..n).map(move |i| (i, j))).collect();
+        let passes = [
+            (forward.clone(), [(-1, -1), (0, -1), (1, -1), (-1, 0)]),
+            (
+                forward.into_iter().rev().collect(),
+                [(1, 1), (0, 1), (-1, 1), (1, 0)],
+            ),
+        ];
+        for (order, neighbours) in passes {
+            for (i, j) in order {
+                let m = neighbours
+                    .iter()
+                    .map(|&(di, dj)| get(&d, i + di, j + dj))
+                    .min()
+                    .unwrap_or(CLEARANCE_CAP);
+                let k = at(i, j);
+                d[k] = d[k].min(m.saturating_add(1));
+            }
+        }
+        self.clearance = (0..BLOCKS * BLOCKS)
+            .map(|b| {
+                let (bi, bj) = (b % BLOCKS * BLOCK, b / BLOCKS * BLOCK);
+                (bj..(bj + BLOCK).min(n))
+                    .flat_map(|j| (bi..(bi + BLOCK).min(n)).map(move |i| (i, j)))
+                    .map(|(i, j)| d[at(i, j)])
+                    .min()
+                    .unwrap_or(0)
+            })
+            .collect();
+    }
+
+    /// A lower bound (within 3 pixels) on the Chebyshev distance in pixels from pixel (i, j)
+    /// to the nearest wall pixel or the world's edge, capped at 64: every pixel nearer than
+    /// this is free.
+    #[inline(always)]
+    pub fn clearance(&self, i: i32, j: i32) -> u8 {
+        if (i as u32) < PIXELS as u32 && (j as u32) < PIXELS as u32 {
+            self.clearance[((j / BLOCK) * BLOCKS + i / BLOCK) as usize]
+        } else {
+            0
+        }
+    }
+
+    /// A digest of the wall pixels (FNV-1a of the bitmap's words), to tell whether two
+    /// bitmaps are the same.
+    pub fn digest(&self) -> u64 {
+        crate::seed::fnv1a(
+            self.bits[..WORDS_PER_ROW * PIXELS as usize]
+                .iter()
+                .flat_map(|w| w.to_le_bytes()),
+        )
+    }
+
+    /// Set every pixel whose centre is `inside`, of those whose centres lie in the rectangle
+    /// x0..x1, y0..y1 (mm), clipped to the world.
+    pub(super) fn fill(
+        &mut self,
+        (x0, x1, y0, y1): (f64, f64, f64, f64),
+        inside: impl Fn(f64, f64) -> bool,
+    ) {
+        let lo = |v: f64| ((v / PIXEL).floor() as i32).clamp(0, PIXELS - 1);
+        for j in lo(y0)..=lo(y1) {
+            for i in lo(x0)..=lo(x1) {
+                let (cx, cy) = pixel_centre(i, j);
+                if inside(cx, cy) {
+                    self.set(i, j);
+                }
+            }
+        }
+    }
+
+    fn set(&mut self, i: i32, j: i32) {
+        self.bits[j as usize * WORDS_PER_ROW + (i as usize >> 6)] |= 1 << (i & 63);
+    }
+
+    /// Whether pixel (i, j) is wall; outside the world everything is.
+    #[inline(always)]
+    pub fn occupied(&self, i: i32, j: i32) -> bool {
+        if (i as u32) >= PIXELS as u32 || (j as u32) >= PIXELS as u32 {
+            return true;
+        }
+        let word = self.bits[j as usize * WORDS_PER_ROW + (i as usize >> 6)];
+        (word >> (i & 63)) & 1 == 1
+    }
+
+    /// Pixels `lo..lo + len` of row `j` (`len` from 1 to 64), bit k for pixel lo + k; pixels
+    /// outside the world are wall.
+    #[inline(always)]
+    fn window(&self, j: i32, lo: i32, len: u32) -> u64 {
+        let hi = lo + len as i32 - 1;
+        if !(lo >= 0 && hi < PIXELS && (0..PIXELS).contains(&j)) {
+            return (0..len)
+                .filter(|&k| self.occupied(lo + k as i32, j))
+                .fold(0, |w, k| w | 1 << k);
+        }
+        let at = j as usize * WORDS_PER_ROW + (lo as usize >> 6);
+        let shift = lo as u32 & 63;
+        // The next word fills the top bits: of this row, or (past the row's last pixel, so
+        // masked off) the next row's first word or the padding word after the last row.
+        let low = self.bits[at] >> shift;
+        let high = (self.bits[at + 1] << 1) << (63 - shift);
+        (low | high) & (u64::MAX >> (64 - len))
+    }
+
+    /// Visit the wall pixels whose centres lie strictly inside the disc, row by row, left to
+    /// right: `visit(i, j)` for each until it returns true (and then so does this).
+    ///
+    /// Only the wall pixels across the disc's width are visited, a set bit at a time, and
+    /// each is tested against the disc as the plain rule tests it; open pixels cost nothing.
+    /// (Near a wall only a few of a row's pixels are wall, so this is cheaper than working
+    /// out each row's chord, which takes a square root.)
+    #[inline(always)]
+    fn visit_disc_walls(
+        &self,
+        (x, y, r): (f64, f64, f64),
+        mut visit: impl FnMut(i32, i32) -> bool,
+    ) -> bool {
+        let (j0, j1) = (floor_i32((y - r) / PIXEL), floor_i32((y + r) / PIXEL));
+        let (lo, hi) = (
+            floor_i32((x - r) / PIXEL - 0.5),
+            ceil_i32((x + r) / PIXEL - 0.5),
+        );
+        for j in j0..=j1 {
+            let dy2 = (pixel_centre(0, j).1 - y).powi(2);
+            let mut c = lo;
+            while c <= hi {
+                let mut bits = self.window(j, c, (hi - c + 1).min(64) as u32);
+                while bits != 0 {
+                    let i = c + bits.trailing_zeros() as i32;
+                    bits &= bits - 1;
+                    if (pixel_centre(i, 0).0 - x).powi(2) + dy2 < r * r && visit(i, j) {
+                        return true;
+                    }
+                }
+                c += 64;
+            }
+        }
+        false
+    }
+
+    /// Whether a disc overlaps wall: some wall pixel's centre lies strictly inside it.
+    pub fn disc_hits_wall(&self, x: f64, y: f64, r: f64) -> bool {
+        !self.clear_of(x, y, r) && self.visit_disc_walls((x, y, r), |_, _| true)
+    }
+
+    /// Whether a disc is provably clear of wall: every pixel it can touch lies within
+    /// r / 2 + 1 pixels of its centre's pixel along either axis, nearer than the nearest
+    /// wall. (Truncation finds the centre's pixel wherever this can pass: inside the world,
+    /// x and y > 0.)
+    fn clear_of(&self, x: f64, y: f64, r: f64) -> bool {
+        let (ci, cj) = ((x / PIXEL) as i32, (y / PIXEL) as i32);
+        f64::from(self.clearance(ci, cj)) > r / PIXEL + 1.0
+    }
+
+    /// The unit normal pointing from the wall pixels inside a disc to its centre (the
+    /// direction away from the wall), or `None` if the disc is clear or the normal is undefined.
+    pub fn wall_normal(&self, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
+        if self.clear_of(x, y, r) {
+            return None;
+        }
+        let (mut n, mut sum_i, mut sum_j) = (0i64, 0i64, 0i64);
+        self.visit_disc_walls((x, y, r), |i, j| {
+            n += 1;
+            sum_i += i64::from(i);
+            sum_j += i64::from(j);
+            false
+        });
+        if n == 0 {
+            return None;
+        }
+        // Pixel centres are at 2i + 1 and 2j + 1 mm: their sums are exact in integers.
+        let n = n as f64;
+        let (sx, sy) = ((2 * sum_i) as f64 + n, (2 * sum_j) as f64 + n);
+        let (dx, dy) = (x - sx / n, y - sy / n);
+        let len = hypot(dx, dy);
+        (len > NORMAL_UNDEFINED).then(|| (dx / len, dy / len))
+    }
+}
+
+/// A wall normal is undefined when the centroid of the wall pixels inside a disc lies this
+/// near its centre, mm: the disc is then as much in the wall on every side. [default]
+pub(super) const NORMAL_UNDEFINED: f64 = 1e-9;
+
+/// `v.floor() as i32`, without a call to the C library (which baseline x86-64 makes for
+/// `floor`): the same value for every input, NaN and the saturated ends included.
+#[inline(always)]
+pub(super) fn floor_i32(v: f64) -> i32 {
+    let t = v as i32;
+    if f64::from(t) > v {
+        t.saturating_sub(1)
+    } else {
+        t
+    }
+}
+
+/// `v.ceil() as i32`, as [`floor_i32`] is `floor`.
+#[inline(always)]
+pub(super) fn ceil_i32(v: f64) -> i32 {
+    let t = v as i32;
+    if f64::from(t) < v {
+        t.saturating_add(1)
+    } else {
+        t
+    }
+}
+
+/// The centre of pixel (i, j), mm.
+#[inline(always)]
+pub fn pixel_centre(i: i32, j: i32) -> (f64, f64) {
+    ((i as f64 + 0.5) * PIXEL, (j as f64 + 0.5) * PIXEL)
+}
+
+/// The pixel a point lies in, as KSim finds it: truncate to whole mm, then halve.
+#[inline(always)]
+pub fn pixel_of(x: f64, y: f64) -> (i32, i32) {
+    ((x as i32) / 2, (y as i32) / 2)
+}
