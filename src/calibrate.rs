@@ -18,7 +18,9 @@
 //! candidate so far. The whole search is a pure function of its plan; every candidate's runs
 //! go to a directory of their own, so an interrupted search resumes where it stopped.
 
-use crate::experiment::{self, Experiment, ExperimentError, Progress, Workers, read_results};
+use crate::experiment::{
+    self, Experiment, ExperimentError, ExperimentProgress, Workers, read_results,
+};
 use crate::files::write_atomic;
 use crate::khepera::WorldParams;
 use crate::report::table::{PAPER_POSITIONS, Table1};
@@ -258,7 +260,7 @@ pub fn candidate_dir(dir: &Path, index: u32) -> PathBuf {
 pub fn calibrate(
     plan: &Plan,
     dir: &Path,
-    progress: &(dyn Fn(u32, &Progress) + Sync),
+    progress: &(dyn Fn(u32, &ExperimentProgress) + Sync),
     workers: &dyn Workers,
 ) -> Result<Calibration, ExperimentError> {
     let method = "two-stage random search: uniform over the ranges, then within a quarter of \

@@ -414,7 +414,7 @@ fn calibrate(a: CalibrateArgs, workers: &dyn Workers) -> Result<()> {
     );
     let started = Instant::now();
     let result = on_threads(a.threads, || {
-        let progress = |candidate, p: &experiment::Progress| {
+        let progress = |candidate, p: &experiment::ExperimentProgress| {
             bar.set_position(u64::from(candidate));
             bar.set_message(format!(
                 "candidate {candidate}: {}/{} births",
@@ -445,7 +445,7 @@ fn run_experiment(
     let bar = progress_bar(o.quiet, 1, "{percent}% of births, eta {eta} {msg}");
     let started = Instant::now();
     let summary = on_threads(o.threads, || {
-        let progress = |p: &experiment::Progress| {
+        let progress = |p: &experiment::ExperimentProgress| {
             bar.set_length(p.max_births.max(1));
             bar.set_position(p.births);
             bar.set_message(format!(

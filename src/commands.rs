@@ -361,9 +361,9 @@ pub fn run_experiment(
     out: &Path,
     runs: Option<u32>,
     seed: Option<u64>,
-    progress: &(dyn Fn(&experiment::Progress) + Sync),
+    progress: &(dyn Fn(&experiment::ExperimentProgress) + Sync),
     workers: &dyn Workers,
-) -> Result<experiment::Summary, CommandError> {
+) -> Result<experiment::ExperimentSummary, CommandError> {
     let mut experiment = experiment;
     if let Some(runs) = runs {
         experiment = experiment.with_runs(runs)?;

@@ -4,7 +4,7 @@
 //!
 //! A protocol is plain data: [`Protocol`], checked once by [`Protocol::validate`]. After that,
 //! [`run`] cannot fail: it does no I/O, reads no clock and prints nothing; it reports progress
-//! through a callback and returns everything a record needs as an [`Outcome`]. A run is a
+//! through a callback and returns everything a record needs as a [`RunOutcome`]. A run is a
 //! pure function of (task, setup, protocol, seed), for any number of threads.
 //!
 //! # Seeds
@@ -273,6 +273,36 @@ pub enum Protocol {
     Seeded(Seeded),
     MapElites(MapElites),
     Adaptive(Adaptive),
+}
+
+/// Which protocol a run follows, named as experiment files and records name it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ProtocolKind {
+    Standard,
+    Islands,
+    Seeded,
+    MapElites,
+    Adaptive,
+}
+
+impl ProtocolKind {
+    /// The name an experiment file writes (`protocol = "islands"`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ProtocolKind::Standard => "standard",
+            ProtocolKind::Islands => "islands",
+            ProtocolKind::Seeded => "seeded",
+            ProtocolKind::MapElites => "map_elites",
+            ProtocolKind::Adaptive => "adaptive",
+        }
+    }
+}
+
+impl std::fmt::Display for ProtocolKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
 }
 
 pub use crate::param::ParamError;
@@ -611,15 +641,20 @@ impl Protocol {
         Ok(())
     }
 
+    /// Which protocol this is.
+    pub fn kind(&self) -> ProtocolKind {
+        match self {
+            Protocol::Standard(_) => ProtocolKind::Standard,
+            Protocol::Islands(_) => ProtocolKind::Islands,
+            Protocol::Seeded(_) => ProtocolKind::Seeded,
+            Protocol::MapElites(_) => ProtocolKind::MapElites,
+            Protocol::Adaptive(_) => ProtocolKind::Adaptive,
+        }
+    }
+
     /// The protocol's name as an experiment file writes it (`protocol = "islands"`).
     pub fn name(&self) -> &'static str {
-        match self {
-            Protocol::Standard(_) => "standard",
-            Protocol::Islands(_) => "islands",
-            Protocol::Seeded(_) => "seeded",
-            Protocol::MapElites(_) => "map_elites",
-            Protocol::Adaptive(_) => "adaptive",
-        }
+        self.kind().name()
     }
 
     /// The most births a run can make: the sum of its budgets.
@@ -800,7 +835,7 @@ pub enum Detail {
 
 /// Everything a run produced.
 #[derive(Clone, Debug, PartialEq)]
-pub struct Outcome {
+pub struct RunOutcome {
     /// Why the last phase stopped.
     pub termination: Termination,
     /// Births of every phase and island.
@@ -977,7 +1012,7 @@ pub fn run<T: Task + ?Sized>(
     plan: &Plan,
     seed: Seed,
     progress: &mut dyn FnMut(Progress),
-) -> Result<Outcome, ParamError> {
+) -> Result<RunOutcome, ParamError> {
     if task.instances() != plan.instances {
         return Err(ParamError::new(
             "instances",
@@ -997,7 +1032,7 @@ fn run_plan<T: Task + ?Sized>(
     protocol: &Protocol,
     seed: Seed,
     progress: &mut dyn FnMut(Progress),
-) -> Outcome {
+) -> RunOutcome {
     let mut runner = Runner {
         births: 0,
         episodes: 0,
@@ -1195,7 +1230,7 @@ fn finish<T: Task + ?Sized>(
     seed: Seed,
     runner: Runner,
     end: Finish,
-) -> Outcome {
+) -> RunOutcome {
     let (chosen, champion) = match setup.champion {
         Some(c) => {
             let (chosen, outcome) = choose_champion(task, c, &end.ranked, seed);
@@ -1213,7 +1248,7 @@ fn finish<T: Task + ?Sized>(
         seed.child(FINAL),
     );
     let sources = protocol.sources();
-    Outcome {
+    RunOutcome {
         termination: end.termination,
         births: runner.births,
         episodes: runner.episodes,
@@ -1534,7 +1569,7 @@ mod tests {
         }
     }
 
-    fn run_quietly(protocol: &Protocol, seed: u64) -> Outcome {
+    fn run_quietly(protocol: &Protocol, seed: u64) -> RunOutcome {
         let plan = Plan::new(&setup(), protocol, 4, "").unwrap();
         run(&Synthetic, &plan, Seed::new(seed), &mut |_| {}).unwrap()
     }

@@ -189,7 +189,7 @@ fn run(
     };
     let summary = interruptible(py, |check| {
         commands::on_threads(threads, || {
-            let progress = |p: &experiment::Progress| {
+            let progress = |p: &experiment::ExperimentProgress| {
                 check();
                 if !quiet && p.births.is_multiple_of(500) {
                     eprint!(
@@ -237,7 +237,7 @@ fn results(py: Python<'_>, dir: PathBuf) -> PyResult<Vec<Row>> {
                     p.position,
                     p.fitness,
                     p.trials,
-                    r.protocol.clone(),
+                    r.protocol.name().to_owned(),
                     r.births,
                     r.episodes,
                     r.final_episodes,

@@ -26,8 +26,8 @@ pub mod runner;
 pub use config::{Arm, Experiment};
 pub use record::RunRecord;
 pub use runner::{
-    ArmResults, Job, Local, Progress, Results, RunFiles, Summary, Workers, read_results, run,
-    run_on,
+    ArmResults, ExperimentProgress, ExperimentSummary, Job, Local, Results, RunFiles, Workers,
+    read_results, run, run_on,
 };
 
 use crate::files::FileError;

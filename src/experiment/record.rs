@@ -1,10 +1,11 @@
 //! What a run leaves on disk: its record (JSON), its fitness history (CSV) and its best
-//! controller, made from the protocol's [`Outcome`].
+//! controller, made from the protocol's [`RunOutcome`].
 
 use crate::controller::{ControllerFile, Origin, PositionFitness};
 use crate::evolve::{Evaluation, InstanceFitness, Termination};
 use crate::protocol::{
-    ChampionOutcome, Detail, MapElitesOutcome, MergedMember, Outcome, Probe, Protocol,
+    ChampionOutcome, Detail, MapElitesOutcome, MergedMember, Probe, Protocol, ProtocolKind,
+    RunOutcome,
 };
 use serde::{Deserialize, Serialize};
 
@@ -28,8 +29,7 @@ pub struct RunRecord {
     /// Always [`VERSION`].
     pub version: u32,
     pub arm: String,
-    /// `standard`, `islands` or `seeded`.
-    pub protocol: String,
+    pub protocol: ProtocolKind,
     /// The run's index in its arm, from 0.
     pub run: u32,
     /// The experiment's seed, and the run's own (derived from it, the arm and the run).
@@ -199,7 +199,7 @@ pub struct RunId<'a> {
 
 impl RunRecord {
     /// The record of run `id`, whose companion files hold `files`.
-    pub fn new(id: RunId, protocol: &Protocol, o: &Outcome, files: Companions) -> Self {
+    pub fn new(id: RunId, protocol: &Protocol, o: &RunOutcome, files: Companions) -> Self {
         let sources: Vec<String> = match protocol {
             Protocol::Standard(_) | Protocol::MapElites(_) => vec!["all".into()],
             Protocol::Islands(_) | Protocol::Adaptive(_) => (0..protocol.sources())
@@ -289,7 +289,7 @@ impl RunRecord {
             format: FORMAT.into(),
             version: VERSION,
             arm: id.arm.into(),
-            protocol: protocol.name().into(),
+            protocol: protocol.kind(),
             run: id.run,
             experiment_seed: id.experiment_seed,
             seed: id.seed,
@@ -360,11 +360,11 @@ impl RunRecord {
                 None => Ok(()),
             }
         }
-        if self.protocol != protocol.name() {
+        if self.protocol != protocol.kind() {
             return Err(format!(
-                "its protocol is {:?}, not {:?}",
+                "its protocol is \"{}\", not \"{}\"",
                 self.protocol,
-                protocol.name()
+                protocol.kind()
             ));
         }
         if self.gene_sources.len() != protocol.sources() {
@@ -420,7 +420,7 @@ impl RunRecord {
 
 /// The run's fitness history as CSV: [`HISTORY_HEADER`], then a row per population at its
 /// start and after each birth (after each round of births on the islands).
-pub fn history_csv(o: &Outcome) -> String {
+pub fn history_csv(o: &RunOutcome) -> String {
     let mut s = String::with_capacity(48 * (o.history.len() + 1));
     s.push_str(HISTORY_HEADER);
     s.push('\n');
@@ -439,7 +439,7 @@ pub fn history_csv(o: &Outcome) -> String {
 }
 
 /// The run's best as a controller file.
-pub fn controller(id: RunId, o: &Outcome) -> ControllerFile {
+pub fn controller(id: RunId, o: &RunOutcome) -> ControllerFile {
     let origin = Origin {
         source: format!("experiment arm {} run {}", id.arm, id.run),
         seed: id.seed,

@@ -19,7 +19,7 @@ pub const EXPERIMENT_COPY: &str = "experiment.toml";
 
 /// The runner's progress: what it has done of what it set out to do.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Progress {
+pub struct ExperimentProgress {
     /// Runs finished, of the runs this call runs.
     pub runs_done: u64,
     pub runs_to_run: u64,
@@ -35,7 +35,7 @@ pub struct Progress {
 
 /// What a call of [`run`] did.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Summary {
+pub struct ExperimentSummary {
     pub runs_run: u64,
     pub runs_reused: u64,
     /// Episodes of the runs run, their final evaluations included.
@@ -193,8 +193,8 @@ fn check_dir(experiment: &Experiment, dir: &Path) -> Result<bool, ExperimentErro
 pub fn run(
     experiment: &Experiment,
     dir: &Path,
-    progress: &(dyn Fn(&Progress) + Sync),
-) -> Result<Summary, ExperimentError> {
+    progress: &(dyn Fn(&ExperimentProgress) + Sync),
+) -> Result<ExperimentSummary, ExperimentError> {
     run_on(experiment, dir, progress, &Local)
 }
 
@@ -204,9 +204,9 @@ pub fn run(
 pub fn run_on(
     experiment: &Experiment,
     dir: &Path,
-    progress: &(dyn Fn(&Progress) + Sync),
+    progress: &(dyn Fn(&ExperimentProgress) + Sync),
     workers: &dyn Workers,
-) -> Result<Summary, ExperimentError> {
+) -> Result<ExperimentSummary, ExperimentError> {
     if foreign(dir)? {
         return Err(ExperimentError::NotAnExperimentDir {
             dir: dir.display().to_string(),
@@ -257,7 +257,7 @@ pub fn run_on(
     let (runs_done, births, episodes) = (AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0));
     let spent = AtomicU64::new(0);
     let report = || {
-        progress(&Progress {
+        progress(&ExperimentProgress {
             runs_done: runs_done.load(Ordering::Relaxed),
             runs_to_run: jobs.len() as u64,
             runs_reused: reused,
@@ -300,7 +300,7 @@ pub fn run_on(
         Ok(())
     };
     workers.compute(experiment, &jobs, &streaming, &done)?;
-    Ok(Summary {
+    Ok(ExperimentSummary {
         runs_run: jobs.len() as u64,
         runs_reused: reused,
         episodes: spent.into_inner(),

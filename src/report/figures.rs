@@ -18,7 +18,7 @@ use crate::experiment::{ArmResults, Results};
 use crate::files::read_text;
 use crate::khepera::StartPosition;
 use crate::network::MirroredController;
-use crate::protocol::Protocol;
+use crate::protocol::{Protocol, ProtocolKind};
 use crate::seed::Seed;
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -143,7 +143,7 @@ fn band(runs: &[Vec<(f64, f64)>], end: f64) -> Vec<(f64, f64, f64, f64)> {
 fn figure_arm(results: &Results) -> Option<&ArmResults> {
     let with_runs = || results.arms.iter().filter(|a| !a.records.is_empty());
     with_runs()
-        .find(|a| a.records[0].protocol == "standard")
+        .find(|a| a.records[0].protocol == ProtocolKind::Standard)
         .or_else(|| with_runs().next())
 }
 

@@ -21,7 +21,7 @@ use crate::evolve::Termination;
 use crate::experiment::runner::{ArmResults, Results};
 use crate::experiment::{ExperimentError, RunRecord};
 use crate::files::FileError;
-use crate::protocol::Protocol;
+use crate::protocol::{Protocol, ProtocolKind};
 use crate::stats::{Summary, holm, mann_whitney, vargha_delaney};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -123,22 +123,22 @@ fn final_at(r: &RunRecord, position: usize) -> Option<f64> {
 
 /// The arm of a kind that fills the table: the one named after the protocol, else the first
 /// by name; only arms with finished runs.
-fn pick<'r>(results: &'r Results, kind: &str) -> Option<&'r ArmResults> {
+fn pick(results: &Results, kind: ProtocolKind) -> Option<&ArmResults> {
     let candidates = || {
         results
             .arms
             .iter()
-            .filter(move |a| a.arm.protocol.name() == kind && !a.records.is_empty())
+            .filter(move |a| a.arm.protocol.kind() == kind && !a.records.is_empty())
     };
     candidates()
-        .find(|a| a.name == kind)
+        .find(|a| a.name == kind.name())
         .or_else(|| candidates().next())
 }
 
 impl Table1 {
     pub fn build(results: &Results) -> Table1 {
-        let standard = pick(results, "standard");
-        let islands = pick(results, "islands");
+        let standard = pick(results, ProtocolKind::Standard);
+        let islands = pick(results, ProtocolKind::Islands);
         let mut rows: Vec<Row> = (0..PAPER_POSITIONS.len())
             .map(|k| Row {
                 position: Some(k),
@@ -479,7 +479,7 @@ fn finals(a: &ArmResults, k: Option<usize>) -> Vec<f64> {
 /// Mann-Whitney U test, Holm-corrected over every cell of the table; for an island arm
 /// beside two other arms or more.
 pub fn islands_against_markdown(results: &Results) -> Option<String> {
-    let islands = pick(results, "islands")?;
+    let islands = pick(results, ProtocolKind::Islands)?;
     let others: Vec<&ArmResults> = results
         .arms
         .iter()
@@ -743,7 +743,10 @@ pub fn report_markdown(results: &Results) -> String {
 /// island run beats a standard run; 0.5 is no difference). The paper did no test. `None`
 /// without both protocols' runs.
 pub fn comparison_markdown(results: &Results) -> Option<String> {
-    let (standard, islands) = (pick(results, "standard")?, pick(results, "islands")?);
+    let (standard, islands) = (
+        pick(results, ProtocolKind::Standard)?,
+        pick(results, ProtocolKind::Islands)?,
+    );
     let at = finals;
     let mut s = format!(
         "## Islands against standard\n\nArm `{}` ({} runs) against arm `{}` ({} runs), per \
@@ -885,7 +888,7 @@ mod tests {
             format: "islands-run".into(),
             version: crate::experiment::record::VERSION,
             arm: arm.into(),
-            protocol: protocol.into(),
+            protocol: serde_json::from_value(serde_json::json!(protocol)).unwrap(),
             run,
             experiment_seed: 1,
             seed: 2,

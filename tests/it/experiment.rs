@@ -2,7 +2,7 @@
 //! resuming, refusals, and thread-count independence.
 
 use islands::controller::ControllerFile;
-use islands::experiment::{self, Experiment, ExperimentError, Progress, record};
+use islands::experiment::{self, Experiment, ExperimentError, ExperimentProgress, record};
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Mutex;
@@ -15,7 +15,7 @@ pub fn tiny() -> Experiment {
     Experiment::parse("tiny.toml", TINY).unwrap()
 }
 
-fn quiet(_: &Progress) {}
+fn quiet(_: &ExperimentProgress) {}
 
 /// Every file under `dir`, by relative path, with its bytes; the lock file aside.
 pub fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
@@ -77,7 +77,7 @@ pub fn restore(
 fn a_run_writes_a_copy_and_each_runs_record_history_and_controller() {
     let dir = tempfile::tempdir().unwrap();
     let seen = Mutex::new(Vec::new());
-    let summary = experiment::run(&tiny(), dir.path(), &|p: &Progress| {
+    let summary = experiment::run(&tiny(), dir.path(), &|p: &ExperimentProgress| {
         seen.lock().unwrap().push(*p)
     })
     .unwrap();
@@ -123,7 +123,7 @@ fn a_run_writes_a_copy_and_each_runs_record_history_and_controller() {
                 }
             }
             episodes += r.episodes + r.final_episodes + check;
-            assert_eq!(r.protocol, arm);
+            assert_eq!(r.protocol.name(), arm);
             assert_eq!(r.final_per_position.len(), 9);
             assert!(r.final_per_position.iter().all(|p| p.trials == 2));
             assert_eq!(r.final_episodes, 18);
