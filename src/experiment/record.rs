@@ -418,24 +418,46 @@ impl RunRecord {
     }
 }
 
+/// One line of a history file, as [`history_csv`] writes it.
+#[derive(Serialize)]
+struct HistoryLine {
+    phase: &'static str,
+    population: usize,
+    births: u64,
+    episodes: u64,
+    #[serde(serialize_with = "shortest")]
+    best_fitness: f64,
+    #[serde(serialize_with = "shortest")]
+    mean_fitness: f64,
+}
+
+/// A fitness as Rust prints it: the shortest decimal that reads back as the same double,
+/// without an exponent (`325`, `312.75`), as history files have always held it.
+fn shortest<S: serde::Serializer>(v: &f64, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(v)
+}
+
 /// The run's fitness history as CSV: [`HISTORY_HEADER`], then a row per population at its
 /// start and after each birth (after each round of births on the islands).
 pub fn history_csv(o: &RunOutcome) -> String {
-    let mut s = String::with_capacity(48 * (o.history.len() + 1));
-    s.push_str(HISTORY_HEADER);
-    s.push('\n');
-    for r in &o.history {
-        s.push_str(&format!(
-            "{},{},{},{},{},{}\n",
-            r.phase.name(),
-            r.population,
-            r.births,
-            r.episodes,
-            r.best_fitness,
-            r.mean_fitness
-        ));
-    }
-    s
+    let mut w = csv::WriterBuilder::new()
+        .has_headers(false)
+        .from_writer(Vec::with_capacity(48 * (o.history.len() + 1)));
+    let written = w.write_record(HISTORY_HEADER.split(',')).and_then(|()| {
+        o.history.iter().try_for_each(|r| {
+            w.serialize(HistoryLine {
+                phase: r.phase.name(),
+                population: r.population,
+                births: r.births,
+                episodes: r.episodes,
+                best_fitness: r.best_fitness,
+                mean_fitness: r.mean_fitness,
+            })
+        })
+    });
+    written.expect("writing CSV into memory cannot fail");
+    let bytes = w.into_inner().expect("a buffer in memory flushes");
+    String::from_utf8(bytes).expect("the CSV of names and numbers is UTF-8")
 }
 
 /// The run's best as a controller file.

@@ -170,43 +170,63 @@ fn figure3(dir: &Path, results: &Results) -> Result<Option<String>, ReportError>
     Ok(Some(trajectories_svg(world, &title, &panels)))
 }
 
-/// One row of a history file.
+/// One row of a history file (the columns of [`crate::experiment::record::HISTORY_HEADER`]
+/// in order; the mean fitness is not drawn).
+#[derive(serde::Deserialize)]
 struct HistoryRow {
     phase: String,
     population: u64,
     births: f64,
     episodes: f64,
     best: f64,
+    _mean: f64,
 }
 
 /// The rows of one history file, at least one.
 fn history(path: &Path) -> Result<Vec<HistoryRow>, ReportError> {
     let text = read_text(path)?;
-    let malformed = |line: usize, message: String| ReportError::Malformed {
+    let malformed = |line: u64, message: String| ReportError::Malformed {
         path: path.display().to_string(),
-        line,
+        line: line as usize,
         message,
     };
+    let columns: Vec<&str> = crate::experiment::record::HISTORY_HEADER
+        .split(',')
+        .collect();
+    let mut reader = csv::ReaderBuilder::new()
+        .flexible(true)
+        .from_reader(text.as_bytes());
     let mut rows = Vec::new();
-    for (n, line) in text.lines().enumerate().skip(1) {
-        let f: Vec<&str> = line.split(',').collect();
-        let [phase, population, births, episodes, best, _] = f[..] else {
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(1, |p| p.line());
+            malformed(line, e.to_string())
+        })?;
+        let line = record.position().map_or(1, |p| p.line());
+        if record.len() != columns.len() {
             return Err(malformed(
-                n + 1,
-                format!("expected 6 fields, found {}", f.len()),
+                line,
+                format!("expected {} fields, found {}", columns.len(), record.len()),
             ));
-        };
-        let number = |v: &str, what: &str| {
-            v.parse::<f64>()
-                .map_err(|_| malformed(n + 1, format!("{what} = {v:?}: not a number")))
-        };
-        rows.push(HistoryRow {
-            phase: phase.to_owned(),
-            population: number(population, "population")? as u64,
-            births: number(births, "births")?,
-            episodes: number(episodes, "episodes")?,
-            best: number(best, "best_fitness")?,
-        });
+        }
+        let row = record.deserialize::<HistoryRow>(None).map_err(|e| {
+            let field = match e.kind() {
+                csv::ErrorKind::Deserialize { err, .. } => err.field(),
+                _ => None,
+            };
+            match field {
+                Some(k) => malformed(
+                    line,
+                    format!(
+                        "{} = {:?}: not a number",
+                        columns[k as usize],
+                        record.get(k as usize).unwrap_or_default()
+                    ),
+                ),
+                None => malformed(line, e.to_string()),
+            }
+        })?;
+        rows.push(row);
     }
     if rows.is_empty() {
         return Err(malformed(1, "no rows".to_owned()));
