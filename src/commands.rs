@@ -27,11 +27,13 @@ pub enum CommandError {
     Experiment(#[from] ExperimentError),
     #[error(transparent)]
     Report(#[from] ReportError),
-    #[error("{}: cannot create the directory", path.display())]
+    #[error("{}: cannot create the results directory", path.display())]
     CreateDir {
         path: std::path::PathBuf,
         source: std::io::Error,
     },
+    #[error("cannot save the controller")]
+    SaveController(#[source] FileError),
     /// An argument or a file that is refused: what and why, on one line.
     #[error("{0}")]
     Invalid(String),
@@ -338,7 +340,9 @@ pub fn evolve(
         fitness: best.fitness(),
         per_position: per_position.clone(),
     };
-    ControllerFile::new(origin, best.genome().clone()).save(out)?;
+    ControllerFile::new(origin, best.genome().clone())
+        .save(out)
+        .map_err(CommandError::SaveController)?;
     Ok(Evolved {
         births: population.births(),
         episodes: population.episodes(),

@@ -17,6 +17,7 @@ Ctrl-C with ``KeyboardInterrupt``; results are written atomically, and a rerun r
 from __future__ import annotations
 
 import json
+import operator
 import os
 from typing import Iterable, Optional, Tuple
 
@@ -45,6 +46,19 @@ def _path(p):
     return None if p is None else os.fspath(p)
 
 
+def _whole(name, value, lo, hi):
+    """`value` as an int in lo..=hi, else ValueError naming it (as the library's checks do)."""
+    if value is None:
+        return None
+    value = operator.index(value)
+    if not lo <= value <= hi:
+        raise ValueError(f"{name} {value}: must be {lo} to {hi}")
+    return value
+
+
+U64 = 2**64 - 1
+
+
 def simulate(
     position: int,
     constant: Optional[Tuple[int, int]] = None,
@@ -58,10 +72,15 @@ def simulate(
     the same arguments (``position``, ``trials``, ``mean``, ``sd``, ``min``, ``max``,
     ``box_displacement_mean``). Trial i draws its noise from the seed's child i."""
     if constant is not None:
-        constant = (int(constant[0]), int(constant[1]))
+        constant = tuple(_whole("speed", c, -(2**31), 2**31 - 1) for c in constant)
     return json.loads(
         _islands.simulate_json(
-            position, constant, _path(controller), trials, seed, _path(world)
+            _whole("position", position, -(2**63), 2**63 - 1),
+            constant,
+            _path(controller),
+            _whole("trials", trials, 0, U64),
+            _whole("seed", seed, 0, U64),
+            _path(world),
         )
     )
 
@@ -83,12 +102,12 @@ def evolve(
     return json.loads(
         _islands.evolve_json(
             _path(out),
-            [int(p) for p in positions],
-            population,
-            births,
-            target,
-            seed,
-            threads,
+            [_whole("position", p, -(2**63), 2**63 - 1) for p in positions],
+            _whole("population", population, 0, U64),
+            _whole("births", births, 0, U64),
+            float(target),
+            _whole("seed", seed, 0, U64),
+            _whole("threads", threads, 1, 2**16 - 1),
             _path(world),
             quiet,
         )
@@ -110,7 +129,14 @@ def run(
     if out is None:
         stem = "table1" if experiment is None else os.path.splitext(os.path.basename(os.fspath(experiment)))[0]
         out = os.path.join("results", stem)
-    return _islands.run(_path(experiment), _path(out), runs, seed, threads, quiet)
+    return _islands.run(
+        _path(experiment),
+        _path(out),
+        _whole("runs", runs, 1, 2**32 - 1),
+        _whole("seed", seed, 0, U64),
+        _whole("threads", threads, 1, 2**16 - 1),
+        quiet,
+    )
 
 
 def report(dir) -> str:

@@ -20,7 +20,8 @@ class BoxPushingEnv(gymnasium.Env):
     """The Khepera robot pushing the box, from one of the nine starting positions.
 
     - Observations: the 8 infrared readings, 0 to 1023 each (noise included), in KSim's
-      sensor order.
+      sensor order; the last one, after the 100th step, is the final pose's without noise
+      (no step follows that would draw it).
     - Actions: the two motor commands, left then right, each -10 to 10.
     - An episode is the paper's trial of 100 steps. Each step's reward is the change of the
       paper's fitness (box displacement minus half the robot-to-box distance, mm), counted

@@ -16,8 +16,8 @@ use islands::seed::Seed;
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::Duration;
 
 /// How often a long call looks for Ctrl-C. [default]
@@ -60,7 +60,7 @@ fn interruptible<T: Send>(
     work: impl FnOnce(&(dyn Fn() + Sync)) -> T + Send,
 ) -> PyResult<T> {
     let cancel = AtomicBool::new(false);
-    let finished = AtomicBool::new(false);
+    let finished = (Mutex::new(false), Condvar::new());
     let check = || {
         if cancel.load(Ordering::Relaxed) {
             std::panic::resume_unwind(Box::new(Cancelled));
@@ -69,12 +69,22 @@ fn interruptible<T: Send>(
     std::thread::scope(|scope| {
         let worker = scope.spawn(|| {
             let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| work(&check)));
-            finished.store(true, Ordering::Release);
+            *finished.0.lock().unwrap_or_else(|e| e.into_inner()) = true;
+            finished.1.notify_all();
             outcome
         });
+        // Wait for the work with the GIL released, a poll at a time, and look for signals
+        // between polls.
+        let done = || {
+            let flag = finished.0.lock().unwrap_or_else(|e| e.into_inner());
+            let (flag, _) = finished
+                .1
+                .wait_timeout_while(flag, POLL, |done| !*done)
+                .unwrap_or_else(|e| e.into_inner());
+            *flag
+        };
         let mut interrupted = None;
-        while !finished.load(Ordering::Acquire) {
-            py.detach(|| std::thread::sleep(POLL));
+        while !py.detach(done) {
             if interrupted.is_none()
                 && let Err(e) = py.check_signals()
             {
@@ -162,11 +172,11 @@ fn evolve_json(
                 }
             })
         })
-    })?;
+    });
     if !quiet {
         eprintln!();
     }
-    let evolved = evolved.and_then(|e| e).map_err(py_error)?;
+    let evolved = evolved?.and_then(|e| e).map_err(py_error)?;
     Ok(serde_json::to_string(&evolved).expect("a summary serialises"))
 }
 
@@ -200,11 +210,11 @@ fn run(
             };
             commands::run_experiment(experiment, &out, runs, seed, &progress, &Local)
         })
-    })?;
+    });
     if !quiet {
         eprintln!();
     }
-    summary.and_then(|s| s).map_err(py_error)?;
+    summary?.and_then(|s| s).map_err(py_error)?;
     report(py, out)
 }
 

@@ -141,6 +141,12 @@ def test_bad_input_raises_with_the_command_lines_message(tmp_path):
         islands.evolve(tmp_path / "x.json", population=1)
     with pytest.raises(ValueError, match="no such directory"):
         islands.evolve(tmp_path / "no" / "x.json")
+    with pytest.raises(ValueError, match="trials -1: must be"):
+        islands.simulate(4, constant=(10, 10), trials=-1)
+    with pytest.raises(ValueError, match="seed"):
+        islands.evolve(tmp_path / "x.json", seed=-3)
+    with pytest.raises(ValueError, match="threads 0"):
+        islands.run(TINY, out=tmp_path / "t", threads=0)
     with pytest.raises(ValueError, match="8 readings"):
         islands.Controller.load(ROOT / "benches" / "fixtures" / "evolved.json").act([0] * 7)
 

@@ -153,11 +153,11 @@ impl Bitmap {
         (word >> (i & 63)) & 1 == 1
     }
 
-    /// Pixels `lo..lo + len` of row `j` (`len` from 1 to 64), bit k for pixel lo + k; pixels
-    /// outside the world are wall.
+    /// Pixels `lo..lo + len` of row `j` (`len` from 1 to 64, and `lo + len - 1` an `i32`), bit
+    /// k for pixel lo + k; pixels outside the world are wall.
     #[inline(always)]
     fn window(&self, j: i32, lo: i32, len: u32) -> u64 {
-        let hi = lo + len as i32 - 1;
+        let hi = lo + (len as i32 - 1);
         if !(lo >= 0 && hi < PIXELS && (0..PIXELS).contains(&j)) {
             return (0..len)
                 .filter(|&k| self.occupied(lo + k as i32, j))
@@ -192,15 +192,21 @@ impl Bitmap {
         );
         for j in j0..=j1 {
             let dy2 = (pixel_centre(0, j).1 - y).powi(2);
+            // Windows of up to 64 pixels from lo to hi; counted in i64, since a disc far off
+            // the world has its span saturated at the ends of i32.
             let mut c = lo;
-            while c <= hi {
-                let mut bits = self.window(j, c, (hi - c + 1).min(64) as u32);
+            loop {
+                let left = i64::from(hi) - i64::from(c);
+                let mut bits = self.window(j, c, (left + 1).min(64) as u32);
                 while bits != 0 {
                     let i = c + bits.trailing_zeros() as i32;
                     bits &= bits - 1;
                     if (pixel_centre(i, 0).0 - x).powi(2) + dy2 < r * r && visit(i, j) {
                         return true;
                     }
+                }
+                if left < 64 {
+                    break;
                 }
                 c += 64;
             }

@@ -159,7 +159,7 @@ pub fn sample_pixel(px: i32, py: i32, c: f64, s: f64, sx: f64, sy: f64) -> (i32,
 
 /// A sensor's direction as KSim places its samples by it: a cosine and a sine, each known to
 /// be at most 1 in size (as every finite heading's are), so that a sample's offset, at most
-/// 2 x 127 pixels for the table's offsets, is far inside `i32`.
+/// 2 x 128 pixels for offsets of the table's type (`i8`), is far inside `i32`.
 #[derive(Clone, Copy, Debug)]
 struct Direction {
     c: f64,
@@ -280,7 +280,7 @@ fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize)
     // KSim's direction, for the samples: cosine and sine of the normalised angle.
     let (exact_s, exact_c) = heading.direction(k);
     let Some(direction) = Direction::new(exact_c, exact_s) else {
-        // A heading with no finite cosine: the plain rule, which `as` handles.
+        // A NaN heading (which no step makes): the plain rule, which `as` handles.
         return plain_reading(bitmap, the_box, heading.pose, k);
     };
     let mut sum = 0;

@@ -440,6 +440,22 @@ mod tests {
             assert_eq!(b.wall_normal(x, y, r), normal, "({x}, {y}), r = {r}");
             hits += usize::from(hit);
         }
+        // Discs far off the world, where the spans saturate, are refused as the plain rule
+        // refuses them, and in a moment.
+        for x in [5e9, -5e9, 3e10] {
+            assert_eq!(
+                b.disc_hits_wall(x, 500.0, 20.0),
+                reference::disc_hits_wall(b, x, 500.0, 20.0)
+            );
+            assert_eq!(
+                b.disc_hits_wall(500.0, x, 20.0),
+                reference::disc_hits_wall(b, 500.0, x, 20.0)
+            );
+            assert_eq!(
+                b.wall_normal(x, x, 20.0),
+                reference::wall_normal(b, x, x, 20.0)
+            );
+        }
         // Exact cases on pixel boundaries too.
         for x in [398.0, 398.5, 399.0, 401.0, 600.0, 601.0, 601.5, 602.0] {
             for y in [61.0, 80.0, 500.0, 919.0, 920.0] {
