@@ -225,7 +225,7 @@ struct EvolveArgs {
     quiet: bool,
 }
 
-/// Starting positions, increasing, each once.
+/// Starting positions, as given (`commands::evolve` counts each once).
 #[derive(Clone, Debug)]
 struct PositionList(Vec<usize>);
 
@@ -245,8 +245,6 @@ fn parse_position_list(s: &str) -> Result<PositionList, String> {
         }
         positions.extend(a.index()..=b.index());
     }
-    positions.sort_unstable();
-    positions.dedup();
     Ok(PositionList(positions))
 }
 

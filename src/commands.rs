@@ -258,7 +258,7 @@ pub fn on_threads<R: Send>(
 /// One population evolved on starting positions with the paper's algorithm.
 #[derive(Clone, Debug)]
 pub struct EvolveOptions {
-    /// The starting positions, increasing, each once.
+    /// The starting positions, in any order; each counts once.
     pub positions: Vec<usize>,
     /// [paper: 90]
     pub population: usize,
@@ -307,13 +307,16 @@ pub fn evolve(
             crate::protocol::MAX_BIRTHS
         )));
     }
+    let mut positions = o.positions.clone();
+    positions.sort_unstable();
+    positions.dedup();
     let task = BoxPushing::new(world);
     let params = EaParams::default();
     let mut population = Population::random(
         &task,
         &params,
         Topology::default(),
-        &o.positions,
+        &positions,
         o.population,
         0,
         Seed::new(o.seed),
@@ -335,7 +338,7 @@ pub fn evolve(
     let origin = Origin {
         source: "evolve".to_owned(),
         seed: o.seed,
-        positions: o.positions.clone(),
+        positions,
         births: population.births(),
         fitness: best.fitness(),
         per_position: per_position.clone(),

@@ -149,15 +149,13 @@ fn evolve_json(
     world: Option<PathBuf>,
     quiet: bool,
 ) -> PyResult<String> {
-    let mut indices = positions
+    let positions = positions
         .iter()
         .map(|&k| self::position(k).map(StartPosition::index))
         .collect::<PyResult<Vec<usize>>>()?;
-    indices.sort_unstable();
-    indices.dedup();
     let world = self::world(world.as_deref())?;
     let options = EvolveOptions {
-        positions: indices,
+        positions,
         population,
         births,
         target,

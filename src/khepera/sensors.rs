@@ -327,17 +327,16 @@ fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize)
 pub fn plain_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u32 {
     let (xi, yi, turn) = POSES[k];
     let (sin_a, cos_a) = sin_cos(pose.alpha);
-    let xc = (pose.x - yi * sin_a + xi * cos_a) as i32;
-    let yc = (pose.y - yi * cos_a - xi * sin_a) as i32;
-    let (px, py) = (xc / 2, yc / 2);
+    let (px, py) = pixel_of(
+        pose.x - yi * sin_a + xi * cos_a,
+        pose.y - yi * cos_a - xi * sin_a,
+    );
     let (s, c) = sin_cos(wrap(pose.alpha + turn));
     RAYS.iter()
         .map(|ray| {
             ray.iter()
                 .find(|&&(sx, sy, _)| {
-                    let (sx, sy) = (f64::from(sx), f64::from(sy));
-                    let i = px + (sy * c + sx * s) as i32;
-                    let j = py + (sx * c - sy * s) as i32;
+                    let (i, j) = sample_pixel(px, py, c, s, f64::from(sx), f64::from(sy));
                     bitmap.occupied(i, j) || the_box.covers_pixel(i, j)
                 })
                 .map_or(0, |&(_, _, v)| u32::from(v))
