@@ -4,115 +4,108 @@
 //!
 //! # Method
 //!
-//! A candidate is a world: the default one with seven [default] parameters set (see
-//! [`SPACE`] for them and their plausible ranges). Its score is the standard protocol's
-//! column A over `runs` runs (the final best's per-position fitness over 100 fresh trials,
-//! as in Table 1), every candidate with the same run seeds, so that candidates differ by
-//! their worlds and not by their luck. The objective is the mean over the nine positions of
-//! the squared distance from the paper's column A in units of the paper's column B (at least
-//! [`SD_FLOOR`]); lower is better.
+//! A candidate is a world: the default one with the [default] parameters of [`SPACE`] set
+//! (each over its plausible range). Its score is the standard protocol's column A over
+//! `runs` runs (the final best's per-position fitness over 100 fresh trials, as in Table 1),
+//! every candidate with the same run seeds (common random numbers), so that candidates
+//! differ by their worlds and not by their luck. The objective is the mean over the nine
+//! positions of the squared distance from the paper's column A in units of the paper's
+//! column B (at least [`SD_FLOOR`]); lower is better.
 //!
-//! The search has two stages, each a seeded, fixed sequence: `explore` candidates drawn
-//! uniformly from the ranges (the first is the default world itself), then `refine`
-//! candidates, each drawn uniformly within a quarter of every range around the best
-//! candidate so far. The whole search is a pure function of its plan; every candidate's runs
-//! go to a directory of their own, so an interrupted search resumes where it stopped.
+//! The search is CMA-ES (the `cmaes` crate, seeded, its default population for the
+//! dimension) over coordinates in which every range is 0 to 1, folded back into the range
+//! at its edges (a triangle wave), so that every point CMA-ES samples is a world. It starts
+//! at the last search's best world ([`START`]) with a step of [`SIGMA0`] of every range.
+//!
+//! The paper's "the walls, especially the right one, are rough" is a constraint of the
+//! search, not a fitted result: the left wall's tilt, share of turned bricks and friction
+//! are searched as shares of the right wall's, so the right wall is at least as rough as the
+//! left in every respect. The side slots of robot and box are searched as shares of the
+//! widest slot at which the world still fits them (found by bisection), so a box can start
+//! rubbing its wall.
+//!
+//! The whole search is a pure function of its plan. `calibration.json` is rewritten after
+//! every candidate; a search started again in the same directory replays the candidates it
+//! holds (checking that each is the point CMA-ES samples next) and goes on from there, for
+//! as many generations as the new plan asks.
 
 use crate::experiment::{
     self, Experiment, ExperimentError, ExperimentProgress, Workers, read_results,
 };
-use crate::files::write_atomic;
-use crate::khepera::WorldParams;
+use crate::files::{read_text, write_atomic};
+use crate::khepera::{ParamError, World, WorldParams, rough_pattern};
 use crate::report::table::{PAPER_POSITIONS, Table1};
-use crate::seed::Seed;
 use crate::stats::spearman;
-use rand::RngExt;
+use cmaes::{CMAESOptions, DVector};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// One parameter of the search, its key in a world file, its plausible range, and the step
-/// its values are rounded to (so that a chosen world reads as it was tried).
+/// One parameter of the search: its name, its plausible range, and the step its values are
+/// rounded to (so that a chosen world reads as it was tried).
 #[derive(Clone, Copy, Debug)]
 pub struct Dimension {
     pub key: &'static str,
     pub low: f64,
     pub high: f64,
     pub step: f64,
-    /// Sets the parameter in a world.
-    pub set: fn(&mut WorldParams, f64),
+}
+
+const fn dim(key: &'static str, low: f64, high: f64, step: f64) -> Dimension {
+    Dimension {
+        key,
+        low,
+        high,
+        step,
+    }
 }
 
 /// The parameters searched and their plausible ranges. [default: all of them]
-/// - `slot_offset`: the left and right slots of robot and box alike (SPEC 6), from 20 to
-///   70 mm off the centre line (at 70 the robot's body is 22.5 mm from the wall face).
-///   Robot and box share their slots because the paper says that from 0, 4 and 8 "the path
-///   the robot has to travel ... to the box is shortest" and "being able to run forward is
-///   about the only requirement": the robot starts straight behind its box there;
-/// - `start_gap`: box ahead of robot by 100 to 160 mm (touching is 47.5 mm at radius 20);
+/// - `robot_slot`, `box_slot`: the side slots' offsets from the centre line (SPEC 6), as
+///   shares of the widest offset at which every start still fits off the walls. At 1 the
+///   robot's probes or the box touch the wall's jutting bricks;
+/// - `start_gap`: box ahead of robot by 60 to 260 mm (touching is 57.5 mm at the largest
+///   box), wider than the last search's 100 to 160, whose best sat at 158;
 /// - `box_radius`: 15 to 30 mm, a box of a Khepera's size (55 mm across) or smaller;
-/// - `left_wall.friction`, `right_wall.friction`: 0 to 0.9 of a sliding push lost;
-/// - `tilt_deg`: the turn of both walls' rough bricks, 0 to 30 degrees (two of KSim's
-///   15 degree steps); the layouts of turned bricks stay as committed;
-/// - `box_grip`: the robot-box friction coefficient, 0 (SPEC's frictionless contact) to 2
-///   (a grip that holds the box wherever the robot meets it at less than 63 degrees off its
-///   line of motion).
-pub const SPACE: [Dimension; 7] = [
-    Dimension {
-        key: "slot_offset",
-        low: 20.0,
-        high: 70.0,
-        step: 1.0,
-        set: |w, v| {
-            w.robot_slot_offset = v;
-            w.box_slot_offset = v;
-        },
-    },
-    Dimension {
-        key: "start_gap",
-        low: 100.0,
-        high: 160.0,
-        step: 1.0,
-        set: |w, v| w.start_gap = v,
-    },
-    Dimension {
-        key: "box_radius",
-        low: 15.0,
-        high: 30.0,
-        step: 0.5,
-        set: |w, v| w.box_radius = v,
-    },
-    Dimension {
-        key: "left_wall.friction",
-        low: 0.0,
-        high: 0.9,
-        step: 0.01,
-        set: |w, v| w.left_wall.friction = v,
-    },
-    Dimension {
-        key: "right_wall.friction",
-        low: 0.0,
-        high: 0.9,
-        step: 0.01,
-        set: |w, v| w.right_wall.friction = v,
-    },
-    Dimension {
-        key: "tilt_deg",
-        low: 0.0,
-        high: 30.0,
-        step: 0.5,
-        set: |w, v| {
-            w.left_wall.tilt_deg = v;
-            w.right_wall.tilt_deg = v;
-        },
-    },
-    Dimension {
-        key: "box_grip",
-        low: 0.0,
-        high: 2.0,
-        step: 0.05,
-        set: |w, v| w.box_grip = v,
-    },
+/// - `box_grip`: the robot-box friction coefficient, 0 (SPEC's frictionless contact) to 2;
+/// - `right_wall.tilt_deg`: the turn of the right wall's rough bricks, 0 to 45 degrees (three
+///   of KSim's 15 degree steps);
+/// - `right_wall.turned`: the share of the right wall's bricks that are turned
+///   ([`rough_pattern`]), 0 to 1;
+/// - `right_wall.friction`: 0 to 0.9 of a sliding push lost;
+/// - `left_wall.tilt_share`, `left_wall.turned_share`, `left_wall.friction_share`: the left
+///   wall's tilt, number of turned bricks and friction as shares of the right wall's.
+pub const SPACE: [Dimension; 11] = [
+    dim("robot_slot", 0.0, 1.0, 0.01),
+    dim("box_slot", 0.0, 1.0, 0.01),
+    dim("start_gap", 60.0, 260.0, 1.0),
+    dim("box_radius", 15.0, 30.0, 0.5),
+    dim("box_grip", 0.0, 2.0, 0.05),
+    dim("right_wall.tilt_deg", 0.0, 45.0, 0.5),
+    dim("right_wall.turned", 0.0, 1.0, 0.01),
+    dim("right_wall.friction", 0.0, 0.9, 0.01),
+    dim("left_wall.tilt_share", 0.0, 1.0, 0.01),
+    dim("left_wall.turned_share", 0.0, 1.0, 0.01),
+    dim("left_wall.friction_share", 0.0, 1.0, 0.01),
 ];
+
+/// Where the search starts: the best world of the last search (the two-stage random search
+/// over seven parameters, `calibration/random-search.json`, candidate 32, objective 2.80),
+/// in these coordinates: its 24 mm slots are 0.27 and 0.26 of the widest that fit (89.75
+/// and 93.75 mm), 9 of the right wall's 18 bricks are turned and 4 of the left's, its left
+/// friction is 0.77 of the right's. It was fitted to column A alone, as this search is; it
+/// started from SPEC's guesses (slots 70 mm, gap 130, radius 20, tilt 15, frictions 0.25
+/// and 0.5, no grip). [default]
+pub const START: [f64; SPACE.len()] = [
+    0.27, 0.26, 158.0, 26.0, 0.25, 24.0, 0.5, 0.13, 1.0, 0.44, 0.77,
+];
+
+/// CMA-ES's initial step, a share of every range. [default] broad enough to reach across
+/// half a range in two steps, as the ranges are only plausible, not known.
+pub const SIGMA0: f64 = 0.25;
+
+/// The widest slot offsets are found to within this many mm; a slot's offset is rounded
+/// down to a multiple of it. [default]
+const SLOT_STEP: f64 = 0.25;
 
 /// The objective's unit for a position: the paper's sd, but at least this, so that a
 /// position the paper's eight runs happened to agree on does not dominate. [default]
@@ -123,24 +116,26 @@ const STANDARD_ARM: &str = "standard";
 
 /// How a search runs.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Plan {
     /// Standard runs per candidate (the issue asks for at least 16).
     pub runs: u32,
-    /// Candidates drawn from the whole ranges, SPEC's guesses first.
-    pub explore: u32,
-    /// Candidates drawn around the best so far.
-    pub refine: u32,
-    /// The search's seed (candidates) and the runs' experiment seed.
+    /// CMA-ES generations, each of the default population for the dimension.
+    pub generations: u32,
+    /// The search's seed (CMA-ES's sampling) and the runs' experiment seed.
     pub seed: u64,
 }
 
 /// One candidate and how it scored.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Candidate {
     pub index: u32,
-    /// `explore` or `refine`.
-    pub stage: String,
-    /// The searched parameters, in the order of [`SPACE`].
+    pub generation: u32,
+    /// CMA-ES's point: one coordinate per dimension of [`SPACE`], its range 0 to 1 before
+    /// folding.
+    pub coordinates: Vec<f64>,
+    /// The searched parameters, in the order of [`SPACE`], folded and rounded.
     pub point: Vec<f64>,
     pub world: WorldParams,
     /// Column A, positions 0 to 8.
@@ -156,13 +151,21 @@ pub struct Candidate {
 
 /// A whole search.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Calibration {
     pub method: String,
     pub plan: Plan,
+    /// CMA-ES's population: candidates per generation.
+    pub population: u32,
     pub candidates: Vec<Candidate>,
     /// The index of the best candidate.
     pub best: u32,
 }
+
+const METHOD: &str = "CMA-ES (cmaes crate, default population, seeded) over the ranges \
+                      scaled to 0..1 and folded at their edges; the left wall's roughness \
+                      as shares of the right's; side slots as shares of the widest that fits \
+                      (see islands::calibrate)";
 
 /// The objective of a column A: see the module docs.
 pub fn objective(column_a: &[f64]) -> f64 {
@@ -174,66 +177,105 @@ pub fn objective(column_a: &[f64]) -> f64 {
         / PAPER_POSITIONS.len() as f64
 }
 
-/// The default world with the searched parameters set to `point`.
-pub fn world_at(point: &[f64]) -> WorldParams {
-    let mut w = WorldParams::default();
-    for (d, &v) in SPACE.iter().zip(point) {
-        (d.set)(&mut w, v);
-    }
-    w
+/// A coordinate folded into 0..1: the identity inside, mirrored at each edge (a triangle
+/// wave of period 2).
+fn fold(x: f64) -> f64 {
+    let y = x.rem_euclid(2.0);
+    if y <= 1.0 { y } else { 2.0 - y }
 }
 
-/// SPEC's reasoned guesses for the searched parameters, where the search starts (so that it
-/// does not depend on the default world, which it may have chosen). [default: SPEC 2, 5, 6]
-pub const SPEC_GUESSES: [f64; SPACE.len()] = [70.0, 130.0, 20.0, 0.25, 0.5, 15.0, 0.0];
-
-fn default_point() -> Vec<f64> {
-    SPEC_GUESSES.to_vec()
-}
-
-/// The `index`-th candidate point of a stage, given the best point so far.
-fn point(plan: &Plan, stage: u64, index: u64, best: &[f64]) -> Vec<f64> {
-    if stage == 0 && index == 0 {
-        return default_point();
-    }
-    let mut rng = Seed::new(plan.seed).child(stage).child(index).rng();
+/// CMA-ES's coordinates as the searched parameters: folded into their ranges and rounded
+/// to their steps.
+pub fn point_of(coordinates: &[f64]) -> Vec<f64> {
     SPACE
         .iter()
-        .zip(best)
-        .map(|(d, &centre)| {
-            let span = d.high - d.low;
-            let (lo, hi) = if stage == 0 {
-                (d.low, d.high)
-            } else {
-                (
-                    (centre - span / 8.0).max(d.low),
-                    (centre + span / 8.0).min(d.high),
-                )
-            };
-            let v: f64 = rng.random_range(lo..=hi);
+        .zip(coordinates)
+        .map(|(d, &x)| {
+            let v = d.low + fold(x) * (d.high - d.low);
             // Divided by the inverse step, so that 0.01 steps print as two decimals.
             ((v / d.step).round() / d.step.recip()).clamp(d.low, d.high)
         })
         .collect()
 }
 
+/// The coordinates of a point of the searched parameters (the inverse of [`point_of`]
+/// inside the ranges).
+fn coordinates_of(point: &[f64]) -> Vec<f64> {
+    SPACE
+        .iter()
+        .zip(point)
+        .map(|(d, &v)| (v - d.low) / (d.high - d.low))
+        .collect()
+}
+
+/// The widest offset, to [`SLOT_STEP`], at which `set` still gives a world that fits every
+/// start; 0 if only the centre line does. Feasibility is taken as monotone in the offset (a
+/// start farther out is nearer its wall).
+fn widest_slot(w: &WorldParams, set: fn(&mut WorldParams, f64)) -> f64 {
+    let fits = |offset: f64| {
+        let mut w = w.clone();
+        set(&mut w, offset);
+        World::new(&w).is_ok()
+    };
+    let (mut lo, mut hi) = (0.0, 0.5 * (w.corridor_right - w.corridor_left));
+    while hi - lo > SLOT_STEP {
+        let mid = 0.5 * (lo + hi);
+        if fits(mid) { lo = mid } else { hi = mid }
+    }
+    (lo / SLOT_STEP).floor() * SLOT_STEP
+}
+
+/// The default world with the searched parameters set to `point` (in the order of
+/// [`SPACE`]), checked to be a world.
+pub fn world_at(point: &[f64]) -> Result<WorldParams, ParamError> {
+    let [
+        robot,
+        boxed,
+        gap,
+        radius,
+        grip,
+        tilt,
+        turned,
+        friction,
+        tilt_l,
+        turned_l,
+        friction_l,
+    ] = <[f64; SPACE.len()]>::try_from(point).expect("a point of every dimension");
+    let mut w = WorldParams {
+        start_gap: gap,
+        box_radius: radius,
+        box_grip: grip,
+        robot_slot_offset: 0.0,
+        box_slot_offset: 0.0,
+        ..WorldParams::default()
+    };
+    let bricks = w.wall_bricks();
+    let right_turned = (turned * bricks as f64).round() as usize;
+    let left_turned = (turned_l * right_turned as f64).round() as usize;
+    w.right_wall.tilt_deg = tilt;
+    w.right_wall.pattern = rough_pattern(right_turned, bricks);
+    w.right_wall.friction = friction;
+    w.left_wall.tilt_deg = tilt_l * tilt;
+    w.left_wall.pattern = rough_pattern(left_turned, bricks);
+    w.left_wall.friction = friction_l * friction;
+    let robot_widest = widest_slot(&w, |w, v| w.robot_slot_offset = v);
+    let box_widest = widest_slot(&w, |w, v| w.box_slot_offset = v);
+    w.robot_slot_offset = (robot * robot_widest / SLOT_STEP).floor() * SLOT_STEP;
+    w.box_slot_offset = (boxed * box_widest / SLOT_STEP).floor() * SLOT_STEP;
+    World::new(&w)?;
+    Ok(w)
+}
+
+/// A search's record: as far as it has gone.
 impl Calibration {
-    /// The next candidate's stage and point, given the candidates so far; `None` once the
-    /// plan is done. Explore candidates come first, then refine ones around the best so far.
-    fn next(&self) -> Option<(&'static str, Vec<f64>)> {
-        let done = self.candidates.len() as u32;
-        let (stage, name, k) = if done < self.plan.explore {
-            (0, "explore", done)
-        } else if done < self.plan.explore + self.plan.refine {
-            (1, "refine", done - self.plan.explore)
-        } else {
-            return None;
-        };
-        let best = self
-            .candidates
-            .get(self.best as usize)
-            .map_or_else(default_point, |c| c.point.clone());
-        Some((name, point(&self.plan, stage, u64::from(k), &best)))
+    fn new(plan: &Plan, population: u32) -> Self {
+        Calibration {
+            method: METHOD.to_owned(),
+            plan: *plan,
+            population,
+            candidates: Vec::new(),
+            best: 0,
+        }
     }
 
     /// Record a scored candidate, and whether it is the best so far.
@@ -247,92 +289,220 @@ impl Calibration {
         }
         self.candidates.push(candidate);
     }
+
+    /// The best candidate so far.
+    pub fn best(&self) -> Option<&Candidate> {
+        self.candidates.get(self.best as usize)
+    }
 }
+
+/// CMA-ES over [`SPACE`] for `plan.generations` generations (or as many as `previous`
+/// holds, if more), each new candidate scored by `score` (given its index, generation,
+/// coordinates and point) and then passed to `seen` with the record so far. The candidates
+/// of `previous` (a record of this search, perhaps shorter) are replayed, not scored again;
+/// `mismatch(index)` is the error of a record whose candidate `index` is not the point
+/// CMA-ES samples. Returns the record and, if CMA-ES stopped on its own before the end, its
+/// reasons.
+fn search<E>(
+    plan: &Plan,
+    previous: &[Candidate],
+    mut score: impl FnMut(u32, u32, Vec<f64>, Vec<f64>) -> Result<Candidate, E>,
+    mut seen: impl FnMut(&Calibration) -> Result<(), E>,
+    mismatch: impl Fn(u32) -> E,
+) -> Result<(Calibration, Option<String>), E> {
+    let mut record = Calibration::new(plan, POPULATION);
+    let mut failure: Option<E> = None;
+    let objective_fn = |x: &DVector<f64>| -> f64 {
+        if failure.is_some() {
+            return f64::NAN;
+        }
+        let index = record.candidates.len() as u32;
+        let coordinates: Vec<f64> = x.iter().copied().collect();
+        let candidate = match previous.get(index as usize) {
+            Some(old) if old.coordinates == coordinates => Ok(old.clone()),
+            Some(_) => Err(mismatch(index)),
+            None => score(
+                index,
+                index / POPULATION,
+                point_of(&coordinates),
+                coordinates,
+            ),
+        };
+        let value = candidate.as_ref().ok().map(|c| c.objective);
+        match candidate {
+            Ok(c) => record.push(c),
+            Err(e) => failure = Some(e),
+        }
+        if failure.is_none()
+            && index as usize >= previous.len()
+            && let Err(e) = seen(&record)
+        {
+            failure = Some(e);
+        }
+        match (value, &failure) {
+            (Some(v), None) => v,
+            _ => f64::NAN,
+        }
+    };
+    let mut cma = CMAESOptions::new(coordinates_of(&START), SIGMA0)
+        .population_size(POPULATION as usize)
+        .seed(plan.seed)
+        .build(objective_fn)
+        .expect("the search's CMA-ES options are valid");
+    let generations = plan
+        .generations
+        .max((previous.len() as u32).div_ceil(POPULATION));
+    let mut stopped = None;
+    for _ in 0..generations {
+        if let Some(end) = cma.next() {
+            stopped = Some(format!("{:?}", end.reasons));
+            break;
+        }
+    }
+    drop(cma);
+    if let Some(e) = failure {
+        return Err(e);
+    }
+    record.plan.generations = generations;
+    Ok((record, stopped))
+}
+
+/// CMA-ES's default population for the dimension of [`SPACE`], 4 + floor(3 ln 11), stated
+/// so that records say it.
+pub const POPULATION: u32 = 11;
 
 /// The directory of candidate `index`'s runs.
 pub fn candidate_dir(dir: &Path, index: u32) -> PathBuf {
     dir.join(format!("candidate-{index:03}"))
 }
 
+/// A candidate scored by its standard runs, computed into `cdir` (finished runs kept).
+fn score(
+    base: &Experiment,
+    (index, generation, point, coordinates): (u32, u32, Vec<f64>, Vec<f64>),
+    cdir: &Path,
+    progress: &(dyn Fn(u32, &ExperimentProgress) + Sync),
+    workers: &dyn Workers,
+) -> Result<Candidate, ExperimentError> {
+    let world = world_at(&point).map_err(|error| ExperimentError::Invalid {
+        file: format!("calibration candidate {index}"),
+        error,
+    })?;
+    let experiment = base.clone().with_world(world.clone())?;
+    std::fs::create_dir_all(cdir).map_err(|source| {
+        ExperimentError::File(crate::files::FileError::Io {
+            path: cdir.to_owned(),
+            source,
+        })
+    })?;
+    experiment::run_on(&experiment, cdir, &|p| progress(index, p), workers)?;
+    let table = Table1::build(&read_results(cdir)?);
+    let column_a: Vec<f64> = table.rows[..PAPER_POSITIONS.len()]
+        .iter()
+        .map(|r| r.ours[0].unwrap_or(f64::NAN))
+        .collect();
+    let overall = table.rows[PAPER_POSITIONS.len()].ours[0].unwrap_or(f64::NAN);
+    let paper_a: Vec<f64> = PAPER_POSITIONS.iter().map(|p| p[0]).collect();
+    Ok(Candidate {
+        index,
+        generation,
+        coordinates,
+        point,
+        world,
+        objective: objective(&column_a),
+        within_two_sd: column_a
+            .iter()
+            .zip(&PAPER_POSITIONS)
+            .filter(|(a, p)| (*a - p[0]).abs() <= 2.0 * p[1])
+            .count(),
+        rank_correlation: spearman(&column_a, &paper_a),
+        column_a,
+        overall,
+    })
+}
+
 /// Run the search into `dir`: each candidate's runs in its own directory (finished runs are
 /// kept), `calibration.json` rewritten after every candidate, `best-world.toml` at the end.
-/// The candidates' runs are computed by `workers` (this process's threads, or MPI ranks).
+/// A `calibration.json` already in `dir` is this search's, begun: it is replayed and the
+/// search goes on. The candidates' runs are computed by `workers` (this process's threads,
+/// or MPI ranks). Returns the record and, if CMA-ES stopped on its own, why.
 pub fn calibrate(
     plan: &Plan,
     dir: &Path,
     progress: &(dyn Fn(u32, &ExperimentProgress) + Sync),
     workers: &dyn Workers,
-) -> Result<Calibration, ExperimentError> {
-    let method = "two-stage random search: uniform over the ranges, then within a quarter of \
-                  each range around the best so far (see islands::calibrate)"
-        .to_owned();
+) -> Result<(Calibration, Option<String>), ExperimentError> {
+    let record_path = dir.join("calibration.json");
+    let previous = if record_path.exists() {
+        let text = read_text(&record_path)?;
+        let old: Calibration =
+            serde_json::from_str(&text).map_err(|e| ExperimentError::Syntax {
+                file: record_path.display().to_string(),
+                problem: format!("not a calibration record: {e}"),
+            })?;
+        let same = old.method == METHOD
+            && old.population == POPULATION
+            && (old.plan.runs, old.plan.seed) == (plan.runs, plan.seed);
+        if !same {
+            return Err(ExperimentError::DifferentExperiment {
+                path: record_path.display().to_string(),
+                difference: format!(
+                    "a search of {} runs per candidate, seed {}, by {}",
+                    old.plan.runs, old.plan.seed, old.method
+                ),
+            });
+        }
+        old.candidates
+    } else {
+        Vec::new()
+    };
     let base = Experiment::table1()
         .only_arm(STANDARD_ARM)
         .expect("table1.toml has a standard arm")
         .with_seed(plan.seed)
         .with_runs(plan.runs)?;
-    let mut calibration = Calibration {
-        method,
-        plan: *plan,
-        candidates: Vec::new(),
-        best: 0,
-    };
-    while let Some((stage, point)) = calibration.next() {
-        let index = calibration.candidates.len() as u32;
-        let world = world_at(&point);
-        let experiment = base.clone().with_world(world.clone())?;
-        let cdir = candidate_dir(dir, index);
-        std::fs::create_dir_all(&cdir).map_err(|source| {
-            ExperimentError::File(crate::files::FileError::Io {
-                path: cdir.clone(),
-                source,
-            })
-        })?;
-        experiment::run_on(&experiment, &cdir, &|p| progress(index, p), workers)?;
-        let results = read_results(&cdir)?;
-        let table = Table1::build(&results);
-        let column_a: Vec<f64> = table.rows[..PAPER_POSITIONS.len()]
-            .iter()
-            .map(|r| r.ours[0].unwrap_or(f64::NAN))
-            .collect();
-        let overall = table.rows[PAPER_POSITIONS.len()].ours[0].unwrap_or(f64::NAN);
-        let paper_a: Vec<f64> = PAPER_POSITIONS.iter().map(|p| p[0]).collect();
-        calibration.push(Candidate {
-            index,
-            stage: stage.to_owned(),
-            point,
-            world,
-            objective: objective(&column_a),
-            within_two_sd: column_a
-                .iter()
-                .zip(&PAPER_POSITIONS)
-                .filter(|(a, p)| (*a - p[0]).abs() <= 2.0 * p[1])
-                .count(),
-            rank_correlation: spearman(&column_a, &paper_a),
-            column_a,
-            overall,
-        });
-        let json =
-            serde_json::to_string_pretty(&calibration).expect("a calibration always serialises");
-        write_atomic(&dir.join("calibration.json"), json.as_bytes())?;
-    }
-    if let Some(best) = calibration.candidates.get(calibration.best as usize) {
+    let (calibration, stopped) = search(
+        plan,
+        &previous,
+        |index, generation, point, coordinates| {
+            let cdir = candidate_dir(dir, index);
+            score(
+                &base,
+                (index, generation, point, coordinates),
+                &cdir,
+                progress,
+                workers,
+            )
+        },
+        |record| {
+            let json =
+                serde_json::to_string_pretty(record).expect("a calibration always serialises");
+            Ok(write_atomic(&record_path, json.as_bytes())?)
+        },
+        |index| ExperimentError::DifferentExperiment {
+            path: record_path.display().to_string(),
+            difference: format!("its candidate {index} is not the point this search samples"),
+        },
+    )?;
+    let json = serde_json::to_string_pretty(&calibration).expect("a calibration always serialises");
+    write_atomic(&record_path, json.as_bytes())?;
+    if let Some(best) = calibration.best() {
         write_atomic(
             &dir.join("best-world.toml"),
             best.world.to_toml().as_bytes(),
         )?;
     }
-    Ok(calibration)
+    Ok((calibration, stopped))
 }
 
 /// The search as a Markdown table, best first.
 pub fn markdown(c: &Calibration) -> String {
     let mut s = format!(
-        "# Calibration\n\n{}; {} runs per candidate, seed {}. Objective: mean over positions \
-         of ((A - paper A) / max(paper B, {SD_FLOOR}))^2.\n\n",
-        c.method, c.plan.runs, c.plan.seed
+        "# Calibration\n\n{}; {} runs per candidate, {} generations of {}, seed {}. \
+         Objective: mean over positions of ((A - paper A) / max(paper B, {SD_FLOOR}))^2.\n\n",
+        c.method, c.plan.runs, c.plan.generations, c.population, c.plan.seed
     );
-    s.push_str("| candidate | stage | ");
+    s.push_str("| candidate | generation | ");
     for d in &SPACE {
         s.push_str(&format!("{} | ", d.key));
     }
@@ -342,7 +512,7 @@ pub fn markdown(c: &Calibration) -> String {
     let mut order: Vec<&Candidate> = c.candidates.iter().collect();
     order.sort_by(|a, b| a.objective.total_cmp(&b.objective));
     for k in order {
-        s.push_str(&format!("| {} | {} | ", k.index, k.stage));
+        s.push_str(&format!("| {} | {} | ", k.index, k.generation));
         for v in &k.point {
             s.push_str(&format!("{v:.2} | "));
         }
@@ -374,79 +544,135 @@ mod tests {
     }
 
     #[test]
-    fn candidates_start_at_the_default_and_stay_in_range() {
-        let plan = Plan {
-            runs: 1,
-            explore: 5,
-            refine: 5,
-            seed: 3,
-        };
-        let first = world_at(&point(&plan, 0, 0, &[]));
-        assert_eq!(
-            (first.robot_slot_offset, first.box_slot_offset),
-            (70.0, 70.0)
-        );
-        assert_eq!((first.start_gap, first.box_radius), (130.0, 20.0));
-        assert_eq!(first.box_grip, 0.0);
-        assert_eq!(
-            (first.left_wall.friction, first.right_wall.friction),
-            (0.25, 0.5)
-        );
-        assert_eq!(first.left_wall.tilt_deg, 15.0);
-        let best = point(&plan, 0, 1, &[]);
-        for k in 1..12 {
-            for stage in 0..2 {
-                let p = point(&plan, stage, k, &best);
-                for (d, (&v, &b)) in SPACE.iter().zip(p.iter().zip(&best)) {
-                    assert!((d.low..=d.high).contains(&v), "{} = {v}", d.key);
-                    if stage == 1 {
-                        assert!((v - b).abs() <= (d.high - d.low) / 8.0 + 1e-9);
-                    }
-                }
-                assert!(crate::khepera::World::new(&world_at(&p)).is_ok(), "{p:?}");
+    fn folding_keeps_every_coordinate_in_range() {
+        for (x, t) in [
+            (0.3, 0.3),
+            (1.2, 0.8),
+            (-0.25, 0.25),
+            (2.5, 0.5),
+            (-1.5, 0.5),
+        ] {
+            assert!((fold(x) - t).abs() < 1e-12, "{x}");
+        }
+        let p = point_of(&[-3.7, 9.1, 0.5, 1.0, 0.0, 0.33, 1.5, -0.5, 2.0, 0.999, 0.001]);
+        for (d, v) in SPACE.iter().zip(&p) {
+            assert!((d.low..=d.high).contains(v), "{} = {v}", d.key);
+        }
+        assert_eq!(point_of(&coordinates_of(&START)), START);
+    }
+
+    #[test]
+    fn every_point_is_a_world_and_the_right_wall_is_the_rougher() {
+        let mut rng = crate::seed::Seed::new(5).rng();
+        use rand::RngExt;
+        // Every parameter at its low and its high edge, and a few points anywhere.
+        let edges = [0.0, 1.0].map(|t| point_of(&[t; SPACE.len()]));
+        let random = (0..4).map(|_| {
+            let x: Vec<f64> = SPACE.iter().map(|_| rng.random_range(-0.5..1.5)).collect();
+            point_of(&x)
+        });
+        for p in edges.into_iter().chain(random) {
+            let w = world_at(&p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+            let turned = |s: &str| s.chars().filter(|&c| c != '.').count();
+            assert!(w.left_wall.tilt_deg <= w.right_wall.tilt_deg, "{p:?}");
+            assert!(w.left_wall.friction <= w.right_wall.friction, "{p:?}");
+            assert!(
+                turned(&w.left_wall.pattern) <= turned(&w.right_wall.pattern),
+                "{p:?}"
+            );
+            // A full slot is as wide as fits: a quarter mm more does not.
+            if p[1] == 1.0 {
+                let wider = WorldParams {
+                    box_slot_offset: w.box_slot_offset + 2.0 * SLOT_STEP,
+                    ..w.clone()
+                };
+                assert!(World::new(&wider).is_err(), "{p:?}");
             }
         }
-        assert_eq!(point(&plan, 1, 7, &best), point(&plan, 1, 7, &best));
+    }
+
+    /// A cheap stand-in for a candidate's runs: a smooth bowl in the coordinates.
+    fn bowl(i: u32, g: u32, point: Vec<f64>, coordinates: Vec<f64>) -> Result<Candidate, String> {
+        let objective = coordinates.iter().map(|x| (x - 0.3).powi(2)).sum();
+        Ok(Candidate {
+            index: i,
+            generation: g,
+            coordinates,
+            point,
+            world: WorldParams::default(),
+            column_a: Vec::new(),
+            overall: 0.0,
+            objective,
+            within_two_sd: 0,
+            rank_correlation: None,
+        })
     }
 
     #[test]
-    fn the_committed_record_is_this_search_and_its_best_is_the_default_world() {
-        let record: Calibration =
-            serde_json::from_str(include_str!("../calibration/calibration.json")).unwrap();
-        // Replay the search: every candidate is the one this code draws next.
-        let mut replay = Calibration {
-            candidates: Vec::new(),
-            best: 0,
-            ..record.clone()
+    fn a_search_is_a_pure_function_of_its_plan_and_resumes_where_it_stopped() {
+        let plan = |generations| Plan {
+            runs: 1,
+            generations,
+            seed: 9,
         };
-        for (k, c) in record.candidates.iter().enumerate() {
-            let (stage, point) = replay.next().expect("no more candidates than the plan's");
-            assert_eq!(
-                (stage, &point),
-                (c.stage.as_str(), &c.point),
-                "candidate {k}"
-            );
-            assert_eq!(c.index as usize, k);
-            assert_eq!(c.world, world_at(&c.point), "candidate {k}");
-            assert_eq!(c.objective, objective(&c.column_a), "candidate {k}");
-            replay.push(c.clone());
-        }
-        assert_eq!(replay.next(), None, "a finished search");
-        assert_eq!(replay.best, record.best);
-        let best = &record.candidates[record.best as usize];
-        assert_eq!(best.world, WorldParams::default());
+        let mismatch = |i| format!("mismatch at {i}");
+        let whole = search(&plan(6), &[], bowl, |_| Ok(()), mismatch).unwrap().0;
+        assert_eq!(whole.candidates.len(), 6 * POPULATION as usize);
+        assert!(whole.best().unwrap().objective < whole.candidates[0].objective);
+        // Interrupted after 20 candidates (a failure while scoring the 21st), then resumed.
+        let mut scored = 0;
+        let mut last = None;
+        let interrupted = search(
+            &plan(6),
+            &[],
+            |i, g, p, c| {
+                scored += 1;
+                if i == 20 {
+                    Err("killed".to_owned())
+                } else {
+                    bowl(i, g, p, c)
+                }
+            },
+            |r| {
+                last = Some(r.clone());
+                Ok(())
+            },
+            mismatch,
+        );
+        assert_eq!(interrupted.unwrap_err(), "killed");
+        let partial = last.unwrap();
+        assert_eq!((partial.candidates.len(), scored), (20, 21));
+        let mut rescored = 0;
+        let resumed = search(
+            &plan(6),
+            &partial.candidates,
+            |i, g, p, c| {
+                rescored += 1;
+                bowl(i, g, p, c)
+            },
+            |_| Ok(()),
+            mismatch,
+        )
+        .unwrap()
+        .0;
+        assert_eq!(resumed, whole);
+        assert_eq!(rescored, 6 * POPULATION - 20);
+        // A shorter plan replays a longer record whole; a foreign record is refused.
+        let replayed = search(&plan(2), &whole.candidates, bowl, |_| Ok(()), mismatch);
+        assert_eq!(replayed.unwrap().0, whole);
+        let mut foreign = whole.candidates.clone();
+        foreign[3].coordinates[0] += 1e-9;
+        let refused = search(&plan(6), &foreign, bowl, |_| Ok(()), mismatch);
+        assert_eq!(refused.unwrap_err(), "mismatch at 3");
     }
 
     #[test]
-    fn every_corner_of_the_space_is_a_world() {
-        for corner in 0..1u32 << SPACE.len() {
-            let p: Vec<f64> = SPACE
-                .iter()
-                .enumerate()
-                .map(|(i, d)| if corner >> i & 1 == 1 { d.high } else { d.low })
-                .collect();
-            let w = world_at(&p);
-            assert!(crate::khepera::World::new(&w).is_ok(), "{p:?}");
-        }
+    fn the_last_random_search_is_kept_and_its_best_is_the_default_world() {
+        let record: serde_json::Value =
+            serde_json::from_str(include_str!("../calibration/random-search.json")).unwrap();
+        let best = record["best"].as_u64().unwrap() as usize;
+        let world: WorldParams =
+            serde_json::from_value(record["candidates"][best]["world"].clone()).unwrap();
+        assert_eq!(world, WorldParams::default());
     }
 }

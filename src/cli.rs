@@ -38,8 +38,8 @@ fn note(text: std::fmt::Arguments) {
     let _ = writeln!(std::io::stderr(), "{text}");
 }
 
-/// The most candidates of each stage of a calibration. [default]
-const MAX_CANDIDATES: i64 = 10_000;
+/// The most generations of a calibration. [default]
+const MAX_GENERATIONS: i64 = 1_000;
 
 #[derive(Parser)]
 #[command(
@@ -75,12 +75,10 @@ struct CalibrateArgs {
     /// Standard runs per candidate world.
     #[arg(long, value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..))]
     runs: u32,
-    /// Candidates drawn from the whole ranges (SPEC's guesses first), at most 10000.
-    #[arg(long, value_name = "N", default_value_t = 20, value_parser = clap::value_parser!(u32).range(..=MAX_CANDIDATES))]
-    explore: u32,
-    /// Candidates drawn around the best so far, at most 10000.
-    #[arg(long, value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u32).range(..=MAX_CANDIDATES))]
-    refine: u32,
+    /// CMA-ES generations of 11 candidates each (its default population for 11 parameters), at most 1000. A search begun in --out is
+    /// replayed and goes on to this many.
+    #[arg(long, value_name = "N", default_value_t = 12, value_parser = clap::value_parser!(u32).range(1..=MAX_GENERATIONS))]
+    generations: u32,
     /// The search's seed, and its runs'.
     #[arg(long, value_name = "S", default_value_t = 1)]
     seed: u64,
@@ -400,18 +398,17 @@ fn calibrate(a: CalibrateArgs, workers: &dyn Workers) -> Result<()> {
         .with_context(|| format!("{}: cannot create the directory", a.out.display()))?;
     let plan = Plan {
         runs: a.runs,
-        explore: a.explore,
-        refine: a.refine,
+        generations: a.generations,
         seed: a.seed,
     };
-    let candidates = u64::from(a.explore + a.refine);
+    let candidates = u64::from(a.generations * calibration::POPULATION);
     let bar = progress_bar(
         a.quiet,
         candidates,
         "{pos}/{len} candidates, eta {eta} {msg}",
     );
     let started = Instant::now();
-    let result = on_threads(a.threads, || {
+    let (result, stopped) = on_threads(a.threads, || {
         let progress = |candidate, p: &experiment::ExperimentProgress| {
             bar.set_position(u64::from(candidate));
             bar.set_message(format!(
@@ -424,6 +421,9 @@ fn calibrate(a: CalibrateArgs, workers: &dyn Workers) -> Result<()> {
     bar.finish_and_clear();
     let markdown = calibration::markdown(&result);
     write_atomic(&a.out.join("calibration.md"), markdown.as_bytes())?;
+    if let Some(reasons) = stopped {
+        note(format_args!("CMA-ES stopped early: {reasons}"));
+    }
     note(format_args!(
         "{} candidates in {:.1} s; the best world is {}",
         result.candidates.len(),

@@ -16,7 +16,7 @@ mod trial;
 mod world;
 
 pub use bitmap::{Bitmap, PIXEL, pixel_of};
-pub use params::{ParamError, WallParams, WorldParams};
+pub use params::{ParamError, WallParams, WorldParams, rough_pattern};
 pub use pushing::OVERLAP_TOLERANCE;
 pub use robot::{Motors, PROBES, Pose, wrap as wrap_angle};
 pub use sensors::SENSORS;

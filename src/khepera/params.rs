@@ -35,9 +35,9 @@ pub struct WallParams {
 ///
 /// The defaults of the seven parameters the calibration searched (the slot offset of robot
 /// and box, start gap, box radius, box grip, both frictions and the bricks' tilt) are its best
-/// candidate against the paper's column A (`islands calibrate --runs 16 --explore 20
-/// --refine 16 --seed 1`; the record of the search is `calibration/calibration.json`). The
-/// rest are SPEC's reasoned guesses.
+/// candidate against the paper's column A, by the two-stage random search of an earlier
+/// version (`islands calibrate --runs 16 --explore 20 --refine 16 --seed 1`; its record is
+/// `calibration/random-search.json`). The rest are SPEC's reasoned guesses.
 ///
 /// A world file may give any subset of them; the rest keep these defaults. A wall
 /// (`[left_wall]`, `[right_wall]`), if given, gives all three of its keys.
@@ -122,6 +122,27 @@ impl Default for WorldParams {
 }
 
 pub use crate::param::ParamError;
+
+/// A wall's pattern (see [`WallParams::pattern`]) of `bricks` bricks with `turned` of them
+/// turned, spread as evenly as whole bricks allow (brick k is turned when
+/// `floor((k + 1) turned / bricks)` passes a whole number), turned counter-clockwise and
+/// clockwise in turn, the first `+`. [default] the calibration's way of setting a wall's
+/// density of rough bricks with one number; KSim's world editor places bricks by hand.
+pub fn rough_pattern(turned: usize, bricks: usize) -> String {
+    let turned = turned.min(bricks);
+    let mut sign = '+';
+    (0..bricks)
+        .map(|k| {
+            if (k + 1) * turned / bricks > k * turned / bricks {
+                let c = sign;
+                sign = if sign == '+' { '-' } else { '+' };
+                c
+            } else {
+                '.'
+            }
+        })
+        .collect()
+}
 
 impl WorldParams {
     /// Parse a world file's text. Unknown keys are refused.
@@ -249,6 +270,12 @@ impl WorldParams {
         Ok(())
     }
 
+    /// The number of bricks in each side wall, from the far end down (the last may jut past
+    /// the near end, under its closing row).
+    pub fn wall_bricks(&self) -> usize {
+        ((self.corridor_bottom - self.corridor_top) / BRICK_LENGTH).ceil() as usize
+    }
+
     /// These parameters with both walls straight: no turned bricks. For the mirror tests.
     pub fn with_smooth_walls(mut self) -> Self {
         self.left_wall.pattern = ".".to_owned();
@@ -268,6 +295,22 @@ mod tests {
             WorldParams::from_toml(text).unwrap(),
             WorldParams::default()
         );
+    }
+
+    #[test]
+    fn rough_patterns_spread_their_turned_bricks_and_alternate_them() {
+        assert_eq!(rough_pattern(0, 6), "......");
+        assert_eq!(rough_pattern(3, 6), ".+.-.+");
+        assert_eq!(rough_pattern(6, 6), "+-+-+-");
+        assert_eq!(rough_pattern(9, 6), "+-+-+-");
+        for turned in 0..=18 {
+            let p = rough_pattern(turned, 18);
+            assert_eq!(p.len(), 18);
+            assert_eq!(p.chars().filter(|&c| c != '.').count(), turned, "{p}");
+            let signs: String = p.chars().filter(|&c| c != '.').collect();
+            assert!(!signs.contains("++") && !signs.contains("--"), "{p}");
+        }
+        assert_eq!(WorldParams::default().wall_bricks(), 18);
     }
 
     #[test]

@@ -271,8 +271,7 @@ impl World {
 /// pattern says, and a row of flat bricks closing each end.
 fn corridor_bricks(p: &WorldParams) -> Vec<Brick> {
     let mut bricks = Vec::new();
-    let length = p.corridor_bottom - p.corridor_top;
-    let n = (length / BRICK_LENGTH).ceil() as usize;
+    let n = p.wall_bricks();
     let half = BRICK_THICKNESS / 2.0;
     let side = |bricks: &mut Vec<Brick>, x: f64, wall: &WallParams| {
         let pattern: Vec<char> = wall.pattern.chars().collect();
