@@ -87,6 +87,19 @@ pub struct Topology {
     pub recurrent: bool,
     /// The 6 edge-detector inputs besides the 8 scaled sensors. [paper: on]
     pub edge_inputs: bool,
+    /// The other reading of the paper's mirrored network ("two output nodes, one for each
+    /// of the motors, while copying the appropriate connections and disallowing the
+    /// superfluous ones"): one network whose hidden nodes are split between the wheels,
+    /// `hidden` of them on each side. The right side's nodes are the left's mirror images
+    /// (the same genes, fed the mirrored inputs), and the two sides are joined: each hidden
+    /// node also takes recurrent links from the other side's nodes, and each output also
+    /// takes the other side's nodes ([`Connection::CrossRecurrent`],
+    /// [`Connection::CrossToOutput`]), so the two wheels' copies see each other. Off, the
+    /// reading this project takes [inferred, SPEC 8]: two copies of one network, with no
+    /// connections between them. So `hidden = 2` split is the paper's 4 hidden nodes, 2 for
+    /// each wheel. Left out of files when off, which keeps their bytes.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub split_hidden: bool,
 }
 
 impl Default for Topology {
@@ -95,6 +108,7 @@ impl Default for Topology {
             hidden: DEFAULT_HIDDEN,
             recurrent: true,
             edge_inputs: true,
+            split_hidden: false,
         }
     }
 }
@@ -119,8 +133,17 @@ pub enum Connection {
         from: usize,
         to: usize,
     },
+    /// From the other wheel's copy of hidden node `from` at the previous step into hidden
+    /// node `to` (split hidden nodes only, see [`Topology::split_hidden`]).
+    CrossRecurrent {
+        from: usize,
+        to: usize,
+    },
     OutputBias,
     HiddenToOutput(usize),
+    /// From the other wheel's copy of hidden node `k` into this wheel's output (split
+    /// hidden nodes only).
+    CrossToOutput(usize),
 }
 
 /// A non-input node: the nodes that have incoming genes.
@@ -159,6 +182,14 @@ impl Topology {
         }
     }
 
+    fn cross_recurrent_genes(&self) -> usize {
+        if self.split_hidden {
+            self.recurrent_genes()
+        } else {
+            0
+        }
+    }
+
     fn input_base(&self) -> usize {
         self.hidden
     }
@@ -167,13 +198,27 @@ impl Topology {
         self.hidden + self.hidden * self.inputs()
     }
 
-    fn output_base(&self) -> usize {
+    fn cross_recurrent_base(&self) -> usize {
         self.recurrent_base() + self.recurrent_genes()
     }
 
-    /// Number of genes: 81 for the paper's network.
+    fn output_base(&self) -> usize {
+        self.cross_recurrent_base() + self.cross_recurrent_genes()
+    }
+
+    /// The hidden nodes that feed an output or a hidden node's recurrent sum: this side's,
+    /// and with split hidden nodes the other side's too.
+    fn feeding(&self) -> usize {
+        if self.split_hidden {
+            2 * self.hidden
+        } else {
+            self.hidden
+        }
+    }
+
+    /// Number of genes: 81 for the paper's network (43 split, with 2 hidden nodes a side).
     pub fn gene_count(&self) -> usize {
-        self.output_base() + 1 + self.hidden
+        self.output_base() + 1 + self.feeding()
     }
 
     /// The non-input nodes: the hidden nodes in order, then the output.
@@ -194,8 +239,16 @@ impl Topology {
             Connection::Recurrent { from, to } if self.recurrent && from < h && to < h => {
                 Some(self.recurrent_base() + to * h + from)
             }
+            Connection::CrossRecurrent { from, to }
+                if self.recurrent && self.split_hidden && from < h && to < h =>
+            {
+                Some(self.cross_recurrent_base() + to * h + from)
+            }
             Connection::OutputBias => Some(self.output_base()),
             Connection::HiddenToOutput(k) if k < h => Some(self.output_base() + 1 + k),
+            Connection::CrossToOutput(k) if self.split_hidden && k < h => {
+                Some(self.output_base() + 1 + h + k)
+            }
             _ => None,
         }
     }
@@ -211,16 +264,24 @@ impl Topology {
                 input: g % n,
                 hidden: g / n,
             })
-        } else if gene < self.output_base() {
+        } else if gene < self.cross_recurrent_base() {
             let g = gene - self.recurrent_base();
             Some(Connection::Recurrent {
                 from: g % h,
                 to: g / h,
             })
+        } else if gene < self.output_base() {
+            let g = gene - self.cross_recurrent_base();
+            Some(Connection::CrossRecurrent {
+                from: g % h,
+                to: g / h,
+            })
         } else if gene == self.output_base() {
             Some(Connection::OutputBias)
-        } else if gene < self.gene_count() {
+        } else if gene < self.output_base() + 1 + h {
             Some(Connection::HiddenToOutput(gene - self.output_base() - 1))
+        } else if gene < self.gene_count() {
+            Some(Connection::CrossToOutput(gene - self.output_base() - 1 - h))
         } else {
             None
         }
@@ -230,37 +291,54 @@ impl Topology {
     /// crossover). Every gene enters exactly one node. Empty for a node not in the topology.
     pub fn incoming(&self, node: Node) -> impl Iterator<Item = usize> + use<> {
         let (h, n) = (self.hidden, self.inputs());
-        let (bias, inputs, recurrent) = match node {
+        let row = |base: usize, genes: usize, k: usize| {
+            if genes > 0 {
+                base + k * h..base + (k + 1) * h
+            } else {
+                0..0
+            }
+        };
+        let (bias, inputs, recurrent, cross) = match node {
             Node::Hidden(k) if k < h => (
                 Some(k),
                 self.input_base() + k * n..self.input_base() + (k + 1) * n,
-                if self.recurrent {
-                    self.recurrent_base() + k * h..self.recurrent_base() + (k + 1) * h
-                } else {
-                    0..0
-                },
+                row(self.recurrent_base(), self.recurrent_genes(), k),
+                row(self.cross_recurrent_base(), self.cross_recurrent_genes(), k),
             ),
-            Node::Hidden(_) => (None, 0..0, 0..0),
+            Node::Hidden(_) => (None, 0..0, 0..0, 0..0),
             Node::Output => (
                 Some(self.output_base()),
                 self.output_base() + 1..self.gene_count(),
                 0..0,
+                0..0,
             ),
         };
-        bias.into_iter().chain(inputs).chain(recurrent)
+        bias.into_iter().chain(inputs).chain(recurrent).chain(cross)
     }
 
     /// Every gene touching a hidden node: its bias, its input weights, its recurrent links in
-    /// and out (the self loop once) and its output weight (for node existence mutation).
+    /// and out (the self loops once) and its output weights (for node existence mutation).
+    /// With split hidden nodes the links to and from the other side's copies count too.
     /// Empty for a hidden node not in the topology.
     pub fn touching(&self, hidden: usize) -> impl Iterator<Item = usize> + use<> {
         let topology = *self;
-        let exists = hidden < self.hidden;
-        let h = if exists { self.hidden } else { 0 };
-        let outgoing_recurrent = (0..if self.recurrent { h } else { 0 })
-            .filter(move |&to| to != hidden)
-            .filter_map(move |to| topology.gene(Connection::Recurrent { from: hidden, to }));
-        let output = topology.gene(Connection::HiddenToOutput(hidden));
+        let h = if hidden < self.hidden { self.hidden } else { 0 };
+        let outgoing_recurrent = (0..h).filter(move |&to| to != hidden).flat_map(move |to| {
+            [
+                Connection::Recurrent { from: hidden, to },
+                Connection::CrossRecurrent { from: hidden, to },
+            ]
+            .into_iter()
+            .filter_map(move |c| topology.gene(c))
+        });
+        let output = (h > 0)
+            .then_some([
+                Connection::HiddenToOutput(hidden),
+                Connection::CrossToOutput(hidden),
+            ])
+            .into_iter()
+            .flatten()
+            .filter_map(move |c| topology.gene(c));
         self.incoming(Node::Hidden(hidden))
             .chain(outgoing_recurrent)
             .chain(output)
@@ -432,12 +510,17 @@ impl Genome {
         let t = &self.topology;
         let signed: Vec<Gene> = std::iter::once(Connection::HiddenBias(k))
             .chain((0..t.inputs()).map(|input| Connection::InputToHidden { input, hidden: k }))
-            .chain(std::iter::once(Connection::HiddenToOutput(k)))
+            .chain([Connection::HiddenToOutput(k), Connection::CrossToOutput(k)])
             .filter_map(|c| t.gene(c).map(|g| self.genes[g]))
             .collect();
-        let self_loop = t
-            .gene(Connection::Recurrent { from: k, to: k })
-            .map(|g| self.genes[g]);
+        // The loops from a node's own copy and from its mirror image: negation keeps both.
+        let self_loop: Vec<Gene> = [
+            Connection::Recurrent { from: k, to: k },
+            Connection::CrossRecurrent { from: k, to: k },
+        ]
+        .into_iter()
+        .filter_map(|c| t.gene(c).map(|g| self.genes[g]))
+        .collect();
         fn negative_first(mut weights: impl Iterator<Item = f64>) -> Option<bool> {
             weights.find(|&w| w != 0.0).map(|w| w < 0.0)
         }
@@ -449,9 +532,9 @@ impl Genome {
         let key = signed
             .iter()
             .map(|g| sign(g.effective()))
-            .chain(self_loop.map(Gene::effective))
+            .chain(self_loop.iter().map(|g| g.effective()))
             .chain(signed.iter().map(|g| sign(g.weight)))
-            .chain(self_loop.map(|g| g.weight + 0.0))
+            .chain(self_loop.iter().map(|g| g.weight + 0.0))
             .collect();
         (flip, key)
     }
@@ -541,8 +624,18 @@ impl Relabelling {
                 },
                 self.flipped[old(from)] != self.flipped[old(to)],
             ),
+            Some(Connection::CrossRecurrent { from, to }) => (
+                Connection::CrossRecurrent {
+                    from: old(from),
+                    to: old(to),
+                },
+                self.flipped[old(from)] != self.flipped[old(to)],
+            ),
             Some(Connection::HiddenToOutput(p)) => {
                 (Connection::HiddenToOutput(old(p)), self.flipped[old(p)])
+            }
+            Some(Connection::CrossToOutput(p)) => {
+                (Connection::CrossToOutput(old(p)), self.flipped[old(p)])
             }
             Some(Connection::OutputBias) | None => (Connection::OutputBias, false),
         };
@@ -693,23 +786,28 @@ fn motor(activation: f64) -> i32 {
 }
 
 /// The effective weights (absent genes as 0) of a network with `H` hidden nodes, in fixed
-/// arrays so that a step runs in registers, without bounds checks or allocation.
+/// arrays so that a step runs in registers, without bounds checks or allocation. `T` is the
+/// number of hidden nodes feeding each hidden-indexed sum: `H` for two separate copies, `2H`
+/// for split hidden nodes (this side's, then the other side's).
 #[derive(Clone, Debug)]
-struct Weights<const H: usize> {
+struct Weights<const H: usize, const T: usize> {
     inputs: usize,
     recurrent: bool,
     bias: [f64; H],
     /// `input[i][k]`: input `i` into hidden node `k`. Input-major, so that a step accumulates
     /// all hidden nodes side by side: independent chains of additions, each in input order.
     input: [[f64; H]; MAX_INPUTS],
-    /// `recurrent_weights[to][from]`.
-    recurrent_weights: [[f64; H]; H],
+    /// `recurrent_weights[to][from]`: from this side's node `from` for `from < H`, from the
+    /// other side's node `from - H` beyond.
+    recurrent_weights: [[f64; T]; H],
     output_bias: f64,
-    output: [f64; H],
+    /// From this side's nodes, then the other side's.
+    output: [f64; T],
 }
 
-impl<const H: usize> Weights<H> {
+impl<const H: usize, const T: usize> Weights<H, T> {
     fn new(genome: &Genome) -> Self {
+        debug_assert_eq!(T, genome.topology.feeding());
         let t = genome.topology;
         let get = |c| genome.effective(c);
         let n = t.inputs();
@@ -727,10 +825,34 @@ impl<const H: usize> Weights<H> {
                 })
             }),
             recurrent_weights: std::array::from_fn(|to| {
-                std::array::from_fn(|from| get(Connection::Recurrent { from, to }))
+                std::array::from_fn(|from| {
+                    if from < H {
+                        get(Connection::Recurrent { from, to })
+                    } else {
+                        get(Connection::CrossRecurrent { from: from - H, to })
+                    }
+                })
             }),
             output_bias: get(Connection::OutputBias),
-            output: std::array::from_fn(|k| get(Connection::HiddenToOutput(k))),
+            output: std::array::from_fn(|k| {
+                if k < H {
+                    get(Connection::HiddenToOutput(k))
+                } else {
+                    get(Connection::CrossToOutput(k - H))
+                }
+            }),
+        }
+    }
+
+    /// Node `j` of the `T` feeding a sum, in both lanes: this side's node for `j < H`, else
+    /// the other side's node `j - H` (the lanes swapped).
+    #[inline(always)]
+    fn feeder(state: &[Pair; H], j: usize) -> Pair {
+        if j < H {
+            state[j]
+        } else {
+            let [left, right] = state[j - H];
+            [right, left]
         }
     }
 
@@ -749,8 +871,8 @@ impl<const H: usize> Weights<H> {
         }
         if self.recurrent {
             for (value, weights) in next.iter_mut().zip(&self.recurrent_weights) {
-                let mut terms: [Pair; H] =
-                    std::array::from_fn(|j| state[j].map(|h| weights[j] * h));
+                let mut terms: [Pair; T] =
+                    std::array::from_fn(|j| Self::feeder(state, j).map(|h| weights[j] * h));
                 let sum = symmetric_sum(&mut terms);
                 for lane in 0..2 {
                     value[lane] += sum[lane];
@@ -758,7 +880,8 @@ impl<const H: usize> Weights<H> {
             }
         }
         *state = next.map(|v| v.map(sanitise));
-        let mut terms: [Pair; H] = std::array::from_fn(|j| state[j].map(|h| self.output[j] * h));
+        let mut terms: [Pair; T] =
+            std::array::from_fn(|j| Self::feeder(state, j).map(|h| self.output[j] * h));
         symmetric_sum(&mut terms).map(|sum| self.output_bias + sum)
     }
 }
@@ -783,8 +906,8 @@ fn fill_inputs(scaled: &[f64; SENSORS]) -> [Pair; MAX_INPUTS] {
 /// The two copies of a network with `H` hidden nodes and their recurrent states, left
 /// and right side by side.
 #[derive(Clone, Debug)]
-struct Mirrored<const H: usize> {
-    weights: Weights<H>,
+struct Mirrored<const H: usize, const T: usize> {
+    weights: Weights<H, T>,
     state: [Pair; H],
 }
 
@@ -797,7 +920,7 @@ trait Copies: std::fmt::Debug + Send + Sync {
     fn boxed_clone(&self) -> Box<dyn Copies>;
 }
 
-impl<const H: usize> Copies for Mirrored<H> {
+impl<const H: usize, const T: usize> Copies for Mirrored<H, T> {
     fn reset(&mut self) {
         self.state = [[0.0; 2]; H];
     }
@@ -824,17 +947,18 @@ impl<const H: usize> Copies for Mirrored<H> {
 
 /// A [`Mirrored`] network for `genome`, of the size its topology says.
 fn mirrored(genome: &Genome) -> Box<dyn Copies> {
-    fn build<const H: usize>(genome: &Genome) -> Box<dyn Copies> {
-        Box::new(Mirrored::<H> {
+    fn build<const H: usize, const T: usize>(genome: &Genome) -> Box<dyn Copies> {
+        Box::new(Mirrored::<H, T> {
             weights: Weights::new(genome),
             state: [[0.0; 2]; H],
         })
     }
     macro_rules! by_size {
         ($($h:literal)+) => {
-            match genome.topology.hidden {
-                $($h => build::<$h>(genome),)+
-                h => unreachable!("hidden = {h}: Topology::validate keeps it in 1..={MAX_HIDDEN}"),
+            match (genome.topology.hidden, genome.topology.split_hidden) {
+                $(($h, false) => build::<$h, $h>(genome),)+
+                $(($h, true) => build::<$h, { 2 * $h }>(genome),)+
+                (h, _) => unreachable!("hidden = {h}: Topology::validate keeps it in 1..={MAX_HIDDEN}"),
             }
         };
     }
@@ -924,11 +1048,14 @@ mod tests {
         for hidden in [1, 2, 4, 7] {
             for recurrent in [false, true] {
                 for edge_inputs in [false, true] {
-                    all.push(Topology {
-                        hidden,
-                        recurrent,
-                        edge_inputs,
-                    });
+                    for split_hidden in [false, true] {
+                        all.push(Topology {
+                            hidden,
+                            recurrent,
+                            edge_inputs,
+                            split_hidden,
+                        });
+                    }
                 }
             }
         }
@@ -960,6 +1087,14 @@ mod tests {
             ..t
         };
         assert_eq!(no_edges.gene_count(), 81 - 24);
+        // Split: the paper's 4 hidden nodes as 2 a side, each side's nodes also fed by the
+        // other's: 2 biases, 14 x 2 inputs, 2 x 2 + 2 x 2 recurrent, 1 + 2 + 2 output genes.
+        let split = Topology {
+            hidden: 2,
+            split_hidden: true,
+            ..t
+        };
+        assert_eq!(split.gene_count(), 43);
     }
 
     #[test]
@@ -989,8 +1124,11 @@ mod tests {
                     let to = match t.connection(g).unwrap() {
                         Connection::HiddenBias(k)
                         | Connection::InputToHidden { hidden: k, .. }
-                        | Connection::Recurrent { to: k, .. } => Node::Hidden(k),
-                        Connection::OutputBias | Connection::HiddenToOutput(_) => Node::Output,
+                        | Connection::Recurrent { to: k, .. }
+                        | Connection::CrossRecurrent { to: k, .. } => Node::Hidden(k),
+                        Connection::OutputBias
+                        | Connection::HiddenToOutput(_)
+                        | Connection::CrossToOutput(_) => Node::Output,
                     };
                     assert_eq!(to, node);
                 }
@@ -1014,14 +1152,21 @@ mod tests {
                     .filter(|&g| match t.connection(g).unwrap() {
                         Connection::HiddenBias(j)
                         | Connection::InputToHidden { hidden: j, .. }
-                        | Connection::HiddenToOutput(j) => j == k,
-                        Connection::Recurrent { from, to } => from == k || to == k,
+                        | Connection::HiddenToOutput(j)
+                        | Connection::CrossToOutput(j) => j == k,
+                        Connection::Recurrent { from, to }
+                        | Connection::CrossRecurrent { from, to } => from == k || to == k,
                         Connection::OutputBias => false,
                     })
                     .collect();
                 assert_eq!(touching, expected, "{t:?} node {k}");
+                let sides = if t.split_hidden { 2 } else { 1 };
                 let recurrent = if t.recurrent { 2 * t.hidden - 1 } else { 0 };
-                assert_eq!(touching.len(), 1 + t.inputs() + recurrent + 1);
+                assert_eq!(
+                    touching.len(),
+                    1 + t.inputs() + sides * (recurrent + 1),
+                    "{t:?}"
+                );
             }
             assert_eq!(t.touching(t.hidden).count(), 0);
         }
@@ -1347,13 +1492,14 @@ mod tests {
     }
 
     fn topology() -> impl Strategy<Value = Topology> {
-        (1usize..=6, any::<bool>(), any::<bool>()).prop_map(|(hidden, recurrent, edge_inputs)| {
-            Topology {
+        (1usize..=6, any::<bool>(), any::<bool>(), any::<bool>()).prop_map(
+            |(hidden, recurrent, edge_inputs, split_hidden)| Topology {
                 hidden,
                 recurrent,
                 edge_inputs,
-            }
-        })
+                split_hidden,
+            },
+        )
     }
 
     fn genome() -> impl Strategy<Value = Genome> {
@@ -1427,28 +1573,43 @@ mod tests {
             sum
         }
 
-        fn copy(genome: &Genome, inputs: &[f64], state: &mut Vec<f64>) -> f64 {
+        /// One side's next hidden values, from its inputs and both sides' previous values
+        /// (the other side's only with split hidden nodes).
+        fn side(genome: &Genome, inputs: &[f64], own: &[f64], other: &[f64]) -> Vec<f64> {
             let t = *genome.topology();
             let w = |c| genome.effective(c);
-            let next: Vec<f64> = (0..t.hidden)
+            (0..t.hidden)
                 .map(|k| {
                     let mut v = w(Connection::HiddenBias(k));
                     for (input, &x) in inputs.iter().enumerate().take(t.inputs()) {
                         v += w(Connection::InputToHidden { input, hidden: k }) * x;
                     }
                     if t.recurrent {
-                        let terms = (0..t.hidden)
-                            .map(|from| w(Connection::Recurrent { from, to: k }) * state[from])
+                        let mut terms: Vec<f64> = (0..t.hidden)
+                            .map(|from| w(Connection::Recurrent { from, to: k }) * own[from])
                             .collect();
+                        if t.split_hidden {
+                            terms.extend((0..t.hidden).map(|from| {
+                                w(Connection::CrossRecurrent { from, to: k }) * other[from]
+                            }));
+                        }
                         v += Self::sum(terms);
                     }
-                    v
+                    sanitise(v)
                 })
+                .collect()
+        }
+
+        /// One side's output activation from both sides' new hidden values.
+        fn output(genome: &Genome, own: &[f64], other: &[f64]) -> f64 {
+            let t = *genome.topology();
+            let w = |c| genome.effective(c);
+            let mut terms: Vec<f64> = (0..t.hidden)
+                .map(|k| w(Connection::HiddenToOutput(k)) * own[k])
                 .collect();
-            *state = next.into_iter().map(sanitise).collect();
-            let terms = (0..t.hidden)
-                .map(|k| w(Connection::HiddenToOutput(k)) * state[k])
-                .collect();
+            if t.split_hidden {
+                terms.extend((0..t.hidden).map(|k| w(Connection::CrossToOutput(k)) * other[k]));
+            }
             w(Connection::OutputBias) + Self::sum(terms)
         }
 
@@ -1460,11 +1621,72 @@ mod tests {
                 seen.iter().copied().chain(edges).collect()
             };
             let (l, r) = (inputs(std::array::from_fn(|k| k)), inputs(MIRROR));
+            let g = &self.genome;
+            let left = Self::side(g, &l, &self.left, &self.right);
+            let right = Self::side(g, &r, &self.right, &self.left);
+            (self.left, self.right) = (left, right);
             (
-                Self::copy(&self.genome, &l, &mut self.left),
-                Self::copy(&self.genome, &r, &mut self.right),
+                Self::output(g, &self.left, &self.right),
+                Self::output(g, &self.right, &self.left),
             )
         }
+    }
+
+    #[test]
+    fn split_hidden_nodes_see_the_other_sides_copies() {
+        let t = Topology {
+            hidden: 2,
+            split_hidden: true,
+            ..paper()
+        };
+        // Node 0 reads sensor 0; the right side's node 0 reads its mirror image, sensor 5.
+        // Each output takes only the other side's node 0.
+        let g = genome_with(
+            t,
+            &[
+                (
+                    Connection::InputToHidden {
+                        input: 0,
+                        hidden: 0,
+                    },
+                    1.0,
+                ),
+                (Connection::CrossToOutput(0), 2.0),
+                (Connection::CrossRecurrent { from: 0, to: 1 }, 3.0),
+                (Connection::HiddenToOutput(1), 5.0),
+            ],
+        );
+        let mut c = MirroredController::new(&g);
+        let mut sensors = [0; SENSORS];
+        sensors[5] = 1023;
+        // Step 1: right node 0 = 1 (sensor 5); the left output takes it, twice.
+        assert_eq!(c.activations(&sensors), (2.0, 0.0));
+        // Step 2: left node 1 = 3 x right node 0 of step 1; the left output adds 5 x that.
+        assert_eq!(c.activations(&[0; SENSORS]), (15.0, 0.0));
+        assert_eq!(c.state(), (vec![0.0, 3.0], vec![0.0, 0.0]));
+        // Without the split the same connections are refused.
+        assert!(paper().gene(Connection::CrossToOutput(0)).is_none());
+        assert!(
+            paper()
+                .gene(Connection::CrossRecurrent { from: 0, to: 0 })
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn a_split_topology_round_trips_and_the_shared_one_is_written_as_before() {
+        let shared = serde_json::to_string(&paper()).unwrap();
+        assert_eq!(
+            shared,
+            r#"{"hidden":4,"recurrent":true,"edge_inputs":true}"#
+        );
+        let split = Topology {
+            split_hidden: true,
+            ..paper()
+        };
+        let text = serde_json::to_string(&split).unwrap();
+        assert_eq!(serde_json::from_str::<Topology>(&text).unwrap(), split);
+        assert_eq!(serde_json::from_str::<Topology>(&shared).unwrap(), paper());
     }
 
     proptest! {
