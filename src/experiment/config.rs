@@ -324,6 +324,7 @@ mod tests {
     const NO_TARGET: &str = include_str!("../../experiments/table1-no-target.toml");
     const SEEDING: &str = include_str!("../../experiments/seeding.toml");
     const COMPARE: &str = include_str!("../../experiments/compare.toml");
+    const SPLIT: &str = include_str!("../../experiments/split-hidden.toml");
 
     #[test]
     fn the_comparison_gives_every_arm_the_same_episodes_no_target_and_the_papers_ea() {
@@ -495,6 +496,23 @@ mod tests {
             assert_eq!(variant.protocol, unbounded(arm.protocol.clone()), "{name}");
         }
         assert_eq!(no_target.arms().count(), 2);
+
+        // The split-hidden variant: Table 1's arms, seed and EA, another network.
+        let split = Experiment::parse("split-hidden.toml", SPLIT).unwrap();
+        let network = crate::network::Topology {
+            hidden: 2,
+            split_hidden: true,
+            ..Default::default()
+        };
+        assert_eq!(
+            split.setup(),
+            &Setup {
+                network,
+                ..Setup::paper()
+            }
+        );
+        assert_eq!(split.seed(), paper.seed());
+        assert!(split.arms().eq(paper.arms()));
 
         let seeding = Experiment::parse("seeding.toml", SEEDING).unwrap();
         assert_eq!(seeding.setup(), &Setup::paper());
