@@ -25,9 +25,9 @@
 //! ends every rank (a panic would otherwise leave the others waiting). A rank that dies ends the job through the launcher. Files are
 //! written atomically by rank 0 alone, so nothing is left half-written, and a rerun resumes.
 
-use super::runner::{Done, Job, RunFiles, Streaming, Workers, compute_run};
+use super::runner::{Done, Job, RunFiles, Streaming, Workers, builtin_task, compute_run};
 use super::{Experiment, ExperimentError};
-use crate::task::BoxPushing;
+use crate::evolve::Task;
 use mpi::point_to_point::MatchedReceiveVec;
 use mpi::topology::SimpleCommunicator;
 use mpi::traits::*;
@@ -110,7 +110,7 @@ fn wait_for(source: Option<i32>, tag: i32) -> (Vec<u8>, i32) {
 }
 
 /// The experiments a worker holds, by number, with their tasks.
-type Held = BTreeMap<u64, Arc<(Experiment, BoxPushing)>>;
+type Held = BTreeMap<u64, Arc<(Experiment, Box<dyn Task + Send + Sync>)>>;
 
 /// Takes in the experiment of an EXPERIMENT message, in place of the one before: a new one
 /// comes only once the last one's runs are all done.
@@ -119,13 +119,13 @@ fn install(experiments: &mut Held, bytes: &[u8]) {
         serde_json::from_slice(bytes).expect("rank 0 sends an experiment as JSON");
     let experiment = Experiment::parse("the experiment of rank 0", &text)
         .expect("rank 0 sends a validated experiment");
-    let task = BoxPushing::new(experiment.world().clone());
+    let task = builtin_task(&experiment).expect("rank 0 sends experiments of built-in tasks");
     experiments.clear();
     experiments.insert(number, Arc::new((experiment, task)));
 }
 
 /// A worker's reply for `job`: its run's files, or why there are none.
-fn compute(experiment: &Experiment, task: &BoxPushing, job: &JobMessage) -> Reply {
+fn compute(experiment: &Experiment, task: &dyn Task, job: &JobMessage) -> Reply {
     match experiment.plans().find(|(name, _, _)| *name == job.arm) {
         Some((arm, _, plan)) => {
             let job = Job {
@@ -280,7 +280,7 @@ impl Cluster {
                     // A panic in a run comes back as a failure, for rank 0 to report and end
                     // the job: this thread makes no MPI call.
                     let computed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        compute(experiment, task, &job)
+                        compute(experiment, &**task, &job)
                     }));
                     let reply = computed.unwrap_or_else(|panic| Reply::Failed {
                         message: format!(
@@ -310,13 +310,17 @@ impl Cluster {
 }
 
 impl Workers for Cluster {
+    /// The ranks build the experiment's task themselves, so it must be a built-in one (a
+    /// task of one's own is refused here, before any rank is sent work).
     fn compute(
         &self,
         experiment: &Experiment,
+        _task: &dyn Task,
         jobs: &[Job],
         _streaming: &Streaming,
         done: &Done,
     ) -> Result<(), ExperimentError> {
+        builtin_task(experiment)?;
         let mut pool = self.pool.lock().unwrap_or_else(|e| e.into_inner());
         self.greet(&mut pool);
         pool.experiments += 1;

@@ -15,11 +15,37 @@ use std::path::Path;
 /// `islands reproduce` needs no file.
 pub const TABLE1: &str = include_str!("../../experiments/table1.toml");
 
+/// The paper's task, the default: push the box up the corridor ([`crate::task::BoxPushing`]).
+pub const BOX_PUSHING: &str = "box-pushing";
+
+/// The cheap task of easy and hard instances ([`crate::evolve::synthetic::Synthetic`]).
+pub const SYNTHETIC: &str = "synthetic";
+
+/// The most instances of a task of one's own. [default]
+pub const MAX_INSTANCES: usize = 10_000;
+
+fn box_pushing() -> String {
+    BOX_PUSHING.to_owned()
+}
+
+fn is_box_pushing(task: &str) -> bool {
+    task == BOX_PUSHING
+}
+
 /// An experiment file as written. Every scientific parameter must be stated; only the world
-/// may be partial (its missing keys keep [`WorldParams::default`]).
+/// may be partial (its missing keys keep [`WorldParams::default`]), and the task may be left
+/// out (the paper's).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct ExperimentFile {
+    /// The task the runs learn: [`BOX_PUSHING`] (the default, left out of files), [`SYNTHETIC`],
+    /// or the name of a task of a program's own, run by [`super::run_task`], which then
+    /// needs `instances`.
+    #[serde(default = "box_pushing", skip_serializing_if = "is_box_pushing")]
+    task: String,
+    /// The instances of a task of one's own (a built-in task has its own number).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    instances: Option<usize>,
     seed: u64,
     final_trials: u32,
     /// How each run's champion is chosen; none: the final population's best.
@@ -60,6 +86,8 @@ pub struct Experiment {
     file: ExperimentFile,
     setup: Setup,
     world: World,
+    /// The task's instances, which the arms' positions number.
+    instances: usize,
     /// Each arm's protocol, checked: by arm name, the same names as `file.arms`.
     plans: BTreeMap<String, Plan>,
 }
@@ -105,6 +133,64 @@ fn arm_ea(ea: &EaParams, changes: &toml::Table) -> Result<EaParams, ParamError> 
     Ok(ea)
 }
 
+/// The number of instances of the file's task: a built-in task's own, or the file's
+/// `instances` for a task of one's own. Only the box-pushing task has a world.
+fn task_instances(file: &ExperimentFile) -> Result<usize, ParamError> {
+    let task = file.task.as_str();
+    let builtin = match task {
+        BOX_PUSHING => Some(StartPosition::COUNT),
+        SYNTHETIC => Some(crate::evolve::Task::instances(
+            &crate::evolve::synthetic::Synthetic,
+        )),
+        _ => None,
+    };
+    if task != BOX_PUSHING && file.world != WorldParams::default() {
+        return Err(ParamError::new(
+            "world",
+            format!("(for task {task:?})"),
+            "only the box-pushing task has a world: leave [world] out",
+        ));
+    }
+    match (builtin, file.instances) {
+        (Some(n), None) => Ok(n),
+        (Some(n), Some(given)) => Err(ParamError::new(
+            "instances",
+            given,
+            format!("task {task:?} has {n} of its own: leave instances out"),
+        )),
+        (None, _) if !named(task) => Err(ParamError::new(
+            "task",
+            format!("{task:?}"),
+            format!(
+                "must be {BOX_PUSHING:?}, {SYNTHETIC:?} or a task of your own, named by 1 to \
+                 {MAX_ARM_NAME} letters, digits, '_' or '-'"
+            ),
+        )),
+        (None, None) => Err(ParamError::new(
+            "task",
+            format!("{task:?}"),
+            format!(
+                "is no built-in task ({BOX_PUSHING:?}, {SYNTHETIC:?}): a task of your own needs \
+                 instances = N"
+            ),
+        )),
+        (None, Some(n)) => {
+            crate::protocol::one_to("instances", n, MAX_INSTANCES, MAX_INSTANCES)?;
+            Ok(n)
+        }
+    }
+}
+
+/// Whether `name` can name an arm (a directory) or a task: 1 to [`MAX_ARM_NAME`] letters,
+/// digits, `_` or `-`.
+fn named(name: &str) -> bool {
+    !name.is_empty()
+        && name.len() <= MAX_ARM_NAME
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+}
+
 /// An arm's key in the seed tree: FNV-1a of its name, so that adding or renaming one arm
 /// leaves the others' runs as they were.
 fn arm_key(name: &str) -> u64 {
@@ -147,6 +233,7 @@ impl Experiment {
         };
         setup.validate().map_err(invalid)?;
         let world = World::new(&file.world).map_err(|e| invalid(e.under("world.")))?;
+        let instances = task_instances(&file).map_err(invalid)?;
         if file.arms.is_empty() {
             return Err(invalid(ParamError::new(
                 "arms",
@@ -156,12 +243,7 @@ impl Experiment {
         }
         let mut plans = BTreeMap::new();
         for (name, arm) in &file.arms {
-            let named = !name.is_empty()
-                && name.len() <= MAX_ARM_NAME
-                && name
-                    .chars()
-                    .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-');
-            if !named {
+            if !named(name) {
                 let shown: String = name.chars().take(MAX_ARM_NAME).collect();
                 return Err(invalid(ParamError::new(
                     "arms",
@@ -183,13 +265,8 @@ impl Experiment {
                 },
                 None => setup.clone(),
             };
-            let plan = Plan::new(
-                &setup,
-                &arm.protocol,
-                StartPosition::COUNT,
-                &format!("arms.{name}."),
-            )
-            .map_err(invalid)?;
+            let plan = Plan::new(&setup, &arm.protocol, instances, &format!("arms.{name}."))
+                .map_err(invalid)?;
             plans.insert(name.clone(), plan);
         }
         Ok(Experiment {
@@ -197,6 +274,7 @@ impl Experiment {
             file,
             setup,
             world,
+            instances,
             plans,
         })
     }
@@ -255,8 +333,19 @@ impl Experiment {
         &self.setup
     }
 
+    /// The world of the box-pushing task (the default world for any other task).
     pub fn world(&self) -> &World {
         &self.world
+    }
+
+    /// The task the runs learn, by name: [`BOX_PUSHING`], [`SYNTHETIC`] or a task of one's own.
+    pub fn task(&self) -> &str {
+        &self.file.task
+    }
+
+    /// The task's instances, which the arms' positions number.
+    pub fn instances(&self) -> usize {
+        self.instances
     }
 
     /// The arms, by name.

@@ -27,7 +27,7 @@ pub use config::{Arm, Experiment};
 pub use record::RunRecord;
 pub use runner::{
     ArmResults, ExperimentProgress, ExperimentSummary, Job, Local, Results, RunFiles, Workers,
-    read_results, run, run_on,
+    builtin_task, read_results, run, run_on, run_task, run_task_on,
 };
 
 use crate::files::FileError;

@@ -321,8 +321,14 @@ impl RunRecord {
     }
 
     /// Parses a record and checks that it is the record of run `id` of an arm running
-    /// `protocol`, shaped as that protocol's records are; the error says what is wrong.
-    pub fn parse(text: &str, id: RunId, protocol: &Protocol) -> Result<Self, String> {
+    /// `protocol` on a task of `instances` instances, shaped as that protocol's records are;
+    /// the error says what is wrong.
+    pub fn parse(
+        text: &str,
+        id: RunId,
+        protocol: &Protocol,
+        instances: usize,
+    ) -> Result<Self, String> {
         #[derive(Deserialize)]
         struct Header {
             format: String,
@@ -344,7 +350,7 @@ impl RunRecord {
                 found.0, found.1, found.2, found.3, expected.0, expected.1, expected.2, expected.3
             ));
         }
-        r.fits(protocol)?;
+        r.fits(protocol, instances)?;
         Ok(r)
     }
 
@@ -352,14 +358,18 @@ impl RunRecord {
     /// name, a gene source for each of its sources, known positions, and for an island run
     /// a record of each island, merged members from those islands, and for a seeded run its
     /// seed's record.
-    fn fits(&self, protocol: &Protocol) -> Result<(), String> {
-        fn known(mut positions: impl Iterator<Item = usize>, what: &str) -> Result<(), String> {
-            let count = crate::khepera::StartPosition::COUNT;
-            match positions.find(|&p| p >= count) {
-                Some(p) => Err(format!("{what} names position {p}, beyond {}", count - 1)),
+    fn fits(&self, protocol: &Protocol, instances: usize) -> Result<(), String> {
+        let known =
+            |mut positions: &mut dyn Iterator<Item = usize>, what: &str| match Iterator::find(
+                &mut positions,
+                |&p| p >= instances,
+            ) {
+                Some(p) => Err(format!(
+                    "{what} names position {p}, beyond {}",
+                    instances - 1
+                )),
                 None => Ok(()),
-            }
-        }
+            };
         if self.protocol != protocol.kind() {
             return Err(format!(
                 "its protocol is \"{}\", not \"{}\"",
@@ -375,10 +385,10 @@ impl RunRecord {
             ));
         }
         known(
-            self.final_per_position.iter().map(|f| f.position),
+            &mut self.final_per_position.iter().map(|f| f.position),
             "final_per_position",
         )?;
-        known(self.evolved_on.iter().copied(), "evolved_on")?;
+        known(&mut self.evolved_on.iter().copied(), "evolved_on")?;
         match (protocol, &self.islands, &self.seeded) {
             (Protocol::Standard(_), None, None) => Ok(()),
             (Protocol::MapElites(_), None, None) if self.map_elites.is_some() => Ok(()),
@@ -399,16 +409,16 @@ impl RunRecord {
                     ));
                 }
                 for r in &i.islands {
-                    known(r.positions.iter().copied(), "an island")?;
+                    known(&mut r.positions.iter().copied(), "an island")?;
                     known(
-                        r.best_per_position.iter().map(|f| f.position),
+                        &mut r.best_per_position.iter().map(|f| f.position),
                         "an island's best",
                     )?;
                 }
                 Ok(())
             }
             (Protocol::Seeded(_), None, Some(s)) => {
-                known(s.seed_positions.iter().copied(), "the seed")
+                known(&mut s.seed_positions.iter().copied(), "the seed")
             }
             _ => Err(format!(
                 "its details are not those of a {} run",

@@ -1,10 +1,14 @@
 //! Every run of an experiment, in parallel, into a results directory; and reading them back.
 
+use super::config::{BOX_PUSHING, SYNTHETIC};
 use super::record::{self, Companions, RunId, RunRecord, digest};
 use super::{Arm, Experiment, ExperimentError};
+use crate::evolve::Task;
+use crate::evolve::synthetic::Synthetic;
 use crate::files::{
     FileError, is_bookkeeping, lock_dir, read_text, sweep_temporaries, write_atomic,
 };
+use crate::param::ParamError;
 use crate::protocol;
 use crate::protocol::{Plan, Protocol};
 use crate::task::BoxPushing;
@@ -87,21 +91,21 @@ enum Found {
     Done(Box<RunRecord>),
 }
 
-/// What `dir` holds of run `run` of arm `arm` (which runs `protocol`); a corrupt record is
-/// an error naming it.
+/// What `dir` holds of run `run` of arm `arm` (which runs `protocol` on a task of
+/// `instances` instances); a corrupt record is an error naming it.
 fn find(
     dir: &Path,
-    arm: &str,
-    run: u32,
+    (arm, run): (&str, u32),
     id: RunId,
     protocol: &Protocol,
+    instances: usize,
 ) -> Result<Found, ExperimentError> {
     let path = record_path(dir, arm, run);
     if !path.exists() {
         return Ok(Found::Missing);
     }
     let text = read_text(&path)?;
-    let record = RunRecord::parse(&text, id, protocol).map_err(|message| {
+    let record = RunRecord::parse(&text, id, protocol, instances).map_err(|message| {
         ExperimentError::CorruptRecord {
             path: path.display().to_string(),
             message,
@@ -200,13 +204,66 @@ pub fn run(
 
 /// [`run`], with the runs computed by `workers`; this process alone reads and writes the
 /// directory. `progress` sees births as `workers` stream them, and each run's whole budget
-/// when it ends.
+/// when it ends. The experiment's task must be a built-in one ([`builtin_task`]).
 pub fn run_on(
     experiment: &Experiment,
     dir: &Path,
     progress: &(dyn Fn(&ExperimentProgress) + Sync),
     workers: &dyn Workers,
 ) -> Result<ExperimentSummary, ExperimentError> {
+    let task = builtin_task(experiment)?;
+    run_task_on(experiment, &*task, dir, progress, workers)
+}
+
+/// [`run`] of an experiment on a task of one's own (the experiment file names it, with its
+/// number of instances): the same directory, records, resumption and report as a built-in
+/// task's, on this process's threads.
+pub fn run_task(
+    experiment: &Experiment,
+    task: &dyn Task,
+    dir: &Path,
+    progress: &(dyn Fn(&ExperimentProgress) + Sync),
+) -> Result<ExperimentSummary, ExperimentError> {
+    run_task_on(experiment, task, dir, progress, &Local)
+}
+
+/// The experiment's task, if it is a built-in one: the box-pushing task in the experiment's
+/// world, or the synthetic task.
+pub fn builtin_task(
+    experiment: &Experiment,
+) -> Result<Box<dyn Task + Send + Sync>, ExperimentError> {
+    match experiment.task() {
+        BOX_PUSHING => Ok(Box::new(BoxPushing::new(experiment.world().clone()))),
+        SYNTHETIC => Ok(Box::new(Synthetic)),
+        name => Err(ExperimentError::Invalid {
+            file: experiment.origin().to_owned(),
+            error: ParamError::new(
+                "task",
+                format!("{name:?}"),
+                "is a task of your own: run it from your program, with experiment::run_task",
+            ),
+        }),
+    }
+}
+
+/// [`run_task`] with the runs computed by `workers`.
+pub fn run_task_on(
+    experiment: &Experiment,
+    task: &dyn Task,
+    dir: &Path,
+    progress: &(dyn Fn(&ExperimentProgress) + Sync),
+    workers: &dyn Workers,
+) -> Result<ExperimentSummary, ExperimentError> {
+    if task.instances() != experiment.instances() {
+        return Err(ExperimentError::Invalid {
+            file: experiment.origin().to_owned(),
+            error: ParamError::new(
+                "instances",
+                experiment.instances(),
+                format!("but the task given has {}", task.instances()),
+            ),
+        });
+    }
     if foreign(dir)? {
         return Err(ExperimentError::NotAnExperimentDir {
             dir: dir.display().to_string(),
@@ -225,10 +282,10 @@ pub fn run_on(
         for run in 0..arm.runs {
             match find(
                 dir,
-                name,
-                run,
+                (name, run),
                 run_id(experiment, name, run),
                 plan.protocol(),
+                experiment.instances(),
             )? {
                 Found::Done(_) => reused += 1,
                 Found::Missing | Found::Damaged(_) => jobs.push(Job {
@@ -276,11 +333,12 @@ pub fn run_on(
         let Job { arm, plan, run } = *job;
         let path = record_path(dir, arm, run);
         // What a worker sent is checked as a record read from disk would be.
-        let record = RunRecord::parse(&files.record, run_id(experiment, arm, run), plan.protocol())
+        let id = run_id(experiment, arm, run);
+        let record = RunRecord::parse(&files.record, id, plan.protocol(), experiment.instances())
             .map_err(|message| ExperimentError::CorruptRecord {
-                path: path.display().to_string(),
-                message,
-            })?;
+            path: path.display().to_string(),
+            message,
+        })?;
         write_atomic(&history_path(dir, arm, run), files.history.as_bytes())?;
         write_atomic(&controller_path(dir, arm, run), files.controller.as_bytes())?;
         // Last: a record on disk means the run is done.
@@ -299,7 +357,7 @@ pub fn run_on(
         report();
         Ok(())
     };
-    workers.compute(experiment, &jobs, &streaming, &done)?;
+    workers.compute(experiment, task, &jobs, &streaming, &done)?;
     Ok(ExperimentSummary {
         runs_run: jobs.len() as u64,
         runs_reused: reused,
@@ -336,11 +394,12 @@ pub type Done<'a> =
 /// elsewhere (an MPI job's ranks). A run is a pure function of (experiment, arm, run index),
 /// so where it runs changes no byte of its files.
 pub trait Workers: Sync {
-    /// Computes every job of `experiment` and hands each one's files to `done`, in any
-    /// order; stops at the first error.
+    /// Computes every job of `experiment` on `task` and hands each one's files to `done`, in
+    /// any order; stops at the first error.
     fn compute(
         &self,
         experiment: &Experiment,
+        task: &dyn Task,
         jobs: &[Job],
         streaming: &Streaming,
         done: &Done,
@@ -354,17 +413,17 @@ impl Workers for Local {
     fn compute(
         &self,
         experiment: &Experiment,
+        task: &dyn Task,
         jobs: &[Job],
         streaming: &Streaming,
         done: &Done,
     ) -> Result<(), ExperimentError> {
-        let task = BoxPushing::new(experiment.world().clone());
         jobs.par_iter().try_for_each(|job| {
             let mut last = protocol::Progress {
                 births: 0,
                 episodes: 0,
             };
-            let files = compute_run(experiment, &task, job, &mut |p| {
+            let files = compute_run(experiment, task, job, &mut |p| {
                 streaming(protocol::Progress {
                     births: p.births - last.births,
                     episodes: p.episodes - last.episodes,
@@ -376,11 +435,11 @@ impl Workers for Local {
     }
 }
 
-/// Computes one run of `experiment` on `task` (the experiment's world): its files, made
-/// from the protocol's outcome. `progress` sees the run's totals after every birth.
+/// Computes one run of `experiment` on `task` (the experiment's): its files, made from the
+/// protocol's outcome. `progress` sees the run's totals after every birth.
 pub fn compute_run(
     experiment: &Experiment,
-    task: &BoxPushing,
+    task: &dyn Task,
     job: &Job,
     progress: &mut dyn FnMut(protocol::Progress),
 ) -> Result<RunFiles, ExperimentError> {
@@ -436,10 +495,10 @@ pub fn read_results(dir: &Path) -> Result<Results, ExperimentError> {
         for run in 0..arm.runs {
             match find(
                 dir,
-                name,
-                run,
+                (name, run),
                 run_id(&experiment, name, run),
                 &arm.protocol,
+                experiment.instances(),
             )? {
                 Found::Done(r) => records.push(*r),
                 Found::Missing => missing.push(run),

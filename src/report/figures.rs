@@ -147,9 +147,10 @@ fn figure_arm(results: &Results) -> Option<&ArmResults> {
         .or_else(|| with_runs().next())
 }
 
-/// Figure 3 from the arm's typical run: the one with the median final fitness.
+/// Figure 3 from the arm's typical run: the one with the median final fitness; none for a
+/// task other than the paper's (it has no corridor to draw).
 fn figure3(dir: &Path, results: &Results) -> Result<Option<String>, ReportError> {
-    let Some(arm) = figure_arm(results) else {
+    let Some(arm) = figure_arm(results).filter(|_| super::table::is_papers(results)) else {
         return Ok(None);
     };
     let mut runs: Vec<_> = arm.records.iter().collect();

@@ -33,7 +33,7 @@ pub fn write_report(dir: &Path) -> Result<Report, ReportError> {
     }
     let _lock = lock_dir(dir)?;
     let results = read_results(dir)?;
-    let mut outputs = table::tables(dir, &results)?.to_vec();
+    let mut outputs = table::tables(dir, &results)?;
     outputs.extend(figures::figures(dir, &results)?);
     let mut written = Vec::new();
     for (name, text) in &outputs {

@@ -309,7 +309,7 @@ fn probe_markdown(arm: &ArmResults) -> String {
 
 /// Which islands top the merged population, and whose genes fill the final population, over
 /// the runs of an island arm.
-pub fn origins_markdown(arm: &ArmResults) -> String {
+pub fn origins_markdown(arm: &ArmResults, papers: bool) -> String {
     let Protocol::Islands(p) = &arm.arm.protocol else {
         return String::new();
     };
@@ -393,17 +393,23 @@ pub fn origins_markdown(arm: &ArmResults) -> String {
     let _ = write!(
         s,
         "\nCounts are runs. Top of the merged population, just after the merge: {} of {} runs. \
-         The final population's genes came mostly from {}. (The paper: island 5 at the top in \
-         4 of 8 runs; islands 1, 5 and 7 the major source of the final population's genes.)\n",
+         The final population's genes came mostly from {}.",
         leaders.join(", "),
         done.len(),
         genes.join(", ")
     );
+    if papers {
+        s.push_str(
+            " (The paper: island 5 at the top in 4 of 8 runs; islands 1, 5 and 7 the major \
+             source of the final population's genes.)",
+        );
+    }
+    s.push('\n');
     s
 }
 
-/// The seeded arm's runs beside the paper's "all between 319 and 326".
-fn seeded_markdown(arm: &ArmResults) -> String {
+/// The seeded arm's runs, beside the paper's "all between 319 and 326" for the paper's task.
+fn seeded_markdown(arm: &ArmResults, papers: bool) -> String {
     let mut s = format!(
         "## Seeded: arm `{}` ({})\n\n\
          | run | seed on its positions | seed after insertion | its rank | final overall | seed's share of the final genes |\n\
@@ -425,7 +431,9 @@ fn seeded_markdown(arm: &ArmResults) -> String {
             percent(seed_share)
         );
     }
-    s.push_str("\nThe paper: five runs, final fitness \"all between 319 and 326\".\n");
+    if papers {
+        s.push_str("\nThe paper: five runs, final fitness \"all between 319 and 326\".\n");
+    }
     s
 }
 
@@ -488,7 +496,8 @@ pub fn islands_against_markdown(results: &Results) -> Option<String> {
     if others.len() < 2 {
         return None;
     }
-    let cells: Vec<Option<usize>> = (0..PAPER_POSITIONS.len()).map(Some).chain([None]).collect();
+    let positions = results.experiment.instances();
+    let cells: Vec<Option<usize>> = (0..positions).map(Some).chain([None]).collect();
     let tests: Vec<Vec<Option<(f64, f64)>>> = others
         .iter()
         .map(|o| {
@@ -512,11 +521,11 @@ pub fn islands_against_markdown(results: &Results) -> Option<String> {
         islands.name,
         islands.records.len(),
         ps.len(),
-        (0..PAPER_POSITIONS.len())
+        (0..positions)
             .map(|k| k.to_string())
             .collect::<Vec<_>>()
             .join(" | "),
-        "---|".repeat(PAPER_POSITIONS.len())
+        "---|".repeat(positions)
     );
     for (o, row) in others.iter().zip(tests) {
         let row: Vec<String> = row
@@ -541,17 +550,19 @@ pub fn islands_against_markdown(results: &Results) -> Option<String> {
 }
 
 /// Every arm's final fitness (fresh trials, as Table 1), per position and overall: the mean
-/// over runs and, below it, the sample sd; for two arms or more.
+/// over runs and, below it, the sample sd; for two arms or more (for any arm if the task is
+/// not the paper's, which has no Table 1).
 pub fn by_arm_markdown(results: &Results) -> Option<String> {
     let arms: Vec<&ArmResults> = results
         .arms
         .iter()
         .filter(|a| !a.records.is_empty())
         .collect();
-    if arms.len() < 2 {
+    let fewest = if is_papers(results) { 2 } else { 1 };
+    if arms.len() < fewest {
         return None;
     }
-    let positions = crate::khepera::StartPosition::COUNT;
+    let positions = results.experiment.instances();
     let mut s = format!(
         "## Final fitness by arm\n\nEach run's champion over fresh trials, per position and \
          overall: mean over runs (sd).\n\n| arm | runs | {} | overall |\n|---|---|{}---|\n",
@@ -701,19 +712,35 @@ fn endings_markdown(results: &Results) -> String {
     s
 }
 
-/// The whole report of `results` as Markdown: Table 1, then each island arm's origins, each
+/// Whether `results` are of the paper's task, the one Table 1 and Figure 3 are about.
+pub fn is_papers(results: &Results) -> bool {
+    results.experiment.task() == crate::experiment::config::BOX_PUSHING
+}
+
+/// The whole report of `results` as Markdown: Table 1 (the paper's task only), then each island arm's origins, each
 /// seeded arm's runs, every pair of arms compared (three arms or more), how every arm's runs
 /// ended, and every arm's totals.
 pub fn report_markdown(results: &Results) -> String {
-    let mut s = Table1::build(results).to_markdown();
+    let mut s = if is_papers(results) {
+        Table1::build(results).to_markdown()
+    } else {
+        format!(
+            "# Results\n\nTask `{}`, {} instances (the positions below): not the paper's \
+             task, so no Table 1 beside the paper's.\n",
+            results.experiment.task(),
+            results.experiment.instances()
+        )
+    };
     if let Some(part) = comparison_markdown(results) {
         s.push('\n');
         s.push_str(&part);
     }
     for a in results.arms.iter().filter(|a| !a.records.is_empty()) {
         let part = match a.arm.protocol {
-            Protocol::Islands(_) => origins_markdown(a) + "\n" + &checked_d_markdown(a),
-            Protocol::Seeded(_) => seeded_markdown(a),
+            Protocol::Islands(_) => {
+                origins_markdown(a, is_papers(results)) + "\n" + &checked_d_markdown(a)
+            }
+            Protocol::Seeded(_) => seeded_markdown(a, is_papers(results)),
             Protocol::Adaptive(_) => probe_markdown(a),
             Protocol::Standard(_) | Protocol::MapElites(_) => continue,
         };
@@ -753,7 +780,7 @@ pub fn comparison_markdown(results: &Results) -> Option<String> {
          position and overall: the runs' final fitness compared by a two-sided Mann-Whitney U \
          test, and A12, the probability that an island run beats a standard run (0.5: no \
          difference; 0.71 or more, or 0.29 or less, is a large effect by Vargha and \
-         Delaney's thresholds). p (Holm): the nine per-position p-values corrected together \
+         Delaney's thresholds). p (Holm): the per-position p-values corrected together \
          by Holm's step-down method; the overall test is a single one.\n\n| position | A \
          (standard) | E (islands) | U | p | p (Holm) | A12 |\n|---|---|---|---|---|---|---|\n",
         islands.name,
@@ -761,7 +788,7 @@ pub fn comparison_markdown(results: &Results) -> Option<String> {
         standard.name,
         standard.records.len()
     );
-    let rows: Vec<_> = (0..PAPER_POSITIONS.len())
+    let rows: Vec<_> = (0..results.experiment.instances())
         .map(Some)
         .chain([None])
         .filter_map(|k| {
@@ -860,18 +887,20 @@ pub fn pairwise_markdown(results: &Results) -> Option<String> {
 pub const TABLE_MD: &str = "table.md";
 pub const TABLE_CSV: &str = "table.csv";
 
-/// The tables of `results` found in `dir`: `table.md` (the whole report in Markdown) and
-/// `table.csv` (Table 1), by file name; an error if no run is finished.
-pub fn tables(dir: &Path, results: &Results) -> Result<[(&'static str, String); 2], ReportError> {
+/// The tables of `results` found in `dir`: `table.md` (the whole report in Markdown) and,
+/// for the paper's task, `table.csv` (Table 1), by file name; an error if no run is
+/// finished.
+pub fn tables(dir: &Path, results: &Results) -> Result<Vec<(&'static str, String)>, ReportError> {
     if results.arms.iter().all(|a| a.records.is_empty()) {
         return Err(ReportError::NoRuns {
             dir: dir.display().to_string(),
         });
     }
-    Ok([
-        (TABLE_MD, report_markdown(results)),
-        (TABLE_CSV, Table1::build(results).to_csv()),
-    ])
+    let mut tables = vec![(TABLE_MD, report_markdown(results))];
+    if is_papers(results) {
+        tables.push((TABLE_CSV, Table1::build(results).to_csv()));
+    }
+    Ok(tables)
 }
 
 #[cfg(test)]
@@ -1281,7 +1310,7 @@ mod tests {
             island_run(2, 300.0, 100.0, 7),
         ];
         let r = results(vec![], islands);
-        let md = origins_markdown(&r.arms[0]);
+        let md = origins_markdown(&r.arms[0], true);
         assert!(md.contains("| 5 | 5 | 2 | 2 | 42% | 2 | 67% |"), "{md}");
         assert!(md.contains("| 7 | 7 | 1 | 1 | 23% | 1 | 33% |"), "{md}");
         assert!(md.contains("| 0 | 0 | 0 | 0 | 5% | 0 | 0% |"), "{md}");

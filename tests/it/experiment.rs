@@ -111,7 +111,7 @@ fn a_run_writes_a_copy_and_each_runs_record_history_and_controller() {
             };
             let protocol = tiny().arm(arm).unwrap().protocol.clone();
             let text = std::fs::read_to_string(&path).unwrap();
-            let r = record::RunRecord::parse(&text, id, &protocol).unwrap();
+            let r = record::RunRecord::parse(&text, id, &protocol, 9).unwrap();
             // The merge's check of column D (island runs) is simulation too.
             let check = r.islands.as_ref().map_or(0, |i| i.check_episodes);
             assert_eq!(check > 0, arm == "islands", "{arm}");

@@ -7,3 +7,4 @@ mod fuzz;
 mod golden;
 mod ksim;
 mod sim;
+mod tasks;
