@@ -49,6 +49,10 @@
 //! population.run(300, f64::INFINITY, |_| {});
 //! assert!(population.best().fitness() > before);
 //! ```
+//!
+//! To run whole experiments on it (arms, protocols, a results directory that resumes, a
+//! report), name it in the experiment file (`task = "bias"`, `instances = 2`) and run it with
+//! [`experiment::run_task`].
 
 pub mod calibrate;
 pub mod commands;
