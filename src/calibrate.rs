@@ -495,7 +495,59 @@ pub fn calibrate(
     Ok((calibration, stopped))
 }
 
-/// The search as a Markdown table, best first.
+/// The calibration's aims, all on column A (the project's, set when this world was asked to
+/// express the paper's structure): at least this many positions within two of the paper's
+/// sds of its column A. [default]
+pub const AIM_WITHIN_TWO_SD: usize = 8;
+/// The overall mean within this of the paper's 313.5. [default]
+pub const AIM_OVERALL_GAP: f64 = 10.0;
+/// Spearman's rank correlation with the paper's column A at least this. [default]
+pub const AIM_RANK_CORRELATION: f64 = 0.9;
+/// A4 above both A0 and A8 by at least this (the paper's: 24 and 27). [default]
+pub const AIM_CENTRE_MARGIN: f64 = 10.0;
+/// Position 5, the paper's hardest, among this many hardest. [default]
+pub const AIM_FIVE_AMONG: usize = 3;
+
+/// How a candidate's column A stands against each aim.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aims {
+    pub within_two_sd: usize,
+    /// Our overall mean minus the paper's.
+    pub overall_gap: f64,
+    pub rank_correlation: Option<f64>,
+    /// A4 minus the larger of A0 and A8.
+    pub centre_margin: f64,
+    /// Position 5's place from the hardest, 1 the hardest.
+    pub five_place: usize,
+}
+
+impl Aims {
+    pub fn of(c: &Candidate) -> Aims {
+        let a = &c.column_a;
+        let paper_overall = crate::report::table::PAPER_OVERALL[0].expect("the paper's A");
+        Aims {
+            within_two_sd: c.within_two_sd,
+            overall_gap: c.overall - paper_overall,
+            rank_correlation: c.rank_correlation,
+            centre_margin: a[4] - a[0].max(a[8]),
+            five_place: 1 + a.iter().filter(|&&v| v < a[5]).count(),
+        }
+    }
+
+    /// Whether each aim is met, in the order of the fields.
+    pub fn met(&self) -> [bool; 5] {
+        [
+            self.within_two_sd >= AIM_WITHIN_TWO_SD,
+            self.overall_gap.abs() <= AIM_OVERALL_GAP,
+            self.rank_correlation
+                .is_some_and(|r| r >= AIM_RANK_CORRELATION),
+            self.centre_margin >= AIM_CENTRE_MARGIN,
+            self.five_place <= AIM_FIVE_AMONG,
+        ]
+    }
+}
+
+/// The search as a Markdown table, best first, and its best candidate against the aims.
 pub fn markdown(c: &Calibration) -> String {
     let mut s = format!(
         "# Calibration\n\n{}; {} runs per candidate, {} generations of {}, seed {}. \
@@ -506,8 +558,11 @@ pub fn markdown(c: &Calibration) -> String {
     for d in &SPACE {
         s.push_str(&format!("{} | ", d.key));
     }
-    s.push_str("objective | overall | within 2 sd | rank corr. | column A, positions 0-8 |\n|");
-    s.push_str(&"---|".repeat(SPACE.len() + 7));
+    s.push_str(
+        "objective | overall | within 2 sd | rank corr. | A4 - max(A0, A8) | 5's place | aims met \
+         | column A, positions 0-8 |\n|",
+    );
+    s.push_str(&"---|".repeat(SPACE.len() + 10));
     s.push('\n');
     let mut order: Vec<&Candidate> = c.candidates.iter().collect();
     order.sort_by(|a, b| a.objective.total_cmp(&b.objective));
@@ -517,14 +572,44 @@ pub fn markdown(c: &Calibration) -> String {
             s.push_str(&format!("{v:.2} | "));
         }
         let a: Vec<String> = k.column_a.iter().map(|v| format!("{v:.0}")).collect();
+        let aims = Aims::of(k);
         s.push_str(&format!(
-            "{:.2} | {:.1} | {} | {} | {} |\n",
+            "{:.2} | {:.1} | {} | {} | {:.0} | {} | {} | {} |\n",
             k.objective,
             k.overall,
             k.within_two_sd,
             k.rank_correlation
                 .map_or_else(|| "–".to_owned(), |r| format!("{r:.2}")),
+            aims.centre_margin,
+            aims.five_place,
+            aims.met().iter().filter(|&&m| m).count(),
             a.join(", ")
+        ));
+    }
+    if let Some(best) = c.best() {
+        let aims = Aims::of(best);
+        let [within, overall, rank, centre, five] =
+            aims.met().map(|m| if m { "met" } else { "missed" });
+        s.push_str(&format!(
+            "\n## The best candidate ({}) against the aims\n\n\
+             - at least {AIM_WITHIN_TWO_SD} of 9 positions within two of the paper's sds: {} ({within});\n\
+             - the overall mean within {AIM_OVERALL_GAP} of 313.5: {:+.1} ({overall});\n\
+             - rank correlation at least {AIM_RANK_CORRELATION}: {} ({rank});\n\
+             - A4 above both A0 and A8 by at least {AIM_CENTRE_MARGIN}: by {:.1} ({centre});\n\
+             - position 5 among the {AIM_FIVE_AMONG} hardest: it is the {}{} hardest ({five}).\n",
+            best.index,
+            aims.within_two_sd,
+            aims.overall_gap,
+            aims.rank_correlation
+                .map_or_else(|| "–".to_owned(), |r| format!("{r:.2}")),
+            aims.centre_margin,
+            aims.five_place,
+            match aims.five_place {
+                1 => "st",
+                2 => "nd",
+                3 => "rd",
+                _ => "th",
+            },
         ));
     }
     s
@@ -541,6 +626,36 @@ mod tests {
         let mut off = paper.clone();
         off[4] += 2.0 * PAPER_POSITIONS[4][1].max(SD_FLOOR);
         assert!((objective(&off) - 4.0 / 9.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn the_aims_are_measured_on_column_a() {
+        let paper: Vec<f64> = PAPER_POSITIONS.iter().map(|p| p[0]).collect();
+        let candidate = |column_a: Vec<f64>, overall| Candidate {
+            index: 0,
+            generation: 0,
+            coordinates: Vec::new(),
+            point: Vec::new(),
+            world: WorldParams::default(),
+            within_two_sd: 9,
+            rank_correlation: spearman(&column_a, &paper),
+            column_a,
+            overall,
+            objective: 0.0,
+        };
+        let aims = Aims::of(&candidate(paper.clone(), 313.5));
+        assert_eq!(aims.met(), [true; 5]);
+        assert!(
+            (aims.centre_margin - (374.8 - 351.0)).abs() < 1e-9,
+            "{aims:?}"
+        );
+        assert_eq!(aims.five_place, 1);
+        // This world's old trouble: 0, 4 and 8 alike, 5 middling.
+        let mut flat = paper.clone();
+        (flat[0], flat[4], flat[8], flat[5]) = (364.0, 364.0, 364.0, 330.0);
+        let aims = Aims::of(&candidate(flat, 330.0));
+        assert_eq!(aims.met()[1..], [false, false, false, false]);
+        assert_eq!(aims.five_place, 4);
     }
 
     #[test]
