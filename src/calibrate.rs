@@ -4,7 +4,7 @@
 //!
 //! # Method
 //!
-//! A candidate is a world: the default one with the [default] parameters of [`SPACE`] set
+//! A candidate is a world: the default one with the \[default\] parameters of [`SPACE`] set
 //! (each over its plausible range). Its score is the standard protocol's column A over
 //! `runs` runs (the final best's per-position fitness over 100 fresh trials, as in Table 1),
 //! every candidate with the same run seeds (common random numbers), so that candidates
@@ -94,21 +94,21 @@ pub const SPACE: [Dimension; 11] = [
 /// and 93.75 mm), 9 of the right wall's 18 bricks are turned and 4 of the left's, its left
 /// friction is 0.77 of the right's. It was fitted to column A alone, as this search is; it
 /// started from SPEC's guesses (slots 70 mm, gap 130, radius 20, tilt 15, frictions 0.25
-/// and 0.5, no grip). [default]
+/// and 0.5, no grip). \[default\]
 pub const START: [f64; SPACE.len()] = [
     0.27, 0.26, 158.0, 26.0, 0.25, 24.0, 0.5, 0.13, 1.0, 0.44, 0.77,
 ];
 
-/// CMA-ES's initial step, a share of every range. [default] broad enough to reach across
+/// CMA-ES's initial step, a share of every range. \[default\] broad enough to reach across
 /// half a range in two steps, as the ranges are only plausible, not known.
 pub const SIGMA0: f64 = 0.25;
 
 /// The widest slot offsets are found to within this many mm; a slot's offset is rounded
-/// down to a multiple of it. [default]
+/// down to a multiple of it. \[default\]
 const SLOT_STEP: f64 = 0.25;
 
 /// The objective's unit for a position: the paper's sd, but at least this, so that a
-/// position the paper's eight runs happened to agree on does not dominate. [default]
+/// position the paper's eight runs happened to agree on does not dominate. \[default\]
 pub const SD_FLOOR: f64 = 5.0;
 
 /// The arm of `experiments/table1.toml` whose column A is fitted.
@@ -372,7 +372,7 @@ fn search<E>(
 pub const POPULATION: u32 = 11;
 
 /// The directory of candidate `index`'s runs.
-pub fn candidate_dir(dir: &Path, index: u32) -> PathBuf {
+fn candidate_dir(dir: &Path, index: u32) -> PathBuf {
     dir.join(format!("candidate-{index:03}"))
 }
 
@@ -497,15 +497,15 @@ pub fn calibrate(
 
 /// The calibration's aims, all on column A (the project's, set when this world was asked to
 /// express the paper's structure): at least this many positions within two of the paper's
-/// sds of its column A. [default]
+/// sds of its column A. \[default\]
 pub const AIM_WITHIN_TWO_SD: usize = 8;
-/// The overall mean within this of the paper's 313.5. [default]
+/// The overall mean within this of the paper's 313.5. \[default\]
 pub const AIM_OVERALL_GAP: f64 = 10.0;
-/// Spearman's rank correlation with the paper's column A at least this. [default]
+/// Spearman's rank correlation with the paper's column A at least this. \[default\]
 pub const AIM_RANK_CORRELATION: f64 = 0.9;
-/// A4 above both A0 and A8 by at least this (the paper's: 24 and 27). [default]
+/// A4 above both A0 and A8 by at least this (the paper's: 24 and 27). \[default\]
 pub const AIM_CENTRE_MARGIN: f64 = 10.0;
-/// Position 5, the paper's hardest, among this many hardest. [default]
+/// Position 5, the paper's hardest, among this many hardest. \[default\]
 pub const AIM_FIVE_AMONG: usize = 3;
 
 /// How a candidate's column A stands against each aim.

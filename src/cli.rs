@@ -38,7 +38,7 @@ fn note(text: std::fmt::Arguments) {
     let _ = writeln!(std::io::stderr(), "{text}");
 }
 
-/// The most generations of a calibration. [default]
+/// The most generations of a calibration. \[default\]
 const MAX_GENERATIONS: i64 = 1_000;
 
 #[derive(Parser)]

@@ -142,7 +142,7 @@ impl Controller for Driver {
     }
 }
 
-/// The most trials [`simulate`] runs: about four days of one core. [default]
+/// The most trials [`simulate`] runs: about four days of one core. \[default\]
 pub const MAX_SIMULATED_TRIALS: u64 = 10_000_000_000;
 
 /// Trials summarised per parallel task of [`simulate`], and tasks per round: the trials'

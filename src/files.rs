@@ -24,12 +24,12 @@ impl FileError {
 }
 
 /// Read a whole text file.
-pub fn read_text(path: &Path) -> Result<String, FileError> {
+pub(crate) fn read_text(path: &Path) -> Result<String, FileError> {
     fs::read_to_string(path).map_err(|e| FileError::io(path, e))
 }
 
 /// Every temporary file this crate writes starts with this: a file being written, or left
-/// by a process that was killed while writing it. [`sweep_temporaries`] removes them.
+/// by a process that was killed while writing it. A resume removes them.
 pub const TEMPORARY_PREFIX: &str = ".islands-tmp-";
 
 /// The lock file of a directory that [`lock_dir`] holds.
@@ -84,7 +84,7 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
 /// Remove the temporary files (see [`TEMPORARY_PREFIX`]) directly in `dir`: what a killed
 /// writer left. Call it only while holding the directory's lock ([`lock_dir`]), so that no
 /// other writer's file is taken.
-pub fn sweep_temporaries(dir: &Path) -> Result<(), FileError> {
+pub(crate) fn sweep_temporaries(dir: &Path) -> Result<(), FileError> {
     let entries = match fs::read_dir(dir) {
         Ok(entries) => entries,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(()),
@@ -147,7 +147,7 @@ pub fn lock_dir(dir: &Path) -> Result<DirLock, FileError> {
 /// What is wrong with a TOML file's text, on one line: `line N: ` where the parser knows it,
 /// then the key and value written on that line (when it holds one, so that a value of the
 /// wrong type is named by its key), then the parser's message.
-pub fn toml_problem(text: &str, e: &toml::de::Error) -> String {
+pub(crate) fn toml_problem(text: &str, e: &toml::de::Error) -> String {
     let message = e.message().trim().replace('\n', " ");
     let Some(start) = e.span().map(|s| s.start) else {
         return message;

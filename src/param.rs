@@ -28,7 +28,7 @@ impl ParamError {
 
     /// The same error with its key under `prefix`, as a larger file writes it (`world.`,
     /// `ea.`, `arms.islands.`).
-    pub fn under(mut self, prefix: &str) -> Self {
+    pub(crate) fn under(mut self, prefix: &str) -> Self {
         self.key.insert_str(0, prefix);
         self
     }

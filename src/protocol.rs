@@ -79,7 +79,7 @@ pub const FINAL_TRIALS: u32 = 100;
 
 /// The largest birth budget of a run, all its populations together (and so of each island,
 /// phase or standard run): a row of the run's fitness history is kept per birth, so this
-/// bounds its memory (about 5 GB), far beyond the paper's 4,410. [default]
+/// bounds its memory (about 5 GB), far beyond the paper's 4,410. \[default\]
 pub const MAX_BIRTHS: u64 = 100_000_000;
 
 /// What every arm of an experiment shares: the EA, the network, the final evaluation. Its

@@ -51,19 +51,19 @@ pub type IslandTag = u16;
 pub const PAPER_TARGET_FITNESS: f64 = 325.0;
 
 /// The largest population the EA takes: far beyond the paper's 90 (and 25 an island), and
-/// small enough for its members to fit in memory. [default]
+/// small enough for its members to fit in memory. \[default\]
 pub const MAX_POPULATION: usize = 100_000;
 
 /// The most trials of one individual per instance (re-trials, the best's, a final
-/// evaluation): the paper's largest is 100. [default]
+/// evaluation): the paper's largest is 100. \[default\]
 pub const MAX_TRIALS: u32 = 100_000;
 
 /// The widest weight range, initial or of a mutation: the paper's are 1 and 0.3. A weight
 /// moves by at most this per mutation, so weights stay finite in any run that fits in
-/// time. [default]
+/// time. \[default\]
 pub const MAX_WEIGHT_RANGE: f64 = 1.0e6;
 
-/// The largest relative frequency of an operator (their sum must fit the draw). [default]
+/// The largest relative frequency of an operator (their sum must fit the draw). \[default\]
 pub const MAX_OPERATOR_WEIGHT: u32 = 1_000_000;
 
 /// Relative frequencies of the six operators; one is drawn per birth.

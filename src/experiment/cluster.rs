@@ -46,7 +46,7 @@ const STOP: i32 = 5;
 
 /// How long a rank with nothing to receive sleeps before it probes again: a run takes
 /// seconds, and probing more often costs the computing threads more than it saves (at 2 ms,
-/// the two ranks of a 2-core job spent 4% of a core in the kernel). [default]
+/// the two ranks of a 2-core job spent 4% of a core in the kernel). \[default\]
 const IDLE: Duration = Duration::from_millis(20);
 
 /// Environment variables through which launchers tell a process how many processes they

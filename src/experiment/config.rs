@@ -21,7 +21,7 @@ pub const BOX_PUSHING: &str = "box-pushing";
 /// The cheap task of easy and hard instances ([`crate::evolve::synthetic::Synthetic`]).
 pub const SYNTHETIC: &str = "synthetic";
 
-/// The most instances of a task of one's own. [default]
+/// The most instances of a task of one's own. \[default\]
 pub const MAX_INSTANCES: usize = 10_000;
 
 fn box_pushing() -> String {
@@ -58,10 +58,10 @@ struct ExperimentFile {
     arms: BTreeMap<String, Arm>,
 }
 
-/// The most runs of an arm. [default]
+/// The most runs of an arm. \[default\]
 pub const MAX_RUNS: u32 = 10_000;
 
-/// The longest name of an arm (it names a directory). [default]
+/// The longest name of an arm (it names a directory). \[default\]
 pub const MAX_ARM_NAME: usize = 64;
 
 /// One arm of an experiment: a protocol and how many runs of it.

@@ -39,7 +39,8 @@ pub enum ExperimentError {
     #[error(transparent)]
     File(#[from] FileError),
     /// A file that is no TOML, or not an experiment's: `problem` is
-    /// [`crate::files::toml_problem`]'s.
+    /// what is wrong, on one line: its line, the key and value written there, the parser's
+    /// message.
     #[error("{file}: {problem}")]
     Syntax { file: String, problem: String },
     /// (`error` is not `source`: the message already holds it, and an error chain printed

@@ -70,7 +70,7 @@ pub struct RunRecord {
     pub files: Companions,
 }
 
-/// The digests ([`digest`]) of a run's companion files, its history and its controller.
+/// The digests (`fnv1a64:` and 16 hexadecimal digits) of a run's companion files, its history and its controller.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Companions {
@@ -79,7 +79,7 @@ pub struct Companions {
 }
 
 /// A file's digest as a record keeps it: `fnv1a64:` and 16 hexadecimal digits.
-pub fn digest(bytes: &[u8]) -> String {
+pub(crate) fn digest(bytes: &[u8]) -> String {
     format!("fnv1a64:{:016x}", crate::seed::fnv1a(bytes.iter().copied()))
 }
 

@@ -2,16 +2,16 @@
 //! block's clearance, and the tests of points and discs against it. A leaf: it knows nothing
 //! of bricks, robots or the box.
 //!
-//! Frame [ksim]: x to the right, y downwards, mm; a pixel is 2 mm square, pixel (i, j) covers
+//! Frame \[ksim\]: x to the right, y downwards, mm; a pixel is 2 mm square, pixel (i, j) covers
 //! x in [2i, 2i + 2) and y in [2j, 2j + 2). Everything outside the world counts as wall.
 
 use crate::math::hypot;
 
-/// The world is a square of this side, mm. [ksim]
+/// The world is a square of this side, mm. \[ksim\]
 pub const WORLD_SIZE: f64 = 1000.0;
-/// Side of one bitmap pixel, mm. [ksim]
+/// Side of one bitmap pixel, mm. \[ksim\]
 pub const PIXEL: f64 = 2.0;
-/// Pixels along each side of the bitmap: 500. [ksim]
+/// Pixels along each side of the bitmap: 500. \[ksim\]
 pub const PIXELS: i32 = 500;
 
 /// 64-bit words per bitmap row.
@@ -103,7 +103,7 @@ impl Bitmap {
     /// to the nearest wall pixel or the world's edge, capped at 64: every pixel nearer than
     /// this is free.
     #[inline(always)]
-    pub fn clearance(&self, i: i32, j: i32) -> u8 {
+    pub(crate) fn clearance(&self, i: i32, j: i32) -> u8 {
         if (i as u32) < PIXELS as u32 && (j as u32) < PIXELS as u32 {
             self.clearance[((j / BLOCK) * BLOCKS + i / BLOCK) as usize]
         } else {
@@ -230,7 +230,7 @@ impl Bitmap {
 
     /// The unit normal pointing from the wall pixels inside a disc to its centre (the
     /// direction away from the wall), or `None` if the disc is clear or the normal is undefined.
-    pub fn wall_normal(&self, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
+    pub(crate) fn wall_normal(&self, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
         if self.clear_of(x, y, r) {
             return None;
         }
@@ -254,7 +254,7 @@ impl Bitmap {
 }
 
 /// A wall normal is undefined when the centroid of the wall pixels inside a disc lies this
-/// near its centre, mm: the disc is then as much in the wall on every side. [default]
+/// near its centre, mm: the disc is then as much in the wall on every side. \[default\]
 pub(super) const NORMAL_UNDEFINED: f64 = 1e-9;
 
 /// `v.floor() as i32`, without a call to the C library (which baseline x86-64 makes for

@@ -23,8 +23,8 @@ pub use sensors::SENSORS;
 pub use trial::{Constant, Controller, Episode, Outcome, STEPS, Trace, traced_trial, trial};
 pub use world::{Brick, StartPosition, World};
 
-/// The Khepera's radius: half its 55 mm diameter. [ksim]
+/// The Khepera's radius: half its 55 mm diameter. \[ksim\]
 pub const ROBOT_RADIUS: f64 = 27.5;
 
-/// The robot starts facing up the corridor (towards small y). [default]
+/// The robot starts facing up the corridor (towards small y). \[default\]
 pub const START_HEADING: f64 = std::f64::consts::FRAC_PI_2;

@@ -1,37 +1,37 @@
 //! The world's unpublished parameters, in one documented struct that loads from TOML.
 //!
-//! Every number here is tagged [default] in SPEC: the paper does not publish it, so it is a
+//! Every number here is tagged \[default\] in SPEC: the paper does not publish it, so it is a
 //! reasoned guess, open to calibration against the paper's column A (and only against it).
 //! The committed defaults are `worlds/default.toml`, equal to [`WorldParams::default`].
 
 use serde::{Deserialize, Serialize};
 
-/// A KSim BRICK is a rectangle this thick, mm. [ksim]
+/// A KSim BRICK is a rectangle this thick, mm. \[ksim\]
 pub const BRICK_THICKNESS: f64 = 20.0;
-/// A KSim BRICK is a rectangle this long, mm. [ksim]
+/// A KSim BRICK is a rectangle this long, mm. \[ksim\]
 pub const BRICK_LENGTH: f64 = 50.0;
 
 /// One wall of the corridor: its roughness and its friction against the box.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallParams {
-    /// How far a rough brick is turned out of line, in degrees. [default] KSim's world editor
+    /// How far a rough brick is turned out of line, in degrees. \[default\] KSim's world editor
     /// turns bricks in 15 degree steps; SPEC's guess was 15 (a 20 x 50 mm brick then juts
     /// about 6 mm into the corridor), the calibration chose 24 (about 9 mm).
     pub tilt_deg: f64,
     /// The wall's bricks from the top end of the corridor down, one character each: `.` a
     /// straight brick, `+` turned counter-clockwise (on screen) by `tilt_deg`, `-` clockwise.
-    /// A pattern shorter than the wall repeats. [default] a fixed layout, never re-drawn per
+    /// A pattern shorter than the wall repeats. \[default\] a fixed layout, never re-drawn per
     /// trial, with about one rough brick in four on the left wall and one in two on the right
-    /// ("the walls, especially the right one, are rough" [paper]).
+    /// ("the walls, especially the right one, are rough" \[paper\]).
     pub pattern: String,
     /// The share of a tangential push that this wall's friction takes away when the box is
-    /// pushed along it: 0 slides freely, 1 does not slide at all. [default] the paper says
+    /// pushed along it: 0 slides freely, 1 does not slide at all. \[default\] the paper says
     /// only that sliding the box along the rough walls "is difficult due to friction".
     pub friction: f64,
 }
 
-/// The world's parameters, every one unpublished ([default] in SPEC sections 2, 5 and 6).
+/// The world's parameters, every one unpublished (\[default\] in SPEC sections 2, 5 and 6).
 ///
 /// The defaults of the seven parameters the calibration searched (the slot offset of robot
 /// and box, start gap, box radius, box grip, both frictions and the bricks' tilt) are its best
@@ -44,52 +44,52 @@ pub struct WallParams {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct WorldParams {
-    /// x of the left wall's inner face, mm. [default] 380, so the corridor is 240 mm wide.
+    /// x of the left wall's inner face, mm. \[default\] 380, so the corridor is 240 mm wide.
     pub corridor_left: f64,
-    /// x of the right wall's inner face, mm. [default] 620.
+    /// x of the right wall's inner face, mm. \[default\] 620.
     pub corridor_right: f64,
-    /// y of the closed far (upper) end's inner face, mm. [default] 60.
+    /// y of the closed far (upper) end's inner face, mm. \[default\] 60.
     pub corridor_top: f64,
-    /// y of the closed near (lower) end's inner face, mm. [default] 940.
+    /// y of the closed near (lower) end's inner face, mm. \[default\] 940.
     pub corridor_bottom: f64,
-    /// The left wall. [default] friction 0.10 (calibrated; SPEC's guess 0.25).
+    /// The left wall. \[default\] friction 0.10 (calibrated; SPEC's guess 0.25).
     pub left_wall: WallParams,
-    /// The right wall, the rougher one [paper]: more of its bricks are turned. [default]
+    /// The right wall, the rougher one \[paper\]: more of its bricks are turned. \[default\]
     /// friction 0.13 (calibrated; SPEC's guess 0.5).
     pub right_wall: WallParams,
-    /// Radius of the movable circular box, mm. [default] 26 (calibrated; SPEC's guess 20).
+    /// Radius of the movable circular box, mm. \[default\] 26 (calibrated; SPEC's guess 20).
     pub box_radius: f64,
     /// Friction between the robot and the box: a robot pushing the box off-centre drags it
     /// along its own motion by up to this many times the depth of the push (Coulomb's rule,
     /// quasi-static). 0 is SPEC's frictionless contact, where the box is pushed only along
-    /// the line of centres. [default] 0.25 (calibrated; SPEC's rule is 0).
+    /// the line of centres. \[default\] 0.25 (calibrated; SPEC's rule is 0).
     pub box_grip: f64,
     /// Lateral distance of the robot's left and right slots from the corridor's centre line,
-    /// mm. [default] 24 (calibrated, the same for robot and box; SPEC's guess 70).
+    /// mm. \[default\] 24 (calibrated, the same for robot and box; SPEC's guess 70).
     pub robot_slot_offset: f64,
     /// Lateral distance of the box's left and right slots from the centre line, mm.
-    /// [default] 24, the robot's (calibrated; SPEC's guess 70).
+    /// \[default\] 24, the robot's (calibrated; SPEC's guess 70).
     pub box_slot_offset: f64,
-    /// y of the robot's centre at the start, mm (it faces up the corridor). [default] 850.
+    /// y of the robot's centre at the start, mm (it faces up the corridor). \[default\] 850.
     pub robot_start_y: f64,
-    /// How far the box's centre starts ahead of the robot's, mm. [default] 158 (calibrated;
+    /// How far the box's centre starts ahead of the robot's, mm. \[default\] 158 (calibrated;
     /// SPEC's guess 130), so the box starts at y = 692.
     pub start_gap: f64,
-    /// The simulator's sensor and motor noise [ksim]. On by default; off only for tests and
+    /// The simulator's sensor and motor noise \[ksim\]. On by default; off only for tests and
     /// for drawings that must be exactly repeatable.
     pub noise: bool,
     /// Refuse a wall slide that would leave a collision probe of the robot on a wall: the
     /// robot keeps its old position (with its new heading) instead. KSim keeps such a slide,
-    /// which lets a robot creep into a corner a millimetre at a time [ksim]; `false`, KSim's
+    /// which lets a robot creep into a corner a millimetre at a time \[ksim\]; `false`, KSim's
     /// rule, is the default. `true` is the slide rule this simulator used before it was
     /// matched against KSim's code (which also undid a move on other probes than KSim's),
-    /// kept as an option for comparison. [default]
+    /// kept as an option for comparison. \[default\]
     pub refuse_blocked_slides: bool,
 }
 
-/// Left wall layout: 18 bricks, 4 of them turned. [default]
+/// Left wall layout: 18 bricks, 4 of them turned. \[default\]
 const LEFT_PATTERN: &str = "..+...-....+...-..";
-/// Right wall layout: 18 bricks, 9 of them turned. [default]
+/// Right wall layout: 18 bricks, 9 of them turned. \[default\]
 const RIGHT_PATTERN: &str = "+.-.+.-.+.-.+.-.+.";
 
 impl Default for WorldParams {
@@ -126,7 +126,7 @@ pub use crate::param::ParamError;
 /// A wall's pattern (see [`WallParams::pattern`]) of `bricks` bricks with `turned` of them
 /// turned, spread as evenly as whole bricks allow (brick k is turned when
 /// `floor((k + 1) turned / bricks)` passes a whole number), turned counter-clockwise and
-/// clockwise in turn, the first `+`. [default] the calibration's way of setting a wall's
+/// clockwise in turn, the first `+`. \[default\] the calibration's way of setting a wall's
 /// density of rough bricks with one number; KSim's world editor places bricks by hand.
 pub fn rough_pattern(turned: usize, bricks: usize) -> String {
     let turned = turned.min(bricks);

@@ -1,7 +1,7 @@
 //! The movable box: quasi-static pushing with a grip between robot and box, sliding along a
 //! wall, and the robot held back by a box that cannot move (SPEC 5, plus the grip; the
 //! paper's authors added the box to KSim and did not publish how, so the whole rule is
-//! [default]).
+//! \[default\]).
 
 use super::robot::{Pose, probes_clear};
 use super::rules::Rules;
@@ -11,7 +11,7 @@ use crate::math::{hypot, sin_cos};
 /// A box sliding along a wall may be lifted off it, along the wall's normal, by up to
 /// `DEPENETRATION_STEPS` steps of this many mm, to follow the wall past pixel steps and
 /// gentle slopes; a wall that rises more steeply than that (the jutting end of a turned
-/// brick) stops it. [default] 8 x 0.25 = 2 mm a step: a 15 degree slope rises 1.3 mm over a
+/// brick) stops it. \[default\] 8 x 0.25 = 2 mm a step: a 15 degree slope rises 1.3 mm over a
 /// full-speed step of 5 mm.
 const DEPENETRATION_STEP: f64 = 0.25;
 const DEPENETRATION_STEPS: u8 = 8;

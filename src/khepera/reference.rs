@@ -33,7 +33,7 @@ pub fn read(
 
 /// The wall pixels whose centres lie strictly inside the disc, pixel by pixel (outside the
 /// world everything is wall): their count and the sums of their centres' coordinates, mm.
-pub fn wall_pixels(bitmap: &Bitmap, x: f64, y: f64, r: f64) -> (u32, f64, f64) {
+fn wall_pixels(bitmap: &Bitmap, x: f64, y: f64, r: f64) -> (u32, f64, f64) {
     let span = |v: f64| {
         (
             ((v - r) / PIXEL).floor() as i32,

@@ -16,7 +16,7 @@ pub struct Pose {
 }
 
 /// Motor commands, each an integer in -10..=10. KSim's motor 0 is the right wheel and
-/// motor 1 the left [ksim]; the fields are named so that the order never matters.
+/// motor 1 the left \[ksim\]; the fields are named so that the order never matters.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Motors {
     pub left: i32,
@@ -24,7 +24,7 @@ pub struct Motors {
 }
 
 impl Motors {
-    /// The largest motor command in either direction. [ksim]
+    /// The largest motor command in either direction. \[ksim\]
     pub const MAX: i32 = 10;
 
     pub const fn new(left: i32, right: i32) -> Self {
@@ -51,19 +51,19 @@ impl Motors {
 }
 
 /// The forward-motion noise factors n1 and n2 are `0.9 + k / 1000` with k uniform in 0..200
-/// (KSim's `0.9 + Rnd(200) / 1000.0`): 200 steps of 0.001 in [0.9, 1.099]. [ksim]
+/// (KSim's `0.9 + Rnd(200) / 1000.0`): 200 steps of 0.001 in [0.9, 1.099]. \[ksim\]
 const MOTION_NOISE: (f64, u32, f64) = (0.9, 200, 1000.0);
 /// The turning noise factor n3 is `0.95 + k / 1000` with k uniform in 0..100 (KSim's
-/// `0.95 + Rnd(100) / 1000.0`). [ksim]
+/// `0.95 + Rnd(100) / 1000.0`). \[ksim\]
 const TURN_NOISE: (f64, u32, f64) = (0.95, 100, 1000.0);
-/// dtheta = (m_right - m_left) / TURN_DIVISOR, applied twice per step. [ksim]
+/// dtheta = (m_right - m_left) / TURN_DIVISOR, applied twice per step. \[ksim\]
 const TURN_DIVISOR: f64 = 200.0;
-/// Forward motion per step = (m_right + m_left) / SPEED_DIVISOR mm. [ksim]
+/// Forward motion per step = (m_right + m_left) / SPEED_DIVISOR mm. \[ksim\]
 const SPEED_DIVISOR: f64 = 4.0;
 
 /// The collision probes, in pixels from the robot's pixel, in KSim's testing order:
 /// west, north-west, north, north-east, east, south-east, south, south-west (y downwards),
-/// on a ring of 15 pixels = 30 mm. [ksim]
+/// on a ring of 15 pixels = 30 mm. \[ksim\]
 pub const PROBES: [(i32, i32); 8] = [
     (-15, 0),
     (-11, -11),
@@ -76,7 +76,7 @@ pub const PROBES: [(i32, i32); 8] = [
 ];
 
 /// Normalise an angle into [-pi, pi] as KSim's `NormRad` does: subtract 2 pi while above
-/// pi, add it while below -pi. [ksim] (Both ends are kept: -pi stays -pi.)
+/// pi, add it while below -pi. \[ksim\] (Both ends are kept: -pi stays -pi.)
 #[inline(always)]
 pub fn wrap(mut a: f64) -> f64 {
     while a > PI {
@@ -127,13 +127,13 @@ fn first_hit(bitmap: &Bitmap, x: f64, y: f64) -> Option<usize> {
 }
 
 /// Whether no probe of a robot centred at (x, y) lies on a wall.
-pub fn probes_clear(bitmap: &Bitmap, x: f64, y: f64) -> bool {
+pub(crate) fn probes_clear(bitmap: &Bitmap, x: f64, y: f64) -> bool {
     first_hit(bitmap, x, y).is_none()
 }
 
 /// The two probes whose hit undoes a move, for the new heading, by KSim's rule
 /// (`TestCollision`): `h = (short)(0.5 + 4 alpha / pi)`, C's conversion toward zero, wrapped
-/// into 0..7; the probes are `h` and `h + 4`. [ksim]
+/// into 0..7; the probes are `h` and `h + 4`. \[ksim\]
 ///
 /// This is KSim's code, quirks included, and what the paper's runs used. Probe i lies at
 /// angle pi - i pi/4, so the index runs the other way round from the heading: for headings
@@ -149,9 +149,9 @@ fn undoing_probes(alpha: f64) -> (usize, usize) {
 /// Resolve the walls after a move from `old` to `new` (KSim's `TestCollision`, SPEC 3).
 ///
 /// The first probe (in testing order) on a wall decides: if it is one of the two
-/// [`undoing_probes`], the move is undone (old position and heading); otherwise the robot
+/// `undoing_probes`, the move is undone (old position and heading); otherwise the robot
 /// slides, taking its old position shifted 1 mm away from the probe's side and keeping its
-/// new heading. [ksim] KSim keeps the slid position even when a probe of it lies on a wall,
+/// new heading. \[ksim\] KSim keeps the slid position even when a probe of it lies on a wall,
 /// which lets the robot creep into a corner a millimetre at a time. With
 /// `refuse_blocked_slides` (a world option, off by default: a departure from KSim) such a
 /// slide is refused instead and the robot keeps its old position with the new heading.

@@ -12,15 +12,15 @@ use crate::seed::Rng;
 use rand::RngExt;
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, FRAC_PI_4, PI};
 
-/// The number of sensors. [ksim]
+/// The number of sensors. \[ksim\]
 pub const SENSORS: usize = 8;
 
-/// The largest reading. [ksim]
-pub const MAX_READING: u16 = 1023;
+/// The largest reading. \[ksim\]
+const MAX_READING: u16 = 1023;
 
 /// Sensor poses in the robot frame (x forward, y to the robot's left), mm, and their
 /// directions: +90, +45, 0, 0, -45, -90, 180, 180 degrees, as KSim writes them (`M_PI/2.0`,
-/// `M_PI/4.0`, ...). [ksim]
+/// `M_PI/4.0`, ...). \[ksim\]
 pub(super) const POSES: [(f64, f64, f64); SENSORS] = [
     (9.5, 23.0, FRAC_PI_2),
     (18.0, 17.5, FRAC_PI_4),
@@ -46,8 +46,8 @@ const TURNS: [(f64, f64); SENSORS] = [
 ];
 
 /// The 3 rays of 5 samples: (sx, sy, value) in pixels relative to the sensor's pixel and
-/// direction, nearest first. [ksim]
-pub const RAYS: [[(i8, i8, u16); 5]; 3] = [
+/// direction, nearest first. \[ksim\]
+const RAYS: [[(i8, i8, u16); 5]; 3] = [
     [
         (-2, 2, 1023),
         (-4, 4, 800),
@@ -71,10 +71,10 @@ pub const RAYS: [[(i8, i8, u16); 5]; 3] = [
     ],
 ];
 
-/// Below this sum a noisy reading is replaced by uniform background noise 0..=6. [ksim]
+/// Below this sum a noisy reading is replaced by uniform background noise 0..=6. \[ksim\]
 const NOISE_FLOOR: u32 = 7;
 /// A noisy reading is scaled by `0.9 + k / 10000` with k uniform in 0..2000 (KSim's
-/// `0.90 + Rnd(2000) / 10000.0`), then truncated. [ksim]
+/// `0.90 + Rnd(2000) / 10000.0`), then truncated. \[ksim\]
 const READING_NOISE: (f64, u32, f64) = (0.9, 2000, 10000.0);
 
 /// The movable box as the sensors see it: a disc.
@@ -150,10 +150,10 @@ impl Heading {
 /// The pixel of sample (sx, sy) of a sensor on pixel (px, py) whose direction has cosine
 /// `c` and sine `s`: KSim's `x + (short)(sy * cos a + sx * sin a)` and
 /// `y + (short)(sx * cos a - sy * sin a)`. The offset is truncated toward zero, then added
-/// to the sensor's pixel. [ksim] (Truncating the sum instead moves a negative offset by a
+/// to the sensor's pixel. \[ksim\] (Truncating the sum instead moves a negative offset by a
 /// pixel and breaks the mirror symmetry of the sensors.)
 #[inline(always)]
-pub fn sample_pixel(px: i32, py: i32, c: f64, s: f64, sx: f64, sy: f64) -> (i32, i32) {
+fn sample_pixel(px: i32, py: i32, c: f64, s: f64, sx: f64, sy: f64) -> (i32, i32) {
     (px + (sy * c + sx * s) as i32, py + (sx * c - sy * s) as i32)
 }
 

@@ -9,16 +9,16 @@ use crate::math::hypot;
 use crate::seed::{Rng, Seed};
 use std::ops::Deref;
 
-/// Steps in one trial. [paper]
+/// Steps in one trial. \[paper\]
 pub const STEPS: usize = 100;
 
-/// Weight of the final robot-to-box distance in the "global-external" fitness. [paper]
+/// Weight of the final robot-to-box distance in the "global-external" fitness. \[paper\]
 const DISTANCE_WEIGHT: f64 = 0.5;
 
 /// Anything that drives the robot: reads the 8 sensors, returns two motor commands in
 /// -10..=10 (the simulator clamps anything outside).
 pub trait Controller {
-    /// Forget everything before a new trial (recurrent state starts at zero [paper]).
+    /// Forget everything before a new trial (recurrent state starts at zero \[paper\]).
     fn reset(&mut self);
     /// One step's motor commands from one step's sensor readings, 0 to 1023 each.
     fn act(&mut self, sensors: &[u16; SENSORS]) -> Motors;
@@ -38,7 +38,7 @@ impl Controller for Constant {
 /// What a trial achieved.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct Outcome {
-    /// The "global-external" fitness [paper]: box displacement minus half the final
+    /// The "global-external" fitness \[paper\]: box displacement minus half the final
     /// robot-to-box distance, mm.
     pub fitness: f64,
     /// How far the box's centre ended from where it started, mm.

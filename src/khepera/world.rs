@@ -8,7 +8,7 @@ use super::{ROBOT_RADIUS, START_HEADING};
 use crate::math::sin_cos;
 
 /// A brick: a 20 x 50 mm rectangle with its centre and the angle of its long side, measured
-/// counter-clockwise on screen from the x axis, in degrees. [ksim]
+/// counter-clockwise on screen from the x axis, in degrees. \[ksim\]
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Brick {
     pub x: f64,
@@ -51,7 +51,7 @@ fn draw(bitmap: &mut Bitmap, brick: &Brick) {
 
 /// Which side wall a contact belongs to, for its friction.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Side {
+pub(crate) enum Side {
     Left,
     Right,
 }
@@ -65,7 +65,7 @@ pub enum Side {
 pub struct StartPosition(u8);
 
 impl StartPosition {
-    /// The number of starting positions. [paper]
+    /// The number of starting positions. \[paper\]
     pub const COUNT: usize = 9;
 
     /// Position `k`, if it is one of 0 to 8.
@@ -228,7 +228,7 @@ impl World {
     }
 
     /// The side wall nearest to a point, for the box's friction against it.
-    pub fn side(&self, x: f64) -> Side {
+    pub(crate) fn side(&self, x: f64) -> Side {
         if x < 0.5 * (self.params.corridor_left + self.params.corridor_right) {
             Side::Left
         } else {
@@ -237,7 +237,7 @@ impl World {
     }
 
     /// The wall's friction on that side.
-    pub fn friction(&self, side: Side) -> f64 {
+    pub(crate) fn friction(&self, side: Side) -> f64 {
         match side {
             Side::Left => self.params.left_wall.friction,
             Side::Right => self.params.right_wall.friction,

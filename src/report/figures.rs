@@ -29,7 +29,7 @@ pub const FITNESS: &str = "fitness.svg";
 pub const EPISODES: &str = "episodes.svg";
 pub const FINAL: &str = "final.svg";
 
-/// Points of an arm's band against episodes. [default]
+/// Points of an arm's band against episodes. \[default\]
 const BAND_POINTS: usize = 100;
 
 /// Both figures of the results in `dir`, by file name (Figure 3 only when a run has a

@@ -1,7 +1,7 @@
 //! Reports: Table 1 from the records (Markdown, CSV), and figures (SVG) drawn from traces
 //! and fitness histories.
 
-pub mod chart;
+pub(crate) mod chart;
 pub mod figures;
 pub mod table;
 pub mod trajectories;

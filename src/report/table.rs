@@ -43,9 +43,6 @@ pub const PAPER_POSITIONS: [[f64; 6]; 9] = [
 pub const PAPER_OVERALL: [Option<f64>; 6] =
     [Some(313.5), Some(51.9), None, None, Some(312.6), Some(55.8)];
 
-/// The columns' names, in order.
-pub const COLUMNS: [&str; 6] = ["A", "B", "C", "D", "E", "F"];
-
 /// The header of `table.csv`.
 pub const CSV_HEADER: &str = "position,A,B,C,D,E,F,paper_A,paper_B,paper_C,paper_D,paper_E,paper_F";
 
@@ -309,7 +306,7 @@ fn probe_markdown(arm: &ArmResults) -> String {
 
 /// Which islands top the merged population, and whose genes fill the final population, over
 /// the runs of an island arm.
-pub fn origins_markdown(arm: &ArmResults, papers: bool) -> String {
+fn origins_markdown(arm: &ArmResults, papers: bool) -> String {
     let Protocol::Islands(p) = &arm.arm.protocol else {
         return String::new();
     };
@@ -486,7 +483,7 @@ fn finals(a: &ArmResults, k: Option<usize>) -> Vec<f64> {
 /// probability that an island run beats a run of the other arm) and a two-sided
 /// Mann-Whitney U test, Holm-corrected over every cell of the table; for an island arm
 /// beside two other arms or more.
-pub fn islands_against_markdown(results: &Results) -> Option<String> {
+fn islands_against_markdown(results: &Results) -> Option<String> {
     let islands = pick(results, ProtocolKind::Islands)?;
     let others: Vec<&ArmResults> = results
         .arms
@@ -552,7 +549,7 @@ pub fn islands_against_markdown(results: &Results) -> Option<String> {
 /// Every arm's final fitness (fresh trials, as Table 1), per position and overall: the mean
 /// over runs and, below it, the sample sd; for two arms or more (for any arm if the task is
 /// not the paper's, which has no Table 1).
-pub fn by_arm_markdown(results: &Results) -> Option<String> {
+fn by_arm_markdown(results: &Results) -> Option<String> {
     let arms: Vec<&ArmResults> = results
         .arms
         .iter()
@@ -713,7 +710,7 @@ fn endings_markdown(results: &Results) -> String {
 }
 
 /// Whether `results` are of the paper's task, the one Table 1 and Figure 3 are about.
-pub fn is_papers(results: &Results) -> bool {
+pub(crate) fn is_papers(results: &Results) -> bool {
     results.experiment.task() == crate::experiment::config::BOX_PUSHING
 }
 
@@ -769,7 +766,7 @@ pub fn report_markdown(results: &Results) -> String {
 /// test of the runs' final fitness and the Vargha-Delaney A12 (the probability that an
 /// island run beats a standard run; 0.5 is no difference). The paper did no test. `None`
 /// without both protocols' runs.
-pub fn comparison_markdown(results: &Results) -> Option<String> {
+fn comparison_markdown(results: &Results) -> Option<String> {
     let (standard, islands) = (
         pick(results, ProtocolKind::Standard)?,
         pick(results, ProtocolKind::Islands)?,
@@ -831,7 +828,7 @@ pub fn comparison_markdown(results: &Results) -> Option<String> {
 /// Holm's method, and A12 (the probability that a run of the first arm beats a run of the
 /// second). `None` with fewer than three arms with runs (two are compared position by
 /// position by [`comparison_markdown`] where they are islands and standard).
-pub fn pairwise_markdown(results: &Results) -> Option<String> {
+fn pairwise_markdown(results: &Results) -> Option<String> {
     let arms: Vec<&ArmResults> = results
         .arms
         .iter()
