@@ -782,6 +782,55 @@ mod tests {
     }
 
     #[test]
+    fn the_committed_cmaes_search_is_what_this_code_samples_and_scores() {
+        let record: Calibration =
+            serde_json::from_str(include_str!("../calibration/cmaes-search.json")).unwrap();
+        assert_eq!(
+            (record.method.as_str(), record.population),
+            (METHOD, POPULATION)
+        );
+        for c in &record.candidates {
+            assert_eq!(c.point, point_of(&c.coordinates), "candidate {}", c.index);
+            assert_eq!(c.objective, objective(&c.column_a), "candidate {}", c.index);
+            assert_eq!(c.generation, c.index / POPULATION);
+        }
+        // The worlds (a bisection each, slow in a debug build): the best, and a few.
+        let best = record.best().unwrap();
+        for c in record.candidates.iter().step_by(37).chain([best]) {
+            assert_eq!(
+                Ok(c.world.clone()),
+                world_at(&c.point),
+                "candidate {}",
+                c.index
+            );
+        }
+        let min = record
+            .candidates
+            .iter()
+            .map(|c| c.objective)
+            .reduce(f64::min);
+        assert_eq!(Some(best.objective), min);
+        // Replayed, CMA-ES samples every recorded point in turn; a candidate past the record
+        // (a generation left unfinished) is scored by a stand-in.
+        let (replay, _) = search(
+            &record.plan,
+            &record.candidates,
+            |i, g, p, c| {
+                let mut stand_in = bowl(i, g, p, c).unwrap();
+                stand_in.objective = f64::MAX;
+                Ok::<_, String>(stand_in)
+            },
+            |_| Ok(()),
+            |i| format!("candidate {i} is not the point CMA-ES samples"),
+        )
+        .unwrap();
+        assert_eq!(
+            replay.candidates[..record.candidates.len()],
+            record.candidates[..]
+        );
+    }
+
+    #[test]
     fn the_last_random_search_is_kept_and_its_best_is_the_default_world() {
         let record: serde_json::Value =
             serde_json::from_str(include_str!("../calibration/random-search.json")).unwrap();
