@@ -85,6 +85,30 @@ pub struct WorldParams {
     /// matched against KSim's code (which also undid a move on other probes than KSim's),
     /// kept as an option for comparison. \[default\]
     pub refuse_blocked_slides: bool,
+    /// How far a box sliding along a wall may be lifted off it in one step, along the
+    /// wall's normal, to follow the wall past pixel steps and slopes, mm; a wall that rises
+    /// more steeply than that stops the box. At the default a full-speed push (5 mm a step)
+    /// follows slopes of up to about 22 degrees, and the jutting end of a turned brick stops
+    /// it; more lets the box ride past the juts, at its wall's friction. A multiple of
+    /// [`BOX_LIFT_STEP`], 0 to [`MAX_BOX_LIFT`]. \[default\] 2. Left out of files at the
+    /// default, which keeps their bytes.
+    #[serde(skip_serializing_if = "is_default_box_lift")]
+    pub box_lift: f64,
+}
+
+/// The steps in which a sliding box is lifted off its wall, mm (see
+/// [`WorldParams::box_lift`]). \[default\]
+pub const BOX_LIFT_STEP: f64 = 0.25;
+
+/// The most a sliding box may be lifted off its wall in one step, mm: more than a turned
+/// brick juts at 45 degrees. \[default\]
+pub const MAX_BOX_LIFT: f64 = 20.0;
+
+/// [`WorldParams::box_lift`]'s default, mm. \[default\]
+pub const DEFAULT_BOX_LIFT: f64 = 2.0;
+
+fn is_default_box_lift(lift: &f64) -> bool {
+    *lift == DEFAULT_BOX_LIFT
 }
 
 /// Left wall layout: 18 bricks, 4 of them turned. \[default\]
@@ -117,6 +141,7 @@ impl Default for WorldParams {
             start_gap: 158.0,
             noise: true,
             refuse_blocked_slides: false,
+            box_lift: DEFAULT_BOX_LIFT,
         }
     }
 }
@@ -173,6 +198,7 @@ impl WorldParams {
             ("left_wall.friction", self.left_wall.friction),
             ("right_wall.tilt_deg", self.right_wall.tilt_deg),
             ("right_wall.friction", self.right_wall.friction),
+            ("box_lift", self.box_lift),
         ];
         for (key, v) in finite {
             if !v.is_finite() {
@@ -232,6 +258,14 @@ impl WorldParams {
             if v < 0.0 {
                 return Err(ParamError::new(key, v, "must not be negative"));
             }
+        }
+        let steps = self.box_lift / BOX_LIFT_STEP;
+        if !(0.0..=MAX_BOX_LIFT).contains(&self.box_lift) || steps.fract() != 0.0 {
+            return Err(ParamError::new(
+                "box_lift",
+                self.box_lift,
+                format!("must be a multiple of {BOX_LIFT_STEP} mm from 0 to {MAX_BOX_LIFT}"),
+            ));
         }
         let touching = super::ROBOT_RADIUS + self.box_radius;
         if self.start_gap <= touching {
@@ -369,6 +403,23 @@ mod tests {
             ..WorldParams::default()
         };
         assert_eq!(p.validate().unwrap_err().key, "start_gap");
+
+        for lift in [-0.25, 0.3, 20.25, f64::INFINITY] {
+            let p = WorldParams {
+                box_lift: lift,
+                ..WorldParams::default()
+            };
+            assert_eq!(p.validate().unwrap_err().key, "box_lift", "{lift}");
+        }
+        let p = WorldParams {
+            box_lift: 5.5,
+            ..WorldParams::default()
+        };
+        assert_eq!(p.validate(), Ok(()));
+        // Written only when it is not the default, and read back either way.
+        assert!(p.to_toml().contains("box_lift = 5.5"));
+        assert!(!WorldParams::default().to_toml().contains("box_lift"));
+        assert_eq!(WorldParams::from_toml(&p.to_toml()).unwrap(), p);
 
         assert_eq!(WorldParams::default().validate(), Ok(()));
     }

@@ -8,13 +8,7 @@ use super::rules::Rules;
 use super::world::World;
 use crate::math::{hypot, sin_cos};
 
-/// A box sliding along a wall may be lifted off it, along the wall's normal, by up to
-/// `DEPENETRATION_STEPS` steps of this many mm, to follow the wall past pixel steps and
-/// gentle slopes; a wall that rises more steeply than that (the jutting end of a turned
-/// brick) stops it. \[default\] 8 x 0.25 = 2 mm a step: a 15 degree slope rises 1.3 mm over a
-/// full-speed step of 5 mm.
-const DEPENETRATION_STEP: f64 = 0.25;
-const DEPENETRATION_STEPS: u8 = 8;
+use super::params::BOX_LIFT_STEP;
 
 /// How far the robot may overlap the box after a step, mm. Pushing leaves them exactly
 /// touching; the tolerance only covers the rare fall-back to the robot's old position.
@@ -26,7 +20,8 @@ pub const OVERLAP_TOLERANCE: f64 = 1.0;
 /// enough to touch, and dragged along the robot's motion across that line by the grip
 /// between them (at most `box_grip` times the depth of the push). If that would put it into
 /// a wall, it moves only by the tangential part of the push, reduced by the wall's friction,
-/// lifted off the wall by up to 2 mm where the wall bends; if that too is blocked it stays.
+/// lifted off the wall by up to the world's `box_lift` (2 mm by default) where the wall bends;
+/// if that too is blocked it stays.
 /// Then a robot still overlapping the box is set back along the line of centres to touching
 /// distance, and if that would put the robot into a wall, it keeps its old position (and the
 /// box too, if the two would overlap). The robot's own wall collisions ignore the box.
@@ -107,10 +102,12 @@ fn slide<R: Rules>(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64,
         from.1 + (py - into * ny) * keep,
     );
     // The slide follows the wall as the normal sees it; where the wall bends away from
-    // that (a gentle slope, the pixel steps of a straight face), lift the box off it a little.
-    (0..=DEPENETRATION_STEPS)
+    // that (a gentle slope, the pixel steps of a straight face), lift the box off it a
+    // little, in steps of BOX_LIFT_STEP up to the world's box_lift (a whole number of steps).
+    let steps = (world.params().box_lift / BOX_LIFT_STEP) as u32;
+    (0..=steps)
         .map(|k| {
-            let lift = f64::from(k) * DEPENETRATION_STEP;
+            let lift = f64::from(k) * BOX_LIFT_STEP;
             (moved.0 + lift * nx, moved.1 + lift * ny)
         })
         .find(|&(x, y)| !R::disc_hits_wall(bitmap, x, y, r))
@@ -219,6 +216,32 @@ mod tests {
         );
         assert!(((by - rough.1) - 0.5 * (by - free.1)).abs() < 1e-9);
         assert_eq!(slid(1.0), (bx, by));
+    }
+
+    #[test]
+    fn a_higher_lift_lets_a_box_ride_past_the_jutting_bricks() {
+        // A box 1 mm off the rough right wall's face, pushed straight up along it by a robot
+        // that drives 5 mm a step, for 60 steps.
+        let travel = |lift: f64| {
+            let p = WorldParams {
+                box_lift: lift,
+                ..WorldParams::default()
+            };
+            let w = World::new(&p).unwrap();
+            let r = p.box_radius;
+            let mut the_box = (p.corridor_right - r - 1.0, 600.0);
+            let mut robot = up(the_box.0, the_box.1 + w.touching());
+            for _ in 0..60 {
+                let moved = up(robot.x, robot.y - 5.0);
+                (robot, the_box) = push::<Fast>(&w, robot, the_box, moved);
+            }
+            600.0 - the_box.1
+        };
+        let (stuck, riding) = (travel(2.0), travel(12.0));
+        // At the default the first jut stops it where it stands; lifted up to 12 mm a step it
+        // rides past them all, nearly as far as the robot drives.
+        assert!(stuck < 5.0, "{stuck}");
+        assert!(riding > 250.0, "{riding}");
     }
 
     #[test]
