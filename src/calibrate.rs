@@ -831,12 +831,13 @@ mod tests {
     }
 
     #[test]
-    fn the_last_random_search_is_kept_and_its_best_is_the_default_world() {
+    fn the_last_random_search_is_kept_and_the_cmaes_searchs_best_is_the_default_world() {
+        // The random search of an earlier version: its record, kept whole.
         let record: serde_json::Value =
             serde_json::from_str(include_str!("../calibration/random-search.json")).unwrap();
-        let best = record["best"].as_u64().unwrap() as usize;
-        let world: WorldParams =
-            serde_json::from_value(record["candidates"][best]["world"].clone()).unwrap();
-        assert_eq!(world, WorldParams::default());
+        assert_eq!(record["candidates"].as_array().map(Vec::len), Some(36));
+        let cmaes: Calibration =
+            serde_json::from_str(include_str!("../calibration/cmaes-search.json")).unwrap();
+        assert_eq!(cmaes.best().unwrap().world, WorldParams::default());
     }
 }

@@ -33,11 +33,11 @@ pub struct WallParams {
 
 /// The world's parameters, every one unpublished (\[default\] in SPEC sections 2, 5 and 6).
 ///
-/// The defaults of the seven parameters the calibration searched (the slot offset of robot
-/// and box, start gap, box radius, box grip, both frictions and the bricks' tilt) are its best
-/// candidate against the paper's column A, by the two-stage random search of an earlier
-/// version (`islands calibrate --runs 16 --explore 20 --refine 16 --seed 1`; its record is
-/// `calibration/random-search.json`). The rest are SPEC's reasoned guesses.
+/// The defaults of the parameters the calibration searched (the robot's and the box's slot
+/// offsets, start gap, box radius, box grip, and each wall's tilt, turned bricks and
+/// friction) are its best candidate against the paper's column A (`islands calibrate --runs
+/// 16 --generations 12 --seed 1`, CMA-ES; its record is `calibration/cmaes-search.json`,
+/// candidate 119). The rest are SPEC's reasoned guesses.
 ///
 /// A world file may give any subset of them; the rest keep these defaults. A wall
 /// (`[left_wall]`, `[right_wall]`), if given, gives all three of its keys.
@@ -52,28 +52,30 @@ pub struct WorldParams {
     pub corridor_top: f64,
     /// y of the closed near (lower) end's inner face, mm. \[default\] 940.
     pub corridor_bottom: f64,
-    /// The left wall. \[default\] friction 0.10 (calibrated; SPEC's guess 0.25).
+    /// The left wall. \[default\] calibrated: 3 of its 18 bricks turned by 5.775 degrees (0.21
+    /// of the right wall's tilt), friction 0.1386 (0.99 of the right's; SPEC's guess 0.25).
     pub left_wall: WallParams,
-    /// The right wall, the rougher one \[paper\]: more of its bricks are turned. \[default\]
-    /// friction 0.13 (calibrated; SPEC's guess 0.5).
+    /// The right wall, the rougher one \[paper\]: more of its bricks are turned, and further.
+    /// \[default\] calibrated: 11 of 18 turned by 27.5 degrees, friction 0.14 (SPEC's guess
+    /// 0.5).
     pub right_wall: WallParams,
-    /// Radius of the movable circular box, mm. \[default\] 26 (calibrated; SPEC's guess 20).
+    /// Radius of the movable circular box, mm. \[default\] 25 (calibrated; SPEC's guess 20).
     pub box_radius: f64,
     /// Friction between the robot and the box: a robot pushing the box off-centre drags it
     /// along its own motion by up to this many times the depth of the push (Coulomb's rule,
     /// quasi-static). 0 is SPEC's frictionless contact, where the box is pushed only along
-    /// the line of centres. \[default\] 0.25 (calibrated; SPEC's rule is 0).
+    /// the line of centres. \[default\] 0.15 (calibrated; SPEC's rule is 0).
     pub box_grip: f64,
     /// Lateral distance of the robot's left and right slots from the corridor's centre line,
-    /// mm. \[default\] 24 (calibrated, the same for robot and box; SPEC's guess 70).
+    /// mm. \[default\] 17 (calibrated: 0.19 of the widest that fits; SPEC's guess 70).
     pub robot_slot_offset: f64,
     /// Lateral distance of the box's left and right slots from the centre line, mm.
-    /// \[default\] 24, the robot's (calibrated; SPEC's guess 70).
+    /// \[default\] 26.5 (calibrated: 0.28 of the widest that fits; SPEC's guess 70).
     pub box_slot_offset: f64,
     /// y of the robot's centre at the start, mm (it faces up the corridor). \[default\] 850.
     pub robot_start_y: f64,
-    /// How far the box's centre starts ahead of the robot's, mm. \[default\] 158 (calibrated;
-    /// SPEC's guess 130), so the box starts at y = 692.
+    /// How far the box's centre starts ahead of the robot's, mm. \[default\] 151 (calibrated;
+    /// SPEC's guess 130), so the box starts at y = 699.
     pub start_gap: f64,
     /// The simulator's sensor and motor noise \[ksim\]. On by default; off only for tests and
     /// for drawings that must be exactly repeatable.
@@ -111,10 +113,10 @@ fn is_default_box_lift(lift: &f64) -> bool {
     *lift == DEFAULT_BOX_LIFT
 }
 
-/// Left wall layout: 18 bricks, 4 of them turned. \[default\]
-const LEFT_PATTERN: &str = "..+...-....+...-..";
-/// Right wall layout: 18 bricks, 9 of them turned. \[default\]
-const RIGHT_PATTERN: &str = "+.-.+.-.+.-.+.-.+.";
+/// Left wall layout: 18 bricks, 3 of them turned ([`rough_pattern`]`(3, 18)`). \[default\]
+const LEFT_PATTERN: &str = ".....+.....-.....+";
+/// Right wall layout: 18 bricks, 11 of them turned ([`rough_pattern`]`(11, 18)`). \[default\]
+const RIGHT_PATTERN: &str = ".+.-+.-.+-.+.-+.-+";
 
 impl Default for WorldParams {
     fn default() -> Self {
@@ -123,22 +125,24 @@ impl Default for WorldParams {
             corridor_right: 620.0,
             corridor_top: 60.0,
             corridor_bottom: 940.0,
+            // The calibration's values as it computed them: the left wall's tilt and friction
+            // are shares of the right wall's (0.21 x 27.5 and 0.99 x 0.14).
             left_wall: WallParams {
-                tilt_deg: 24.0,
+                tilt_deg: 5.7749999999999995,
                 pattern: LEFT_PATTERN.to_owned(),
-                friction: 0.10,
+                friction: 0.1386,
             },
             right_wall: WallParams {
-                tilt_deg: 24.0,
+                tilt_deg: 27.5,
                 pattern: RIGHT_PATTERN.to_owned(),
-                friction: 0.13,
+                friction: 0.14,
             },
-            box_radius: 26.0,
-            box_grip: 0.25,
-            robot_slot_offset: 24.0,
-            box_slot_offset: 24.0,
+            box_radius: 25.0,
+            box_grip: 0.15,
+            robot_slot_offset: 17.0,
+            box_slot_offset: 26.5,
             robot_start_y: 850.0,
-            start_gap: 158.0,
+            start_gap: 151.0,
             noise: true,
             refuse_blocked_slides: false,
             box_lift: DEFAULT_BOX_LIFT,

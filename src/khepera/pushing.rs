@@ -223,8 +223,15 @@ mod tests {
         // A box 1 mm off the rough right wall's face, pushed straight up along it by a robot
         // that drives 5 mm a step, for 60 steps.
         let travel = |lift: f64| {
+            // Every other brick of the right wall turned by 24 degrees.
             let p = WorldParams {
                 box_lift: lift,
+                box_radius: 26.0,
+                right_wall: crate::khepera::WallParams {
+                    tilt_deg: 24.0,
+                    pattern: "+.-.".to_owned(),
+                    friction: 0.13,
+                },
                 ..WorldParams::default()
             };
             let w = World::new(&p).unwrap();

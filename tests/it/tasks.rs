@@ -136,7 +136,7 @@ fn a_tasks_keys_are_checked_by_name() {
     assert!(refused("task = \"my task\"\ninstances = 3").contains("task = \"my task\": must be"));
     assert!(refused("task = \"mine\"\ninstances = 0").contains("instances = 0"));
     let with_world =
-        on_task("task = \"mine\"\ninstances = 3", 3) + "\n[world]\nbox_radius = 25.0\n";
+        on_task("task = \"mine\"\ninstances = 3", 3) + "\n[world]\nbox_radius = 22.0\n";
     let world = Experiment::parse("t.toml", &with_world)
         .unwrap_err()
         .to_string();
