@@ -156,8 +156,9 @@ def test_ctrl_c_stops_a_long_call(tmp_path):
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            # No target, so that nothing but Ctrl-C can end it within the second.
-            islands.evolve(tmp_path / "x.json", births=10**7, target=float("inf"))
+            # A target far beyond any fitness, so that nothing but Ctrl-C can end it within
+            # the second.
+            islands.evolve(tmp_path / "x.json", births=10**7, target=1e9)
     finally:
         timer.cancel()
     assert not (tmp_path / "x.json").exists()
