@@ -152,13 +152,17 @@ def test_bad_input_raises_with_the_command_lines_message(tmp_path):
 
 
 def test_ctrl_c_stops_a_long_call(tmp_path):
+    # Python's own Ctrl-C handler, even where the shell started this process with SIGINT
+    # ignored (a background job of a script does).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT))
     timer.start()
     try:
         with pytest.raises(KeyboardInterrupt):
-            # A target far beyond any fitness, so that nothing but Ctrl-C can end it within
-            # the second.
-            islands.evolve(tmp_path / "x.json", births=10**7, target=1e9)
+            # A target far beyond any fitness, so that nothing but Ctrl-C ends it within the
+            # second; some 15 seconds of births, so that a Ctrl-C missed fails the test.
+            islands.evolve(tmp_path / "x.json", births=20_000, target=1e9)
     finally:
         timer.cancel()
+        signal.signal(signal.SIGINT, previous)
     assert not (tmp_path / "x.json").exists()
