@@ -88,10 +88,10 @@ pub const SPACE: [Dimension; 11] = [
     dim("left_wall.friction_share", 0.0, 1.0, 0.01),
 ];
 
-/// Where the search starts: the best world of the last search (the two-stage random search
-/// over seven parameters, `calibration/random-search.json`, candidate 32, objective 2.80),
-/// in these coordinates: its 24 mm slots are 0.27 and 0.26 of the widest that fit (89.75
-/// and 93.75 mm), 9 of the right wall's 18 bricks are turned and 4 of the left's, its left
+/// Where the search starts: about the best world of the last search (the two-stage random
+/// search over seven parameters, `calibration/random-search.json`, candidate 32, objective
+/// 2.80), in these coordinates: its 24 mm slots are about 0.27 and 0.26 of the widest that
+/// fit (89.75 and 93.75 mm in its world), 9 of the right wall's 18 bricks are turned and 4 of the left's, its left
 /// friction is 0.77 of the right's. It was fitted to column A alone, as this search is; it
 /// started from SPEC's guesses (slots 70 mm, gap 130, radius 20, tilt 15, frictions 0.25
 /// and 0.5, no grip). \[default\]
@@ -319,7 +319,7 @@ fn search<E>(
         let index = record.candidates.len() as u32;
         let coordinates: Vec<f64> = x.iter().copied().collect();
         let candidate = match previous.get(index as usize) {
-            Some(old) if old.coordinates == coordinates => Ok(old.clone()),
+            Some(old) if same_point(&old.coordinates, &coordinates) => Ok(old.clone()),
             Some(_) => Err(mismatch(index)),
             None => score(
                 index,
@@ -365,6 +365,18 @@ fn search<E>(
     }
     record.plan.generations = generations;
     Ok((record, stopped))
+}
+
+/// Whether a recorded point is the one CMA-ES samples now: equal to within a part in 10^9
+/// of the coordinates' size. CMA-ES's own arithmetic (the `cmaes` crate, over `nalgebra` and
+/// the platform's `exp`, `ln` and `sqrt`) may differ in the last bits on another platform;
+/// the replay then goes on from the recorded point, which is what the record's runs used.
+fn same_point(recorded: &[f64], sampled: &[f64]) -> bool {
+    recorded.len() == sampled.len()
+        && recorded
+            .iter()
+            .zip(sampled)
+            .all(|(a, b)| (a - b).abs() <= 1e-9 * a.abs().max(1.0))
 }
 
 /// CMA-ES's default population for the dimension of [`SPACE`], 4 + floor(3 ln 11), stated
@@ -695,7 +707,7 @@ mod tests {
                 turned(&w.left_wall.pattern) <= turned(&w.right_wall.pattern),
                 "{p:?}"
             );
-            // A full slot is as wide as fits: a quarter mm more does not.
+            // A full slot is as wide as fits: half a mm more does not.
             if p[1] == 1.0 {
                 let wider = WorldParams {
                     box_slot_offset: w.box_slot_offset + 2.0 * SLOT_STEP,
@@ -775,8 +787,16 @@ mod tests {
         // A shorter plan replays a longer record whole; a foreign record is refused.
         let replayed = search(&plan(2), &whole.candidates, bowl, |_| Ok(()), mismatch);
         assert_eq!(replayed.unwrap().0, whole);
+        // A record from another platform, its points off in the last bits, replays; one of
+        // another search does not.
+        let mut nearly = whole.candidates.clone();
+        nearly[3].coordinates[0] += 1e-13;
+        let replayed = search(&plan(6), &nearly, bowl, |_| Ok(()), mismatch)
+            .unwrap()
+            .0;
+        assert_eq!(replayed.candidates[3], nearly[3]);
         let mut foreign = whole.candidates.clone();
-        foreign[3].coordinates[0] += 1e-9;
+        foreign[3].coordinates[0] += 1e-6;
         let refused = search(&plan(6), &foreign, bowl, |_| Ok(()), mismatch);
         assert_eq!(refused.unwrap_err(), "mismatch at 3");
     }

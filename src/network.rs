@@ -65,8 +65,8 @@ pub const MOTOR_MAX: i32 = 10;
 /// Hidden nodes of the paper's network. \[paper\]
 pub const DEFAULT_HIDDEN: usize = 4;
 
-/// A sane upper bound on hidden nodes: the paper used 4; 32 keeps genomes small (1,569 genes)
-/// and lets a step keep its scratch on the stack. \[default\]
+/// A sane upper bound on hidden nodes: the paper used 4; 32 keeps genomes small (1,537 genes,
+/// 2,593 split) and lets a step keep its scratch on the stack. \[default\]
 pub const MAX_HIDDEN: usize = 32;
 
 /// Bound on a hidden value's magnitude (see the module docs). Far beyond anything a controller
@@ -966,7 +966,8 @@ fn mirrored(genome: &Genome) -> Box<dyn Copies> {
 }
 
 /// The two-wheel controller \[paper\]: one genome; the left motor is the network fed the
-/// sensors as they are, the right motor the same network fed the mirrored sensors. Each copy
+/// sensors as they are, the right motor the same network fed the mirrored sensors (with split
+/// hidden nodes, each side's nodes and output also take the other side's nodes). Each copy
 /// keeps its own recurrent state, zero at construction and after [`MirroredController::reset`].
 #[derive(Debug)]
 pub struct MirroredController {

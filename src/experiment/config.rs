@@ -53,8 +53,10 @@ struct ExperimentFile {
     champion: Option<Champion>,
     ea: EaParams,
     network: Topology,
-    #[serde(default)]
-    world: WorldParams,
+    /// The box-pushing task's world: partial as written, whole once validated (so that the
+    /// copy beside the results states every number); absent for any other task.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    world: Option<WorldParams>,
     arms: BTreeMap<String, Arm>,
 }
 
@@ -144,7 +146,7 @@ fn task_instances(file: &ExperimentFile) -> Result<usize, ParamError> {
         )),
         _ => None,
     };
-    if task != BOX_PUSHING && file.world != WorldParams::default() {
+    if task != BOX_PUSHING && file.world.is_some() {
         return Err(ParamError::new(
             "world",
             format!("(for task {task:?})"),
@@ -220,7 +222,7 @@ impl Experiment {
             .expect("the committed table1.toml is valid (a test checks it)")
     }
 
-    fn validated(origin: &str, file: ExperimentFile) -> Result<Self, ExperimentError> {
+    fn validated(origin: &str, mut file: ExperimentFile) -> Result<Self, ExperimentError> {
         let invalid = |error: ParamError| ExperimentError::Invalid {
             file: origin.to_owned(),
             error,
@@ -232,8 +234,12 @@ impl Experiment {
             champion: file.champion,
         };
         setup.validate().map_err(invalid)?;
-        let world = World::new(&file.world).map_err(|e| invalid(e.under("world.")))?;
         let instances = task_instances(&file).map_err(invalid)?;
+        if file.task == BOX_PUSHING {
+            file.world.get_or_insert_with(WorldParams::default);
+        }
+        let params = file.world.clone().unwrap_or_default();
+        let world = World::new(&params).map_err(|e| invalid(e.under("world.")))?;
         if file.arms.is_empty() {
             return Err(invalid(ParamError::new(
                 "arms",
@@ -296,7 +302,7 @@ impl Experiment {
     /// The same experiment in another world, validated.
     pub fn with_world(self, world: WorldParams) -> Result<Self, ExperimentError> {
         let mut file = self.file;
-        file.world = world;
+        file.world = Some(world);
         Experiment::validated(&self.origin, file)
     }
 
@@ -311,7 +317,7 @@ impl Experiment {
 
     /// The world's parameters as the experiment states them.
     pub fn world_params(&self) -> &WorldParams {
-        &self.file.world
+        self.world.params()
     }
 
     /// The same experiment with another seed.
@@ -742,9 +748,9 @@ mod tests {
 
     #[test]
     fn a_partial_world_keeps_the_world_defaults() {
-        let e = Experiment::parse("t.toml", &format!("{TABLE1}\n[world]\nbox_radius = 25.0\n"))
+        let e = Experiment::parse("t.toml", &format!("{TABLE1}\n[world]\nbox_radius = 22.0\n"))
             .unwrap();
-        assert_eq!(e.world().params().box_radius, 25.0);
+        assert_eq!(e.world().params().box_radius, 22.0);
         assert_eq!(
             e.world().params().box_slot_offset,
             WorldParams::default().box_slot_offset

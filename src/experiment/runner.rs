@@ -217,13 +217,24 @@ pub fn run_on(
 
 /// [`run`] of an experiment on a task of one's own (the experiment file names it, with its
 /// number of instances): the same directory, records, resumption and report as a built-in
-/// task's, on this process's threads.
+/// task's, on this process's threads. An experiment of a built-in task is refused: its
+/// directory and report would name a task that did not run.
 pub fn run_task(
     experiment: &Experiment,
     task: &dyn Task,
     dir: &Path,
     progress: &(dyn Fn(&ExperimentProgress) + Sync),
 ) -> Result<ExperimentSummary, ExperimentError> {
+    if matches!(experiment.task(), BOX_PUSHING | SYNTHETIC) {
+        return Err(ExperimentError::Invalid {
+            file: experiment.origin().to_owned(),
+            error: ParamError::new(
+                "task",
+                format!("{:?}", experiment.task()),
+                "is a built-in task: run it with experiment::run",
+            ),
+        });
+    }
     run_task_on(experiment, task, dir, progress, &Local)
 }
 

@@ -17,12 +17,13 @@ pub const BRICK_LENGTH: f64 = 50.0;
 pub struct WallParams {
     /// How far a rough brick is turned out of line, in degrees. \[default\] KSim's world editor
     /// turns bricks in 15 degree steps; SPEC's guess was 15 (a 20 x 50 mm brick then juts
-    /// about 6 mm into the corridor), the calibration chose 24 (about 9 mm).
+    /// about 6 mm into the corridor); the calibration chose 27.5 for the right wall (about
+    /// 10 mm) and 5.8 for the left.
     pub tilt_deg: f64,
     /// The wall's bricks from the top end of the corridor down, one character each: `.` a
     /// straight brick, `+` turned counter-clockwise (on screen) by `tilt_deg`, `-` clockwise.
     /// A pattern shorter than the wall repeats. \[default\] a fixed layout, never re-drawn per
-    /// trial, with about one rough brick in four on the left wall and one in two on the right
+    /// trial: the calibration turned 3 of the left wall's 18 bricks and 11 of the right's
     /// ("the walls, especially the right one, are rough" \[paper\]).
     pub pattern: String,
     /// The share of a tangential push that this wall's friction takes away when the box is
@@ -92,7 +93,7 @@ pub struct WorldParams {
     /// more steeply than that stops the box. At the default a full-speed push (5 mm a step)
     /// follows slopes of up to about 22 degrees, and the jutting end of a turned brick stops
     /// it; more lets the box ride past the juts, at its wall's friction. A multiple of
-    /// [`BOX_LIFT_STEP`], 0 to [`MAX_BOX_LIFT`]. \[default\] 2. Left out of files at the
+    /// 0.25 mm, 0 to 20. \[default\] 2. Left out of files at the
     /// default, which keeps their bytes.
     #[serde(skip_serializing_if = "is_default_box_lift")]
     pub box_lift: f64,

@@ -64,7 +64,8 @@ pub fn figures(dir: &Path, results: &Results) -> Result<Vec<(&'static str, Strin
     let svg = fitness_svg(
         "Best fitness against births, every run",
         &panels,
-        Some(PAPER_TARGET_FITNESS),
+        // The paper's target, on the paper's task only.
+        super::table::is_papers(results).then_some(PAPER_TARGET_FITNESS),
     );
     made.push((FITNESS, svg));
     if arms.len() >= 2 {

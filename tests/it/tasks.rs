@@ -35,6 +35,8 @@ fn the_synthetic_task_runs_by_name_and_its_report_draws_no_corridor() {
     // The copy beside the results names the task, and reads back as the same experiment.
     let copy = std::fs::read_to_string(dir.path().join("experiment.toml")).unwrap();
     assert!(copy.contains("task = \"synthetic\""), "{copy}");
+    // It has no world, so it reads back whatever the default world becomes.
+    assert!(!copy.contains("[world"), "{copy}");
     let report = write_report(dir.path()).unwrap();
     let md = &report.markdown;
     assert!(
@@ -116,6 +118,14 @@ fn a_task_of_ones_own_runs_through_run_task_and_is_refused_elsewhere() {
         "reach.toml: instances = 4: but the task given has 3"
     );
     assert_eq!(std::fs::read_dir(empty.path()).unwrap().count(), 0);
+    // The paper's experiment is not run on another task, even one of nine instances.
+    let table1 = Experiment::table1();
+    let err = experiment::run_task(&table1, &Reach, empty.path(), &quiet).unwrap_err();
+    assert!(
+        err.to_string()
+            .contains("task = \"box-pushing\": is a built-in task"),
+        "{err}"
+    );
 }
 
 #[test]
