@@ -91,8 +91,8 @@ pub const SPACE: [Dimension; 11] = [
 /// Where the search starts: about the best world of the last search (the two-stage random
 /// search over seven parameters, `calibration/random-search.json`, candidate 32, objective
 /// 2.80), in these coordinates: its 24 mm slots are about 0.27 and 0.26 of the widest that
-/// fit (89.75 and 93.75 mm in its world), 9 of the right wall's 18 bricks are turned and 4 of the left's, its left
-/// friction is 0.77 of the right's. It was fitted to column A alone, as this search is; it
+/// fit (89.75 and 93.75 mm in its world), 9 of the right wall's 18 bricks are turned and 4 of
+/// the left's, its left friction is 0.77 of the right's. It was fitted to column A alone, as this search is; it
 /// started from SPEC's guesses (slots 70 mm, gap 130, radius 20, tilt 15, frictions 0.25
 /// and 0.5, no grip). \[default\]
 pub const START: [f64; SPACE.len()] = [
@@ -222,7 +222,12 @@ fn widest_slot(w: &WorldParams, set: fn(&mut WorldParams, f64)) -> f64 {
         let mid = 0.5 * (lo + hi);
         if fits(mid) { lo = mid } else { hi = mid }
     }
-    (lo / SLOT_STEP).floor() * SLOT_STEP
+    slot_floor(lo)
+}
+
+/// `offset` rounded down to a multiple of [`SLOT_STEP`].
+fn slot_floor(offset: f64) -> f64 {
+    (offset / SLOT_STEP).floor() * SLOT_STEP
 }
 
 /// The default world with the searched parameters set to `point` (in the order of
@@ -260,8 +265,8 @@ pub fn world_at(point: &[f64]) -> Result<WorldParams, ParamError> {
     w.left_wall.friction = friction_l * friction;
     let robot_widest = widest_slot(&w, |w, v| w.robot_slot_offset = v);
     let box_widest = widest_slot(&w, |w, v| w.box_slot_offset = v);
-    w.robot_slot_offset = (robot * robot_widest / SLOT_STEP).floor() * SLOT_STEP;
-    w.box_slot_offset = (boxed * box_widest / SLOT_STEP).floor() * SLOT_STEP;
+    w.robot_slot_offset = slot_floor(robot * robot_widest);
+    w.box_slot_offset = slot_floor(boxed * box_widest);
     World::new(&w)?;
     Ok(w)
 }

@@ -25,7 +25,9 @@
 //! ends every rank (a panic would otherwise leave the others waiting). A rank that dies ends the job through the launcher. Files are
 //! written atomically by rank 0 alone, so nothing is left half-written, and a rerun resumes.
 
-use super::runner::{Done, Job, RunFiles, Streaming, Workers, builtin_task, compute_run};
+use super::runner::{
+    Done, Job, RunFiles, Streaming, Workers, builtin_task, compute_run, require_builtin,
+};
 use super::{Experiment, ExperimentError};
 use crate::evolve::Task;
 use mpi::point_to_point::MatchedReceiveVec;
@@ -320,7 +322,7 @@ impl Workers for Cluster {
         _streaming: &Streaming,
         done: &Done,
     ) -> Result<(), ExperimentError> {
-        builtin_task(experiment)?;
+        require_builtin(experiment)?;
         let mut pool = self.pool.lock().unwrap_or_else(|e| e.into_inner());
         self.greet(&mut pool);
         pool.experiments += 1;

@@ -135,17 +135,22 @@ fn arm_ea(ea: &EaParams, changes: &toml::Table) -> Result<EaParams, ParamError> 
     Ok(ea)
 }
 
-/// The number of instances of the file's task: a built-in task's own, or the file's
-/// `instances` for a task of one's own. Only the box-pushing task has a world.
-fn task_instances(file: &ExperimentFile) -> Result<usize, ParamError> {
-    let task = file.task.as_str();
-    let builtin = match task {
+/// The instances of a built-in task, by name; `None` for a task of one's own.
+pub(crate) fn builtin_instances(task: &str) -> Option<usize> {
+    match task {
         BOX_PUSHING => Some(StartPosition::COUNT),
         SYNTHETIC => Some(crate::evolve::Task::instances(
             &crate::evolve::synthetic::Synthetic,
         )),
         _ => None,
-    };
+    }
+}
+
+/// The number of instances of the file's task: a built-in task's own, or the file's
+/// `instances` for a task of one's own. Only the box-pushing task has a world.
+fn task_instances(file: &ExperimentFile) -> Result<usize, ParamError> {
+    let task = file.task.as_str();
+    let builtin = builtin_instances(task);
     if task != BOX_PUSHING && file.world.is_some() {
         return Err(ParamError::new(
             "world",

@@ -70,7 +70,8 @@ pub struct RunRecord {
     pub files: Companions,
 }
 
-/// The digests (`fnv1a64:` and 16 hexadecimal digits) of a run's companion files, its history and its controller.
+/// The digests (`fnv1a64:` and 16 hexadecimal digits) of a run's companion files, its
+/// history and its controller.
 #[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Companions {

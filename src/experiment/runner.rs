@@ -1,6 +1,6 @@
 //! Every run of an experiment, in parallel, into a results directory; and reading them back.
 
-use super::config::{BOX_PUSHING, SYNTHETIC};
+use super::config::{BOX_PUSHING, SYNTHETIC, builtin_instances};
 use super::record::{self, Companions, RunId, RunRecord, digest};
 use super::{Arm, Experiment, ExperimentError};
 use crate::evolve::Task;
@@ -225,7 +225,7 @@ pub fn run_task(
     dir: &Path,
     progress: &(dyn Fn(&ExperimentProgress) + Sync),
 ) -> Result<ExperimentSummary, ExperimentError> {
-    if matches!(experiment.task(), BOX_PUSHING | SYNTHETIC) {
+    if builtin_instances(experiment.task()).is_some() {
         return Err(ExperimentError::Invalid {
             file: experiment.origin().to_owned(),
             error: ParamError::new(
@@ -243,14 +243,23 @@ pub fn run_task(
 pub fn builtin_task(
     experiment: &Experiment,
 ) -> Result<Box<dyn Task + Send + Sync>, ExperimentError> {
-    match experiment.task() {
-        BOX_PUSHING => Ok(Box::new(BoxPushing::new(experiment.world().clone()))),
-        SYNTHETIC => Ok(Box::new(Synthetic)),
-        name => Err(ExperimentError::Invalid {
+    require_builtin(experiment)?;
+    Ok(match experiment.task() {
+        BOX_PUSHING => Box::new(BoxPushing::new(experiment.world().clone())),
+        SYNTHETIC => Box::new(Synthetic),
+        name => unreachable!("{name}: require_builtin admits the built-in tasks only"),
+    })
+}
+
+/// An error unless the experiment's task is a built-in one, without building it.
+pub(crate) fn require_builtin(experiment: &Experiment) -> Result<(), ExperimentError> {
+    match builtin_instances(experiment.task()) {
+        Some(_) => Ok(()),
+        None => Err(ExperimentError::Invalid {
             file: experiment.origin().to_owned(),
             error: ParamError::new(
                 "task",
-                format!("{name:?}"),
+                format!("{:?}", experiment.task()),
                 "is a task of your own: run it from your program, with experiment::run_task",
             ),
         }),
