@@ -2,8 +2,8 @@
 //! these, so that they give the same answers, and refuse the same input with the same
 //! messages. Progress is reported to a callback; nothing here prints.
 
-use crate::controller::{ControllerFile, ControllerFileError, Origin, PositionFitness};
-use crate::evolve::{EaParams, Population};
+use crate::controller::{ControllerFile, ControllerFileError, Origin};
+use crate::evolve::{EaParams, InstanceFitness, Population};
 use crate::experiment::{self, Experiment, ExperimentError, Workers};
 use crate::files::{FileError, read_text, toml_problem};
 use crate::khepera::{Constant, Controller, Motors, SENSORS, StartPosition, World, WorldParams};
@@ -275,13 +275,7 @@ pub struct Evolved {
     pub births: u64,
     pub episodes: u64,
     pub overall: f64,
-    pub per_position: Vec<PositionScore>,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
-pub struct PositionScore {
-    pub position: usize,
-    pub fitness: f64,
+    pub per_instance: Vec<InstanceFitness>,
 }
 
 /// Evolves a population in `world` on the current rayon pool and saves its best controller
@@ -326,22 +320,14 @@ pub fn evolve(
         progress(p.births(), p.best().fitness());
     });
     let best = population.best();
-    let per_position: Vec<PositionFitness> = best
-        .evaluation()
-        .per_instance()
-        .map(|f| PositionFitness {
-            position: f.instance,
-            fitness: f.mean,
-            trials: f.trials,
-        })
-        .collect();
+    let per_instance: Vec<InstanceFitness> = best.evaluation().per_instance().collect();
     let origin = Origin {
         source: "evolve".to_owned(),
         seed: o.seed,
         positions,
         births: population.births(),
         fitness: best.fitness(),
-        per_position: per_position.clone(),
+        per_instance: per_instance.clone(),
     };
     ControllerFile::new(origin, best.genome().clone())
         .save(out)
@@ -350,13 +336,7 @@ pub fn evolve(
         births: population.births(),
         episodes: population.episodes(),
         overall: best.fitness(),
-        per_position: per_position
-            .iter()
-            .map(|p| PositionScore {
-                position: p.position,
-                fitness: p.fitness,
-            })
-            .collect(),
+        per_instance,
     })
 }
 

@@ -1,5 +1,6 @@
 //! Controller files: a genome saved as JSON with its topology and where it came from.
 
+use crate::evolve::InstanceFitness;
 use crate::files::{FileError, read_text, write_atomic};
 use crate::network::Genome;
 use serde::{Deserialize, Serialize};
@@ -7,8 +8,11 @@ use std::path::Path;
 
 /// The `format` field of every controller file.
 pub const FORMAT: &str = "islands-controller";
-/// The version of the file format this build writes and reads.
-pub const VERSION: u32 = 1;
+/// The version of the file format this build writes. (2: a position's fitness is an
+/// [`InstanceFitness`], under `per_instance`.)
+pub const VERSION: u32 = 2;
+/// The versions this build reads: version 1's names are read as version 2's.
+pub const READS: std::ops::RangeInclusive<u32> = 1..=VERSION;
 
 /// A saved controller.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -16,7 +20,7 @@ pub const VERSION: u32 = 1;
 pub struct ControllerFile {
     /// Always [`FORMAT`].
     pub format: String,
-    /// Always [`VERSION`].
+    /// [`VERSION`] when written; any of [`READS`] when read.
     pub version: u32,
     /// Where the controller came from.
     pub origin: Origin,
@@ -38,17 +42,9 @@ pub struct Origin {
     pub births: u64,
     /// Its fitness over those positions, a mean over its trials.
     pub fitness: f64,
-    /// Its fitness on each position: (position, mean, trials).
-    pub per_position: Vec<PositionFitness>,
-}
-
-/// A controller's fitness on one starting position.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct PositionFitness {
-    pub position: usize,
-    pub fitness: f64,
-    pub trials: u32,
+    /// Its fitness on each position (`per_position` before version 2).
+    #[serde(alias = "per_position")]
+    pub per_instance: Vec<InstanceFitness>,
 }
 
 /// A controller file that cannot be read.
@@ -84,10 +80,12 @@ impl ControllerFile {
                 file.format
             )));
         }
-        if file.version != VERSION {
+        if !READS.contains(&file.version) {
             return Err(malformed(format!(
-                "version = {}: this build reads version {VERSION}",
-                file.version
+                "version = {}: this build reads versions {} to {}",
+                file.version,
+                READS.start(),
+                READS.end()
             )));
         }
         Ok(file)
@@ -129,8 +127,8 @@ mod tests {
             positions: vec![5],
             births: 12,
             fitness: 251.5,
-            per_position: vec![PositionFitness {
-                position: 5,
+            per_instance: vec![InstanceFitness {
+                instance: 5,
                 fitness: 251.5,
                 trials: 10,
             }],
@@ -148,6 +146,25 @@ mod tests {
     }
 
     #[test]
+    fn a_version_1_file_reads_as_the_same_controller() {
+        // Version 1 named a position's fitness `per_position`, with `position` fields.
+        let current = sample().to_json();
+        assert!(current.contains("\"per_instance\"") && current.contains("\"instance\": 5"));
+        let old = current
+            .replace("\"version\": 2", "\"version\": 1")
+            .replace("\"per_instance\"", "\"per_position\"")
+            .replace("\"instance\": 5", "\"position\": 5");
+        let read = ControllerFile::parse(Path::new("old.json"), &old).unwrap();
+        assert_eq!(read.version, 1);
+        assert_eq!(read.origin, sample().origin);
+        assert_eq!(read.genome, sample().genome);
+        // The bench's evolved controller is a version 1 file.
+        let bench = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/fixtures/evolved.json");
+        let file = ControllerFile::load(Path::new(bench)).unwrap();
+        assert_eq!((file.version, file.origin.per_instance.len()), (1, 9));
+    }
+
+    #[test]
     fn malformed_or_mismatched_files_are_refused_by_name() {
         let p = Path::new("c.json");
         let good = sample().to_json();
@@ -155,11 +172,15 @@ mod tests {
             (good[..good.len() / 2].to_owned(), "EOF"),
             (good.replace("islands-controller", "something"), "format"),
             (
-                good.replace("\"version\": 1", "\"version\": 9"),
+                good.replace("\"version\": 2", "\"version\": 9"),
                 "version = 9",
             ),
             (good.replace("\"hidden\": 4", "\"hidden\": 3"), "genes"),
             (good.replace("\"seed\"", "\"sed\""), "unknown field"),
+            (
+                good.replace("\"version\": 2", "\"version\": 0"),
+                "version = 0",
+            ),
         ];
         for (text, want) in cases {
             let e = ControllerFile::parse(p, &text).unwrap_err().to_string();

@@ -1171,7 +1171,7 @@ fn probe<T: Task + ?Sized>(task: &T, setup: &Setup, a: &Adaptive, seed: Seed) ->
                 .map(|e| {
                     e.per_instance()
                         .nth(k)
-                        .map_or(f64::NEG_INFINITY, |f| f.mean)
+                        .map_or(f64::NEG_INFINITY, |f| f.fitness)
                 })
                 .collect();
             on.sort_by(|x, y| y.total_cmp(x));

@@ -98,7 +98,8 @@ def evolve(
 ) -> dict:
     """Evolve a controller on starting positions with the paper's algorithm (its defaults are
     the paper's), save the best to ``out`` (a controller file) and return what
-    ``islands evolve`` prints: ``births``, ``episodes``, ``overall`` and ``per_position``."""
+    ``islands evolve`` prints: ``births``, ``episodes``, ``overall`` and ``per_instance`` (for
+    each position: ``instance``, ``fitness`` and ``trials``)."""
     return json.loads(
         _islands.evolve_json(
             _path(out),

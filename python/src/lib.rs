@@ -238,11 +238,11 @@ fn results(py: Python<'_>, dir: PathBuf) -> PyResult<Vec<Row>> {
     let mut rows = Vec::new();
     for arm in &results.arms {
         for r in &arm.records {
-            for p in &r.final_per_position {
+            for p in &r.final_per_instance {
                 rows.push((
                     arm.name.clone(),
                     r.run,
-                    p.position,
+                    p.instance,
                     p.fitness,
                     p.trials,
                     r.protocol.name().to_owned(),

@@ -87,7 +87,7 @@ def test_an_episode_is_the_trial_simulate_runs(position):
 
 def test_an_evolved_controller_drives_the_environment(evolved):
     path, report = evolved
-    assert report["births"] == 30 and len(report["per_position"]) == 9
+    assert report["births"] == 30 and len(report["per_instance"]) == 9
     controller = islands.Controller.load(path)
     env = islands.BoxPushingEnv(position=6)
 

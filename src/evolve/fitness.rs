@@ -26,14 +26,20 @@ pub struct Evaluation {
     trials: Vec<Trials>,
 }
 
-/// One instance's share of an [`Evaluation`], for reports.
+/// One instance's share of an [`Evaluation`]: what records, controller files and reports
+/// say of an individual's fitness on one instance (a starting position, for box pushing).
+///
+/// Files before record version 4 and controller file version 2 named the fields otherwise
+/// (`position` and, in MAP-Elites' elites, `mean`); those names are read as these.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct InstanceFitness {
+    #[serde(alias = "position")]
     pub instance: usize,
-    pub trials: u32,
     /// Mean fitness over the trials.
-    pub mean: f64,
+    #[serde(alias = "mean")]
+    pub fitness: f64,
+    pub trials: u32,
 }
 
 impl Evaluation {
@@ -74,8 +80,8 @@ impl Evaluation {
     pub fn per_instance(&self) -> impl ExactSizeIterator<Item = InstanceFitness> + '_ {
         self.trials.iter().map(|t| InstanceFitness {
             instance: t.instance,
+            fitness: t.sum / f64::from(t.count),
             trials: t.count,
-            mean: t.sum / f64::from(t.count),
         })
     }
 
@@ -212,11 +218,11 @@ mod tests {
         let per: Vec<InstanceFitness> = e.per_instance().collect();
         assert_eq!(per.len(), 2);
         assert_eq!(
-            (per[0].instance, per[0].trials, per[0].mean),
+            (per[0].instance, per[0].trials, per[0].fitness),
             (0, 4, mean(0))
         );
         assert_eq!(
-            (per[1].instance, per[1].trials, per[1].mean),
+            (per[1].instance, per[1].trials, per[1].fitness),
             (2, 4, mean(2))
         );
         assert_eq!(e.fitness(), (mean(0) + mean(2)) / 2.0);

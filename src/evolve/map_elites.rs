@@ -175,7 +175,7 @@ impl<'a, T: Task + ?Sized> Archive<'a, T> {
     /// to each instance's elite would score, not one controller's fitness.
     pub fn mean_elite_fitness(&self) -> f64 {
         let elites = self.elites();
-        elites.iter().map(|f| f.mean).sum::<f64>() / elites.len().max(1) as f64
+        elites.iter().map(|f| f.fitness).sum::<f64>() / elites.len().max(1) as f64
     }
 
     pub fn instances(&self) -> &[usize] {
@@ -232,7 +232,10 @@ mod tests {
             let now = a.elites();
             for (p, n) in previous.iter().zip(&now) {
                 assert_eq!(p.instance, n.instance);
-                assert!(n.mean >= p.mean, "an elite was replaced by a worse one");
+                assert!(
+                    n.fitness >= p.fitness,
+                    "an elite was replaced by a worse one"
+                );
             }
             improved += usize::from(now != previous);
             assert_eq!(a.improvements() - before, u64::from(now != previous));

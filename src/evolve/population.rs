@@ -816,7 +816,7 @@ mod tests {
             (0..p.members.len())
                 .max_by(|&a, &b| {
                     let on = |m: usize| p.members[m].evaluation().per_instance().nth(case);
-                    on(a).unwrap().mean.total_cmp(&on(b).unwrap().mean)
+                    on(a).unwrap().fitness.total_cmp(&on(b).unwrap().fitness)
                 })
                 .unwrap()
         };

@@ -158,7 +158,7 @@ impl CaseTable {
         for (row, m) in values.chunks_mut(instances.len()).zip(members) {
             for f in m.evaluation().per_instance().filter(|f| f.trials > 0) {
                 if let Ok(c) = instances.binary_search(&f.instance) {
-                    row[c] = Some(f.mean);
+                    row[c] = Some(f.fitness);
                 }
             }
         }

@@ -1,7 +1,7 @@
 //! What a run leaves on disk: its record (JSON), its fitness history (CSV) and its best
 //! controller, made from the protocol's [`RunOutcome`].
 
-use crate::controller::{ControllerFile, Origin, PositionFitness};
+use crate::controller::{ControllerFile, Origin};
 use crate::evolve::{Evaluation, InstanceFitness, Termination};
 use crate::protocol::{
     ChampionOutcome, Detail, MapElitesOutcome, MergedMember, Probe, Protocol, ProtocolKind,
@@ -11,11 +11,17 @@ use serde::{Deserialize, Serialize};
 
 /// The `format` field of every run record.
 pub const FORMAT: &str = "islands-run";
-/// The version of the record format this build writes and reads. (2: the digests of the
-/// companion files; 3: the merge's check with at least 10 trials a position, and, optional
-/// and absent from the paper's protocols' records, the champion rule's choice, a MAP-Elites
-/// archive's elites and the adaptive protocol's probe.)
-pub const VERSION: u32 = 3;
+/// The version of the record format this build writes. (2: the digests of the companion
+/// files; 3: the merge's check with at least 10 trials a position, and, optional and absent
+/// from the paper's protocols' records, the champion rule's choice, a MAP-Elites archive's
+/// elites and the adaptive protocol's probe; 4: every fitness on one instance is an
+/// [`InstanceFitness`], under `final_per_instance` and `best_per_instance`.)
+pub const VERSION: u32 = 4;
+/// The versions this build reads: version 3's names (`final_per_position`,
+/// `best_per_position`, `position`, and `mean` in MAP-Elites' elites) are read as version
+/// 4's, so that a results directory of version 3 still reports and resumes. Its records are
+/// kept as they are; the runs added to it are written in version 4.
+pub const READS: std::ops::RangeInclusive<u32> = 3..=VERSION;
 
 /// The header of every history file.
 pub const HISTORY_HEADER: &str = "phase,population,births,episodes,best_fitness,mean_fitness";
@@ -26,7 +32,7 @@ pub const HISTORY_HEADER: &str = "phase,population,births,episodes,best_fitness,
 pub struct RunRecord {
     /// Always [`FORMAT`].
     pub format: String,
-    /// Always [`VERSION`].
+    /// [`VERSION`] when written; any of [`READS`] when read.
     pub version: u32,
     pub arm: String,
     pub protocol: ProtocolKind,
@@ -50,7 +56,8 @@ pub struct RunRecord {
     pub best_fitness: f64,
     /// The final best's fresh evaluation: the mean over all positions, and each position's.
     pub final_fitness: f64,
-    pub final_per_position: Vec<PositionFitness>,
+    #[serde(alias = "final_per_position")]
+    pub final_per_instance: Vec<InstanceFitness>,
     /// Where the final population's genes came from, source by source.
     pub gene_sources: Vec<GeneSource>,
     /// The island protocol's phase 1 and merge.
@@ -128,7 +135,8 @@ pub struct IslandRecord {
     pub episodes: u64,
     /// Its best at the end of phase 1, on its own positions (Table 1, column C).
     pub best_fitness: f64,
-    pub best_per_position: Vec<PositionFitness>,
+    #[serde(alias = "best_per_position")]
+    pub best_per_instance: Vec<InstanceFitness>,
     /// That same individual after the merge's re-evaluation on phase 2's positions.
     pub best_after_merge: f64,
     /// The best, after the merge's re-evaluation, of the individuals it contributed (column D).
@@ -174,16 +182,6 @@ pub struct SeededRecord {
 }
 
 const CONTRIBUTES: &str = "every island contributes at least its best to the merge";
-
-fn positions(fitness: impl Iterator<Item = InstanceFitness>) -> Vec<PositionFitness> {
-    fitness
-        .map(|f| PositionFitness {
-            position: f.instance,
-            fitness: f.mean,
-            trials: f.trials,
-        })
-        .collect()
-}
 
 fn episodes(e: &Evaluation) -> u64 {
     e.per_instance().map(|f| u64::from(f.trials)).sum()
@@ -239,7 +237,7 @@ impl RunRecord {
                             immigrants: island.immigrants,
                             episodes: island.episodes,
                             best_fitness: island.best_fitness,
-                            best_per_position: positions(island.best.iter().copied()),
+                            best_per_instance: island.best.clone(),
                             best_after_merge: mine()
                                 .find(|m| m.island_rank == 0)
                                 .expect(CONTRIBUTES)
@@ -301,7 +299,7 @@ impl RunRecord {
             evolved_on: o.evolved_on.clone(),
             best_fitness: o.best.fitness(),
             final_fitness: o.final_evaluation.fitness(),
-            final_per_position: positions(o.final_evaluation.per_instance()),
+            final_per_instance: o.final_evaluation.per_instance().collect(),
             gene_sources,
             islands,
             seeded,
@@ -336,10 +334,13 @@ impl RunRecord {
             version: u32,
         }
         let h: Header = serde_json::from_str(text).map_err(|e| e.to_string())?;
-        if h.format != FORMAT || h.version != VERSION {
+        if h.format != FORMAT || !READS.contains(&h.version) {
             return Err(format!(
-                "format {:?} version {}: this build reads {FORMAT:?} version {VERSION}",
-                h.format, h.version
+                "format {:?} version {}: this build reads {FORMAT:?} versions {} to {}",
+                h.format,
+                h.version,
+                READS.start(),
+                READS.end()
             ));
         }
         let r: RunRecord = serde_json::from_str(text).map_err(|e| e.to_string())?;
@@ -386,8 +387,8 @@ impl RunRecord {
             ));
         }
         known(
-            &mut self.final_per_position.iter().map(|f| f.position),
-            "final_per_position",
+            &mut self.final_per_instance.iter().map(|f| f.instance),
+            "final_per_instance",
         )?;
         known(&mut self.evolved_on.iter().copied(), "evolved_on")?;
         match (protocol, &self.islands, &self.seeded) {
@@ -412,7 +413,7 @@ impl RunRecord {
                 for r in &i.islands {
                     known(&mut r.positions.iter().copied(), "an island")?;
                     known(
-                        &mut r.best_per_position.iter().map(|f| f.position),
+                        &mut r.best_per_instance.iter().map(|f| f.instance),
                         "an island's best",
                     )?;
                 }
@@ -479,7 +480,7 @@ pub fn controller(id: RunId, o: &RunOutcome) -> ControllerFile {
         positions: o.evolved_on.clone(),
         births: o.births,
         fitness: o.best.fitness(),
-        per_position: positions(o.best.evaluation().per_instance()),
+        per_instance: o.best.evaluation().per_instance().collect(),
     };
     ControllerFile::new(origin, o.best.genome().clone())
 }

@@ -112,9 +112,9 @@ fn sd(values: &[f64]) -> Option<f64> {
 }
 
 fn final_at(r: &RunRecord, position: usize) -> Option<f64> {
-    r.final_per_position
+    r.final_per_instance
         .iter()
-        .find(|p| p.position == position)
+        .find(|p| p.instance == position)
         .map(|p| p.fitness)
 }
 
@@ -903,7 +903,7 @@ pub fn tables(dir: &Path, results: &Results) -> Result<Vec<(&'static str, String
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::controller::PositionFitness;
+    use crate::evolve::InstanceFitness;
     use crate::evolve::Termination;
     use crate::experiment::Experiment;
     use crate::experiment::record::{GeneSource, IslandRecord, IslandsRecord, MergedRecord};
@@ -925,11 +925,11 @@ mod tests {
             evolved_on: (0..9).collect(),
             best_fitness: 300.0,
             final_fitness: per_position.iter().sum::<f64>() / 9.0,
-            final_per_position: per_position
+            final_per_instance: per_position
                 .iter()
                 .enumerate()
-                .map(|(position, &fitness)| PositionFitness {
-                    position,
+                .map(|(instance, &fitness)| InstanceFitness {
+                    instance,
                     fitness,
                     trials: 100,
                 })
@@ -961,7 +961,7 @@ mod tests {
                 immigrants: 0,
                 episodes: 50,
                 best_fitness: c + k as f64,
-                best_per_position: vec![],
+                best_per_instance: vec![],
                 best_after_merge: d + k as f64 - 1.0,
                 contributed_best: d + k as f64,
                 contributed_top_rank: if k == top { 0 } else { 5 + k },

@@ -230,11 +230,11 @@ fn evolve_saves_a_controller_that_simulate_and_draw_accept_and_threads_do_not_ma
         std::fs::read(d.join("b.json")).unwrap()
     );
     assert_eq!(v["births"].as_u64(), Some(12));
-    let per: Vec<u64> = v["per_position"]
+    let per: Vec<u64> = v["per_instance"]
         .as_array()
         .unwrap()
         .iter()
-        .map(|p| p["position"].as_u64().unwrap())
+        .map(|p| p["instance"].as_u64().unwrap())
         .collect();
     assert_eq!(per, [2, 4, 5]);
     assert!(v["episodes"].as_u64().unwrap() >= 6 * 3 + 12 * 3);

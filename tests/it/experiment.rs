@@ -124,8 +124,8 @@ fn a_run_writes_a_copy_and_each_runs_record_history_and_controller() {
             }
             episodes += r.episodes + r.final_episodes + check;
             assert_eq!(r.protocol.name(), arm);
-            assert_eq!(r.final_per_position.len(), 9);
-            assert!(r.final_per_position.iter().all(|p| p.trials == 2));
+            assert_eq!(r.final_per_instance.len(), 9);
+            assert!(r.final_per_instance.iter().all(|p| p.trials == 2));
             assert_eq!(r.final_episodes, 18);
             let shares: f64 = r.gene_sources.iter().map(|g| g.population).sum();
             assert!((shares - 1.0).abs() < 1e-12);
@@ -246,7 +246,7 @@ fn a_record_of_the_wrong_shape_is_corrupt_not_a_panic() {
             "its protocol is \"standard\", not \"islands\"",
         ),
         (
-            text.replacen("\"position\": 3,", "\"position\": 30,", 1),
+            text.replacen("\"instance\": 3,", "\"instance\": 30,", 1),
             "names position 30, beyond 8",
         ),
     ];
@@ -542,4 +542,103 @@ fn every_method_of_the_comparison_runs_reports_and_is_thread_invariant() {
             "{figure}"
         );
     }
+}
+
+/// A copy of `from` (a directory of files, one level of subdirectories) at `to`.
+fn copy_tree(from: &Path, to: &Path) {
+    for entry in std::fs::read_dir(from).unwrap() {
+        let entry = entry.unwrap();
+        let target = to.join(entry.file_name());
+        if entry.path().is_dir() {
+            std::fs::create_dir_all(&target).unwrap();
+            copy_tree(&entry.path(), &target);
+        } else {
+            std::fs::copy(entry.path(), &target).unwrap();
+        }
+    }
+}
+
+#[test]
+fn a_results_directory_of_record_version_3_reports_and_resumes() {
+    // The tiny experiment's directory as the build before record version 4 wrote it (its
+    // controllers are of controller file version 1).
+    let fixture = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/results-v3"
+    ));
+    let dir = tempfile::tempdir().unwrap();
+    copy_tree(fixture, dir.path());
+    let old = experiment::read_results(dir.path()).unwrap();
+    let counts: BTreeMap<&str, usize> = old
+        .arms
+        .iter()
+        .map(|a| (a.name.as_str(), a.records.len()))
+        .collect();
+    assert_eq!(
+        counts,
+        BTreeMap::from([("islands", 2), ("seeded", 1), ("standard", 2)])
+    );
+    assert!(
+        old.arms
+            .iter()
+            .flat_map(|a| &a.records)
+            .all(|r| r.version == 3)
+    );
+    let v3 = |arm: &str, run: u32| -> record::RunRecord {
+        let a = old.arms.iter().find(|a| a.name == arm).unwrap();
+        a.records.iter().find(|r| r.run == run).unwrap().clone()
+    };
+    // An island run's record: every island's best per position read, the merge too.
+    let islands = v3("islands", 1);
+    let phase1 = islands.islands.as_ref().unwrap();
+    assert!(
+        phase1
+            .islands
+            .iter()
+            .all(|i| !i.best_per_instance.is_empty())
+    );
+    assert_eq!(islands.final_per_instance.len(), 9);
+
+    // One run gone: a rerun makes it again, in version 4, with the same results, and
+    // leaves the others as they were.
+    let removed = v3("standard", 1);
+    for file in [
+        "run-001.json",
+        "run-001.history.csv",
+        "run-001.controller.json",
+    ] {
+        std::fs::remove_file(dir.path().join("standard").join(file)).unwrap();
+    }
+    let experiment = Experiment::load(&dir.path().join("experiment.toml")).unwrap();
+    experiment::run(&experiment, dir.path(), &quiet).unwrap();
+    let after = snapshot(dir.path());
+    for (name, bytes) in snapshot(fixture) {
+        if !name.starts_with("standard/run-001") {
+            assert_eq!(after[&name], bytes, "{name} was rewritten");
+        }
+    }
+    let new = experiment::read_results(dir.path()).unwrap();
+    let standard = new.arms.iter().find(|a| a.name == "standard").unwrap();
+    let remade = standard.records.iter().find(|r| r.run == 1).unwrap();
+    assert_eq!(remade.version, record::VERSION);
+    assert_eq!(
+        (
+            remade.final_fitness,
+            &remade.final_per_instance,
+            remade.best_fitness,
+            remade.births
+        ),
+        (
+            removed.final_fitness,
+            &removed.final_per_instance,
+            removed.best_fitness,
+            removed.births
+        )
+    );
+    let controller = ControllerFile::load(&dir.path().join("standard/run-001.controller.json"));
+    assert_eq!(controller.unwrap().version, islands::controller::VERSION);
+    // And the report covers both versions' runs.
+    islands::report::write_report(dir.path()).unwrap();
+    let table = std::fs::read_to_string(dir.path().join("table.md")).unwrap();
+    assert!(table.contains("| standard | 2 |"), "{table}");
 }

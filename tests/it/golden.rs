@@ -80,4 +80,4 @@ const GOLDEN_TRIALS: [(u64, u64); 9] = [
     (0x5777a161b18172bb, 0x695f1c46e549b253),
     (0x90f3f9404c83aeab, 0x73db5787cea2bb7f),
 ];
-const GOLDEN_EXPERIMENT: u64 = 0xecb4_4e3f_f424_63a5;
+const GOLDEN_EXPERIMENT: u64 = 0xc085_fa62_5a33_77c1;
