@@ -755,8 +755,9 @@ pub struct IslandOutcome {
 }
 
 /// An individual of the merged population: where it came from, and how it fared when the
-/// merge re-evaluated it on phase 2's positions.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// merge re-evaluated it on phase 2's positions. Records keep it as it is.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct MergedMember {
     /// The island it was taken from.
     pub island: usize,

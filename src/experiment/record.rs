@@ -109,7 +109,7 @@ pub struct GeneSource {
 pub struct IslandsRecord {
     pub islands: Vec<IslandRecord>,
     /// The merged population in member order (each island's best, island by island).
-    pub merged: Vec<MergedRecord>,
+    pub merged: Vec<MergedMember>,
     pub phase2_births: u64,
     /// Episodes of the merge's check (see [`crate::protocol::MERGE_CHECK_TRIALS`]), apart
     /// from the run's.
@@ -147,23 +147,6 @@ pub struct IslandRecord {
     /// [`crate::protocol::MERGE_CHECK_TRIALS`] trials a position: the best of the individuals
     /// it contributed by that measure.
     pub contributed_best_checked: f64,
-}
-
-/// A member of the merged population.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct MergedRecord {
-    /// The island it was taken from, and its rank and fitness there.
-    pub island: usize,
-    pub island_rank: usize,
-    pub island_fitness: f64,
-    /// Its fitness after the merge's re-evaluation, over `trials` trials per position, and
-    /// its rank then (0 the best).
-    pub fitness: f64,
-    pub trials: u32,
-    pub rank: usize,
-    /// Its fitness with at least [`crate::protocol::MERGE_CHECK_TRIALS`] trials a position.
-    pub fitness_checked: f64,
 }
 
 /// The seed of a seeded run.
@@ -248,22 +231,9 @@ impl RunRecord {
                         }
                     })
                     .collect();
-                let merged = d
-                    .merged
-                    .iter()
-                    .map(|m| MergedRecord {
-                        island: m.island,
-                        island_rank: m.island_rank,
-                        island_fitness: m.island_fitness,
-                        fitness: m.fitness,
-                        trials: m.trials,
-                        rank: m.rank,
-                        fitness_checked: m.fitness_checked,
-                    })
-                    .collect();
                 let record = IslandsRecord {
                     islands,
-                    merged,
+                    merged: d.merged.clone(),
                     phase2_births: d.phase2_births,
                     check_episodes: d.check_episodes,
                     probe: d.probe.clone(),

@@ -906,7 +906,7 @@ mod tests {
     use crate::evolve::InstanceFitness;
     use crate::evolve::Termination;
     use crate::experiment::Experiment;
-    use crate::experiment::record::{GeneSource, IslandRecord, IslandsRecord, MergedRecord};
+    use crate::experiment::record::{GeneSource, IslandRecord, IslandsRecord};
 
     /// A record whose final best scores `per_position`.
     fn record(arm: &str, protocol: &str, run: u32, per_position: [f64; 9]) -> RunRecord {
@@ -969,7 +969,7 @@ mod tests {
             })
             .collect();
         let merged = (0..9)
-            .map(|k| MergedRecord {
+            .map(|k| crate::protocol::MergedMember {
                 island: k,
                 island_rank: 0,
                 island_fitness: c + k as f64,
