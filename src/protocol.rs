@@ -802,17 +802,20 @@ pub struct IslandsOutcome {
     pub probe: Option<Probe>,
 }
 
-/// What the seeded protocol adds to an outcome.
-#[derive(Clone, Debug, PartialEq)]
+/// What the seeded protocol adds to an outcome. Records keep it as it is.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct SeededOutcome {
+    /// The positions the seed population evolved on.
+    pub seed_positions: Vec<usize>,
     pub seed_termination: Termination,
     pub seed_births: u64,
     pub seed_episodes: u64,
     /// The seed population's best on its own positions.
     pub seed_fitness: f64,
     /// The same individual re-evaluated in the main population, and its rank there.
-    pub seed_merged_fitness: f64,
-    pub seed_rank: usize,
+    pub seed_fitness_after_insertion: f64,
+    pub seed_rank_after_insertion: usize,
 }
 
 /// What multi-task MAP-Elites adds to an outcome.
@@ -1517,12 +1520,13 @@ fn seed_phase<'a, T: Task + ?Sized>(
     .expect(VALIDATED);
     runner.start(Phase::Standard, 0, &main);
     let detail = SeededOutcome {
+        seed_positions: s.seed.positions.clone(),
         seed_termination,
         seed_births: seeds.births(),
         seed_episodes: seeds.episodes(),
         seed_fitness: best.fitness(),
-        seed_merged_fitness: main.members()[0].fitness(),
-        seed_rank: ranks(main.members())[0],
+        seed_fitness_after_insertion: main.members()[0].fitness(),
+        seed_rank_after_insertion: ranks(main.members())[0],
     };
     (main, detail)
 }
@@ -1930,7 +1934,7 @@ mod tests {
                 .all(|m| m.chromosome().tags().iter().all(|&t| t == 1))
         );
         assert_eq!(d.seed_fitness, alone.best().fitness());
-        assert_eq!(d.seed_merged_fitness, main.members()[0].fitness());
+        assert_eq!(d.seed_fitness_after_insertion, main.members()[0].fitness());
         assert_eq!(
             (d.seed_births, d.seed_termination),
             (40, Termination::BirthBudget)

@@ -5,7 +5,7 @@ use crate::controller::{ControllerFile, Origin};
 use crate::evolve::{Evaluation, InstanceFitness, Termination};
 use crate::protocol::{
     ChampionOutcome, Detail, MapElitesOutcome, MergedMember, Probe, Protocol, ProtocolKind,
-    RunOutcome,
+    RunOutcome, SeededOutcome,
 };
 use serde::{Deserialize, Serialize};
 
@@ -65,7 +65,7 @@ pub struct RunRecord {
     pub islands: Option<IslandsRecord>,
     /// The seeded protocol's seed.
     #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub seeded: Option<SeededRecord>,
+    pub seeded: Option<SeededOutcome>,
     /// A MAP-Elites run's elites at the end.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub map_elites: Option<MapElitesOutcome>,
@@ -149,21 +149,6 @@ pub struct IslandRecord {
     pub contributed_best_checked: f64,
 }
 
-/// The seed of a seeded run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct SeededRecord {
-    pub seed_positions: Vec<usize>,
-    pub seed_termination: Termination,
-    pub seed_births: u64,
-    pub seed_episodes: u64,
-    /// The seed population's best on its own positions.
-    pub seed_fitness: f64,
-    /// The same individual re-evaluated in the main population, and its rank there.
-    pub seed_fitness_after_insertion: f64,
-    pub seed_rank_after_insertion: usize,
-}
-
 const CONTRIBUTES: &str = "every island contributes at least its best to the merge";
 
 fn episodes(e: &Evaluation) -> u64 {
@@ -240,18 +225,7 @@ impl RunRecord {
                 };
                 (Some(record), None)
             }
-            (Detail::Seeded(d), Protocol::Seeded(s)) => {
-                let record = SeededRecord {
-                    seed_positions: s.seed.positions.clone(),
-                    seed_termination: d.seed_termination,
-                    seed_births: d.seed_births,
-                    seed_episodes: d.seed_episodes,
-                    seed_fitness: d.seed_fitness,
-                    seed_fitness_after_insertion: d.seed_merged_fitness,
-                    seed_rank_after_insertion: d.seed_rank,
-                };
-                (None, Some(record))
-            }
+            (Detail::Seeded(d), Protocol::Seeded(_)) => (None, Some(d.clone())),
             _ => (None, None),
         };
         RunRecord {
