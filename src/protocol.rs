@@ -737,9 +737,12 @@ pub struct HistoryRow {
     pub mean_fitness: f64,
 }
 
-/// One island at the end of phase 1.
-#[derive(Clone, Debug, PartialEq)]
+/// One island at the end of phase 1, and what it gave the merge. Records keep it as it is.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct IslandOutcome {
+    /// Its index among the arm's islands.
+    pub island: usize,
     pub positions: Vec<usize>,
     pub termination: Termination,
     /// New individuals it generated (its budget counts these).
@@ -749,9 +752,20 @@ pub struct IslandOutcome {
     pub emigrants: u64,
     pub immigrants: u64,
     pub episodes: u64,
-    /// Its best individual on its own positions (a mean over `best_trials`).
-    pub best: Vec<InstanceFitness>,
+    /// Its best at the end of phase 1, on its own positions (a mean over `best_trials`;
+    /// Table 1, column C), and on each of them (`best_per_position` before record version 4).
     pub best_fitness: f64,
+    #[serde(alias = "best_per_position")]
+    pub best_per_instance: Vec<InstanceFitness>,
+    /// That same individual after the merge's re-evaluation on phase 2's positions.
+    pub best_after_merge: f64,
+    /// The best, after the merge's re-evaluation, of the individuals it contributed (column D).
+    pub contributed_best: f64,
+    /// The best rank, after the merge's re-evaluation, of the individuals it contributed.
+    pub contributed_top_rank: usize,
+    /// Column D with every merged member given at least [`MERGE_CHECK_TRIALS`] trials a
+    /// position: the best of the individuals it contributed by that measure.
+    pub contributed_best_checked: f64,
 }
 
 /// An individual of the merged population: where it came from, and how it fared when the
@@ -789,8 +803,10 @@ pub struct MergedMember {
 /// the check gives the rest. D stays a maximum over noisy means.
 pub const MERGE_CHECK_TRIALS: u32 = 10;
 
-/// What the island protocol adds to an outcome.
-#[derive(Clone, Debug, PartialEq)]
+/// What the island protocol adds to an outcome: phase 1 and the merge. Records keep it as
+/// it is.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct IslandsOutcome {
     pub islands: Vec<IslandOutcome>,
     /// The merged population in member order: each island's best first, island by island.
@@ -798,7 +814,9 @@ pub struct IslandsOutcome {
     pub phase2_births: u64,
     /// Episodes of the merge's check ([`MERGE_CHECK_TRIALS`]), beside the run's own.
     pub check_episodes: u64,
-    /// The adaptive protocol's probe, which chose the islands' positions.
+    /// The adaptive protocol's probe, which chose the islands' positions (absent from the
+    /// records of other protocols).
+    #[serde(skip_serializing_if = "Option::is_none", default)]
     pub probe: Option<Probe>,
 }
 
@@ -1445,26 +1463,42 @@ fn merge<'a, T: Task + ?Sized>(
                 fitness_checked: c.fitness(),
             },
         )
-        .collect();
+        .collect::<Vec<MergedMember>>();
     let Archipelago {
         islands,
         stopped,
         emigrants,
         immigrants,
     } = archipelago;
+    const CONTRIBUTES: &str = "every island contributes at least its best to the merge";
     let islands = islands
         .iter()
         .enumerate()
-        .map(|(i, island)| IslandOutcome {
-            positions: island.instances().to_vec(),
-            termination: stopped[i],
-            children: island.children(),
-            births: island.births(),
-            emigrants: emigrants[i],
-            immigrants: immigrants[i],
-            episodes: island.episodes(),
-            best: island.best().evaluation().per_instance().collect(),
-            best_fitness: island.best().fitness(),
+        .map(|(i, island)| {
+            let mine = || merged.iter().filter(move |m| m.island == i);
+            // The best of its contributions by one measure of fitness.
+            let best = |fitness: fn(&MergedMember) -> f64| {
+                mine().map(fitness).reduce(f64::max).expect(CONTRIBUTES)
+            };
+            IslandOutcome {
+                island: i,
+                positions: island.instances().to_vec(),
+                termination: stopped[i],
+                children: island.children(),
+                births: island.births(),
+                emigrants: emigrants[i],
+                immigrants: immigrants[i],
+                episodes: island.episodes(),
+                best_fitness: island.best().fitness(),
+                best_per_instance: island.best().evaluation().per_instance().collect(),
+                best_after_merge: mine()
+                    .find(|m| m.island_rank == 0)
+                    .expect(CONTRIBUTES)
+                    .fitness,
+                contributed_best: best(|m| m.fitness),
+                contributed_top_rank: mine().map(|m| m.rank).min().expect(CONTRIBUTES),
+                contributed_best_checked: best(|m| m.fitness_checked),
+            }
         })
         .collect();
     let detail = IslandsOutcome {

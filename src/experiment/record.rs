@@ -4,8 +4,8 @@
 use crate::controller::{ControllerFile, Origin};
 use crate::evolve::{Evaluation, InstanceFitness, Termination};
 use crate::protocol::{
-    ChampionOutcome, Detail, MapElitesOutcome, MergedMember, Probe, Protocol, ProtocolKind,
-    RunOutcome, SeededOutcome,
+    ChampionOutcome, Detail, IslandsOutcome, MapElitesOutcome, Protocol, ProtocolKind, RunOutcome,
+    SeededOutcome,
 };
 use serde::{Deserialize, Serialize};
 
@@ -62,7 +62,7 @@ pub struct RunRecord {
     pub gene_sources: Vec<GeneSource>,
     /// The island protocol's phase 1 and merge.
     #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub islands: Option<IslandsRecord>,
+    pub islands: Option<IslandsOutcome>,
     /// The seeded protocol's seed.
     #[serde(skip_serializing_if = "Option::is_none", default)]
     pub seeded: Option<SeededOutcome>,
@@ -103,54 +103,6 @@ pub struct GeneSource {
     pub best: f64,
 }
 
-/// Phase 1 and the merge of an island run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct IslandsRecord {
-    pub islands: Vec<IslandRecord>,
-    /// The merged population in member order (each island's best, island by island).
-    pub merged: Vec<MergedMember>,
-    pub phase2_births: u64,
-    /// Episodes of the merge's check (see [`crate::protocol::MERGE_CHECK_TRIALS`]), apart
-    /// from the run's.
-    pub check_episodes: u64,
-    /// The adaptive protocol's probe: its ratings and the positions it gave islands.
-    #[serde(skip_serializing_if = "Option::is_none", default)]
-    pub probe: Option<Probe>,
-}
-
-/// One island at the end of phase 1.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct IslandRecord {
-    pub island: usize,
-    pub positions: Vec<usize>,
-    pub termination: Termination,
-    /// New individuals it generated; its budget counts these.
-    pub children: u64,
-    /// Individuals that entered it (its own newborns that stayed, and immigrants).
-    pub births: u64,
-    pub emigrants: u64,
-    pub immigrants: u64,
-    pub episodes: u64,
-    /// Its best at the end of phase 1, on its own positions (Table 1, column C).
-    pub best_fitness: f64,
-    #[serde(alias = "best_per_position")]
-    pub best_per_instance: Vec<InstanceFitness>,
-    /// That same individual after the merge's re-evaluation on phase 2's positions.
-    pub best_after_merge: f64,
-    /// The best, after the merge's re-evaluation, of the individuals it contributed (column D).
-    pub contributed_best: f64,
-    /// The best rank, after the merge's re-evaluation, of the individuals it contributed.
-    pub contributed_top_rank: usize,
-    /// Column D with every merged member given at least
-    /// [`crate::protocol::MERGE_CHECK_TRIALS`] trials a position: the best of the individuals
-    /// it contributed by that measure.
-    pub contributed_best_checked: f64,
-}
-
-const CONTRIBUTES: &str = "every island contributes at least its best to the merge";
-
 fn episodes(e: &Evaluation) -> u64 {
     e.per_instance().map(|f| u64::from(f.trials)).sum()
 }
@@ -184,47 +136,7 @@ impl RunRecord {
             })
             .collect();
         let (islands, seeded) = match (&o.detail, protocol) {
-            (Detail::Islands(d), _) => {
-                let islands = d
-                    .islands
-                    .iter()
-                    .enumerate()
-                    .map(|(i, island)| {
-                        let mine = || d.merged.iter().filter(move |m| m.island == i);
-                        // The best of its contributions by one measure of fitness.
-                        let best = |fitness: fn(&MergedMember) -> f64| {
-                            mine().map(fitness).reduce(f64::max).expect(CONTRIBUTES)
-                        };
-                        IslandRecord {
-                            island: i,
-                            positions: island.positions.clone(),
-                            termination: island.termination,
-                            children: island.children,
-                            births: island.births,
-                            emigrants: island.emigrants,
-                            immigrants: island.immigrants,
-                            episodes: island.episodes,
-                            best_fitness: island.best_fitness,
-                            best_per_instance: island.best.clone(),
-                            best_after_merge: mine()
-                                .find(|m| m.island_rank == 0)
-                                .expect(CONTRIBUTES)
-                                .fitness,
-                            contributed_best: best(|m| m.fitness),
-                            contributed_top_rank: mine().map(|m| m.rank).min().expect(CONTRIBUTES),
-                            contributed_best_checked: best(|m| m.fitness_checked),
-                        }
-                    })
-                    .collect();
-                let record = IslandsRecord {
-                    islands,
-                    merged: d.merged.clone(),
-                    phase2_births: d.phase2_births,
-                    check_episodes: d.check_episodes,
-                    probe: d.probe.clone(),
-                };
-                (Some(record), None)
-            }
+            (Detail::Islands(d), _) => (Some(d.clone()), None),
             (Detail::Seeded(d), Protocol::Seeded(_)) => (None, Some(d.clone())),
             _ => (None, None),
         };

@@ -906,7 +906,8 @@ mod tests {
     use crate::evolve::InstanceFitness;
     use crate::evolve::Termination;
     use crate::experiment::Experiment;
-    use crate::experiment::record::{GeneSource, IslandRecord, IslandsRecord};
+    use crate::experiment::record::GeneSource;
+    use crate::protocol::{IslandOutcome, IslandsOutcome};
 
     /// A record whose final best scores `per_position`.
     fn record(arm: &str, protocol: &str, run: u32, per_position: [f64; 9]) -> RunRecord {
@@ -951,7 +952,7 @@ mod tests {
     fn island_run(run: u32, c: f64, d: f64, top: usize) -> RunRecord {
         let mut r = record("islands", "islands", run, [200.0 + f64::from(run); 9]);
         let islands = (0..9)
-            .map(|k| IslandRecord {
+            .map(|k| IslandOutcome {
                 island: k,
                 positions: vec![k],
                 termination: Termination::TargetReached,
@@ -979,7 +980,7 @@ mod tests {
                 fitness_checked: d + k as f64 - 20.0,
             })
             .collect();
-        r.islands = Some(IslandsRecord {
+        r.islands = Some(IslandsOutcome {
             islands,
             merged,
             phase2_births: 3,
