@@ -256,8 +256,18 @@ const CENTRE_SLACK: f64 = 1.5 * std::f64::consts::SQRT_2 + 1e-9;
 /// [`sample_pixel`]. The tests in it only skip samples that provably cannot hit: samples
 /// nearer to the sensor than the walls' clearance test no wall pixel, and samples far from
 /// the box (measured in the sample frame, where the table's offsets are exact) test no box.
+///
+/// With `vector` (see [`vector_path`]), the samples of a sensor that may see something are
+/// all placed and tested four at a time (`avx2::hits`), by the same operations in the same
+/// order: the same pixels, the same tests, the same reading.
 #[inline(always)]
-fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize) -> u32 {
+fn raw_reading(
+    bitmap: &Bitmap,
+    the_box: &Disc,
+    heading: &mut Heading,
+    k: usize,
+    vector: bool,
+) -> u32 {
     let (pose, sin_a, cos_a) = (heading.pose, heading.sin_a, heading.cos_a);
     let (xi, yi, _) = POSES[k];
     let xs = pose.x - yi * sin_a + xi * cos_a;
@@ -283,6 +293,13 @@ fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize)
         // A NaN heading (which no step makes): the plain rule, which `as` handles.
         return plain_reading(bitmap, the_box, heading.pose, k);
     };
+    #[cfg(target_arch = "x86_64")]
+    if vector && bitmap.frames(px, py, i32::from(WALL_REACH)) {
+        let walls = clearance <= WALL_REACH;
+        // SAFETY: `vector` is true only where the machine has AVX2 (`vector_path`).
+        let hits = unsafe { avx2::hits(bitmap, the_box, (px, py), direction, walls, box_near_fan) };
+        return first_hits(hits);
+    }
     let mut sum = 0;
     for (r, ray) in RAYS.iter().enumerate() {
         let (x0, x1, y0, y1) = RAY_BOUNDS[r];
@@ -317,6 +334,126 @@ fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize)
         }
     }
     sum
+}
+
+/// Whether the sensors place and test their samples four at a time: on x86-64 machines
+/// with AVX2 (found once, at the first reading). Either way the readings are the same.
+#[inline(always)]
+fn vector_path() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    {
+        std::arch::is_x86_feature_detected!("avx2")
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        false
+    }
+}
+
+/// The sum of the 3 rays' values from the set of a sensor's samples that hit (bit `5r + n`
+/// for ray `r`'s `n`th sample): each ray is worth its nearest sample that hits.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn first_hits(hits: u32) -> u32 {
+    RAYS.iter()
+        .enumerate()
+        .map(|(r, ray)| {
+            let mine = (hits >> (5 * r)) & 0b11111;
+            if mine == 0 {
+                0
+            } else {
+                u32::from(ray[mine.trailing_zeros() as usize].2)
+            }
+        })
+        .sum()
+}
+
+/// A sensor's samples placed and tested four at a time, with AVX2.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::super::bitmap::{Bitmap, FRAME, FRAMED_WORDS};
+    use super::{Direction, Disc, PIXEL, RAYS};
+    use std::arch::x86_64::*;
+
+    /// The 15 samples' offsets (sx, sy) in the sample frame, ray by ray and nearest first, as
+    /// two columns of 16 (the last repeats the first, and its hit is dropped).
+    const COLUMNS: ([f64; 16], [f64; 16]) = {
+        let (mut xs, mut ys) = ([0.0; 16], [0.0; 16]);
+        let mut n = 0;
+        while n < 16 {
+            let (r, m) = if n < 15 { (n / 5, n % 5) } else { (0, 0) };
+            xs[n] = RAYS[r][m].0 as f64;
+            ys[n] = RAYS[r][m].1 as f64;
+            n += 1;
+        }
+        (xs, ys)
+    };
+
+    /// The set of the sensor's 15 samples that hit (bit `5r + n` for ray `r`'s `n`th): on a
+    /// wall pixel, when `walls`, or on a pixel whose centre is inside the box, when
+    /// `box_near`. Each sample's pixel is [`Direction::offset`]'s, its tests
+    /// [`Bitmap::occupied`]'s and [`Disc::covers_pixel`]'s: the same IEEE operations in the
+    /// same order (no fused multiply-add), and truncation toward zero.
+    ///
+    /// # Safety
+    /// The machine must have AVX2, and every pixel within [`super::WALL_REACH`] of the
+    /// sensor's pixel must lie in the frame ([`Bitmap::frames`]).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn hits(
+        bitmap: &Bitmap,
+        the_box: &Disc,
+        (px, py): (i32, i32),
+        direction: Direction,
+        walls: bool,
+        box_near: bool,
+    ) -> u32 {
+        let (xs, ys) = &COLUMNS;
+        let (c, s) = (_mm256_set1_pd(direction.c), _mm256_set1_pd(direction.s));
+        let (pi, pj) = (_mm_set1_epi32(px), _mm_set1_epi32(py));
+        let words = bitmap.framed_words();
+        let (frame, row) = (_mm_set1_epi32(FRAME), _mm_set1_epi32(FRAMED_WORDS as i32));
+        let (half, pixel) = (_mm256_set1_pd(0.5), _mm256_set1_pd(PIXEL));
+        let (bx, by) = (_mm256_set1_pd(the_box.x), _mm256_set1_pd(the_box.y));
+        let r2 = _mm256_set1_pd(the_box.r * the_box.r);
+        let mut hits = 0u32;
+        for q in 0..4 {
+            // SAFETY: 4q + 3 < 16, the columns' length.
+            let (sx, sy) = unsafe {
+                (
+                    _mm256_loadu_pd(xs.as_ptr().add(4 * q)),
+                    _mm256_loadu_pd(ys.as_ptr().add(4 * q)),
+                )
+            };
+            // sy * c + sx * s and sx * c - sy * s, truncated toward zero (in range: see
+            // `Direction::offset`), added to the sensor's pixel.
+            let u = _mm256_add_pd(_mm256_mul_pd(sy, c), _mm256_mul_pd(sx, s));
+            let v = _mm256_sub_pd(_mm256_mul_pd(sx, c), _mm256_mul_pd(sy, s));
+            let i = _mm_add_epi32(pi, _mm256_cvttpd_epi32(u));
+            let j = _mm_add_epi32(pj, _mm256_cvttpd_epi32(v));
+            let mut found = 0;
+            if walls {
+                let (col, line) = (_mm_add_epi32(i, frame), _mm_add_epi32(j, frame));
+                let index = _mm_add_epi32(_mm_mullo_epi32(line, row), _mm_srli_epi32::<6>(col));
+                // SAFETY: every sample lies within WALL_REACH of the sensor's pixel, which the
+                // caller checked is inside the frame: each index is in `words`.
+                let word = unsafe { _mm256_i32gather_epi64::<8>(words.as_ptr().cast(), index) };
+                let bit = _mm256_cvtepi32_epi64(_mm_and_si128(col, _mm_set1_epi32(63)));
+                let set = _mm256_and_si256(_mm256_srlv_epi64(word, bit), _mm256_set1_epi64x(1));
+                let wall = _mm256_cmpeq_epi64(set, _mm256_set1_epi64x(1));
+                found |= _mm256_movemask_pd(_mm256_castsi256_pd(wall));
+            }
+            if box_near {
+                // The pixel's centre, (i + 0.5) * 2, against the box as `covers_pixel` tests.
+                let cx = _mm256_mul_pd(_mm256_add_pd(_mm256_cvtepi32_pd(i), half), pixel);
+                let cy = _mm256_mul_pd(_mm256_add_pd(_mm256_cvtepi32_pd(j), half), pixel);
+                let (dx, dy) = (_mm256_sub_pd(cx, bx), _mm256_sub_pd(cy, by));
+                let d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
+                found |= _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, r2));
+            }
+            hits |= (found as u32) << (4 * q);
+        }
+        hits & 0x7fff
+    }
 }
 
 /// The noiseless sum of sensor `k`'s three rays, by KSim's rule (`InitSensors`,
@@ -383,6 +520,7 @@ pub fn read(
     mut rng: Option<&mut Rng>,
 ) -> [u16; SENSORS] {
     let mut heading = Heading::new(pose);
+    let vector = vector_path();
     let (ri, rj) = pixel_of(pose.x, pose.y);
     let walls = bitmap.clearance(ri, rj) <= ROBOT_SENSE_REACH;
     let (dx, dy) = (the_box.x - pose.x, the_box.y - pose.y);
@@ -390,7 +528,7 @@ pub fn read(
     let mut readings = [0; SENSORS];
     for (k, reading) in readings.iter_mut().enumerate() {
         let sum = if walls || sees_box {
-            raw_reading(bitmap, the_box, &mut heading, k)
+            raw_reading(bitmap, the_box, &mut heading, k, vector)
         } else {
             0
         };
@@ -446,7 +584,13 @@ mod tests {
                 let (xi, _, _) = POSES[k];
                 let (px, _) = pixel_of(x + xi, 500.0);
                 let want = expected_from_table(px, 310);
-                let got = raw_reading(w.bitmap(), &FAR_BOX, &mut Heading::new(pose), k);
+                let got = raw_reading(
+                    w.bitmap(),
+                    &FAR_BOX,
+                    &mut Heading::new(pose),
+                    k,
+                    vector_path(),
+                );
                 assert_eq!(got, want, "sensor {k} at gap {gap} mm");
                 seen.insert(got);
             }
@@ -523,11 +667,14 @@ mod tests {
             let fast = read(w.bitmap(), &the_box, pose, None);
             for (k, &reading) in fast.iter().enumerate() {
                 let plain = crate::khepera::reference::reading(w.bitmap(), &the_box, pose, k);
-                assert_eq!(
-                    raw_reading(w.bitmap(), &the_box, &mut Heading::new(pose), k),
-                    plain,
-                    "sensor {k} at {pose:?}, box {the_box:?}"
-                );
+                // Both paths: the vector one (where this machine has it) and the scalar one.
+                for vector in [false, vector_path()] {
+                    assert_eq!(
+                        raw_reading(w.bitmap(), &the_box, &mut Heading::new(pose), k, vector),
+                        plain,
+                        "sensor {k} at {pose:?}, box {the_box:?}, vector {vector}"
+                    );
+                }
                 assert_eq!(
                     u32::from(reading),
                     plain.min(1023),
