@@ -391,7 +391,7 @@ mod avx2 {
 
     /// The set of the sensor's 15 samples that hit (bit `5r + n` for ray `r`'s `n`th): on a
     /// wall pixel, when `walls`, or on a pixel whose centre is inside the box, when
-    /// `box_near`. Each sample's pixel is [`Direction::offset`]'s, its tests
+    /// `box_near`. Each sample's pixel is [`Direction::sample_pixel`]'s, its tests
     /// [`Bitmap::occupied`]'s and [`Disc::covers_pixel`]'s: the same IEEE operations in the
     /// same order (no fused multiply-add), and truncation toward zero.
     ///
@@ -425,7 +425,7 @@ mod avx2 {
                 )
             };
             // sy * c + sx * s and sx * c - sy * s, truncated toward zero (in range: see
-            // `Direction::offset`), added to the sensor's pixel.
+            // `Direction::sample_pixel`), added to the sensor's pixel.
             let u = _mm256_add_pd(_mm256_mul_pd(sy, c), _mm256_mul_pd(sx, s));
             let v = _mm256_sub_pd(_mm256_mul_pd(sx, c), _mm256_mul_pd(sy, s));
             let i = _mm_add_epi32(pi, _mm256_cvttpd_epi32(u));
