@@ -642,3 +642,49 @@ fn a_results_directory_of_record_version_3_reports_and_resumes() {
     let table = std::fs::read_to_string(dir.path().join("table.md")).unwrap();
     assert!(table.contains("| standard | 2 |"), "{table}");
 }
+
+#[test]
+fn records_of_version_3_with_elites_a_probe_and_a_champion_read_and_report() {
+    // The MAP-Elites and adaptive arms of the tiny comparison, as the build before record
+    // version 4 wrote them: elites named their fitness `mean`, an adaptive run's islands
+    // kept their best under `best_per_position`.
+    let fixture = Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/tests/fixtures/results-v3-compare"
+    ));
+    let dir = tempfile::tempdir().unwrap();
+    copy_tree(fixture, dir.path());
+    let results = experiment::read_results(dir.path()).unwrap();
+    let arm = |name: &str| {
+        let a = results.arms.iter().find(|a| a.name == name).unwrap();
+        assert_eq!(a.records.len(), 1, "{name}");
+        a.records[0].clone()
+    };
+    let text = std::fs::read_to_string(fixture.join("map-elites/run-000.json")).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let elites = &arm("map-elites").map_elites.unwrap().elites;
+    assert_eq!(elites.len(), 9);
+    for (elite, old) in elites
+        .iter()
+        .zip(json["map_elites"]["elites"].as_array().unwrap())
+    {
+        assert_eq!(elite.fitness, old["mean"].as_f64().unwrap());
+        assert_eq!(elite.instance as u64, old["instance"].as_u64().unwrap());
+    }
+    let adaptive = arm("adaptive");
+    let islands = adaptive.islands.as_ref().unwrap();
+    assert!(islands.probe.is_some());
+    assert!(
+        islands
+            .islands
+            .iter()
+            .all(|i| !i.best_per_instance.is_empty())
+    );
+    assert!(adaptive.champion.is_some() && arm("map-elites").champion.is_some());
+    islands::report::write_report(dir.path()).unwrap();
+    let table = std::fs::read_to_string(dir.path().join("table.md")).unwrap();
+    assert!(
+        table.contains("## adaptive: the positions its probe found hard"),
+        "{table}"
+    );
+}
