@@ -6,7 +6,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use islands::controller::ControllerFile;
 use islands::khepera::reference;
-use islands::khepera::sensors::{Disc, read};
+use islands::khepera::sensors::{Disc, read, read_scalar};
 use islands::khepera::{
     Constant, Controller, Motors, Pose, SENSORS, STEPS, StartPosition, World, WorldParams, trial,
 };
@@ -126,6 +126,10 @@ fn parts(c: &mut Criterion) {
         });
         group.bench_function(format!("{name}, noiseless"), |b| {
             b.iter(|| read(world.bitmap(), black_box(&the_box), black_box(pose), None))
+        });
+        // The scalar path, which machines without AVX2 take (the same readings).
+        group.bench_function(format!("{name}, noiseless, scalar path"), |b| {
+            b.iter(|| read_scalar(world.bitmap(), black_box(&the_box), black_box(pose), None))
         });
     }
     group.finish();

@@ -513,14 +513,31 @@ const ROBOT_SENSE_RADIUS: f64 = 25.2 + 58.0 + 7.1;
 /// When no wall is within reach of the robot and the box is far from it, no sensor can see
 /// anything: all read 0 before noise, as their rays would, without casting them.
 #[inline]
-pub fn read(
+pub fn read(bitmap: &Bitmap, the_box: &Disc, pose: Pose, rng: Option<&mut Rng>) -> [u16; SENSORS] {
+    read_by(bitmap, the_box, pose, rng, vector_path())
+}
+
+/// [`read`] by the scalar path whatever the machine: the same readings, for benchmarks to
+/// set beside the vector path.
+pub fn read_scalar(
+    bitmap: &Bitmap,
+    the_box: &Disc,
+    pose: Pose,
+    rng: Option<&mut Rng>,
+) -> [u16; SENSORS] {
+    read_by(bitmap, the_box, pose, rng, false)
+}
+
+/// [`read`], on the vector path (see [`vector_path`]) or not.
+#[inline(always)]
+fn read_by(
     bitmap: &Bitmap,
     the_box: &Disc,
     pose: Pose,
     mut rng: Option<&mut Rng>,
+    vector: bool,
 ) -> [u16; SENSORS] {
     let mut heading = Heading::new(pose);
-    let vector = vector_path();
     let (ri, rj) = pixel_of(pose.x, pose.y);
     let walls = bitmap.clearance(ri, rj) <= ROBOT_SENSE_REACH;
     let (dx, dy) = (the_box.x - pose.x, the_box.y - pose.y);
@@ -665,6 +682,7 @@ mod tests {
                 r: rng.random_range(10.0..35.0),
             };
             let fast = read(w.bitmap(), &the_box, pose, None);
+            assert_eq!(read_scalar(w.bitmap(), &the_box, pose, None), fast);
             for (k, &reading) in fast.iter().enumerate() {
                 let plain = crate::khepera::reference::reading(w.bitmap(), &the_box, pose, k);
                 // Both paths: the vector one (where this machine has it) and the scalar one.
