@@ -135,10 +135,11 @@ impl RunRecord {
                 best,
             })
             .collect();
-        let (islands, seeded) = match (&o.detail, protocol) {
-            (Detail::Islands(d), _) => (Some(d.clone()), None),
-            (Detail::Seeded(d), Protocol::Seeded(_)) => (None, Some(d.clone())),
-            _ => (None, None),
+        let (islands, seeded, map_elites) = match &o.detail {
+            Detail::Standard => (None, None, None),
+            Detail::Islands(d) => (Some(d.clone()), None, None),
+            Detail::Seeded(d) => (None, Some(d.clone()), None),
+            Detail::MapElites(d) => (None, None, Some(d.clone())),
         };
         RunRecord {
             format: FORMAT.into(),
@@ -159,10 +160,7 @@ impl RunRecord {
             gene_sources,
             islands,
             seeded,
-            map_elites: match &o.detail {
-                Detail::MapElites(d) => Some(d.clone()),
-                _ => None,
-            },
+            map_elites,
             champion: o.champion.clone(),
             files,
         }
