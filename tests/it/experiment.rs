@@ -558,16 +558,21 @@ fn copy_tree(from: &Path, to: &Path) {
     }
 }
 
+/// The fixture directory `tests/fixtures/{name}`, and a copy of it in a temporary directory.
+fn fixture_copy(name: &str) -> (std::path::PathBuf, tempfile::TempDir) {
+    let fixture = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name);
+    let dir = tempfile::tempdir().unwrap();
+    copy_tree(&fixture, dir.path());
+    (fixture, dir)
+}
+
 #[test]
 fn a_results_directory_of_record_version_3_reports_and_resumes() {
     // The tiny experiment's directory as the build before record version 4 wrote it (its
     // controllers are of controller file version 1).
-    let fixture = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/results-v3"
-    ));
-    let dir = tempfile::tempdir().unwrap();
-    copy_tree(fixture, dir.path());
+    let (fixture, dir) = fixture_copy("results-v3");
     let old = experiment::read_results(dir.path()).unwrap();
     let counts: BTreeMap<&str, usize> = old
         .arms
@@ -612,7 +617,7 @@ fn a_results_directory_of_record_version_3_reports_and_resumes() {
     let experiment = Experiment::load(&dir.path().join("experiment.toml")).unwrap();
     experiment::run(&experiment, dir.path(), &quiet).unwrap();
     let after = snapshot(dir.path());
-    for (name, bytes) in snapshot(fixture) {
+    for (name, bytes) in snapshot(&fixture) {
         if !name.starts_with("standard/run-001") {
             assert_eq!(after[&name], bytes, "{name} was rewritten");
         }
@@ -648,12 +653,7 @@ fn records_of_version_3_with_elites_a_probe_and_a_champion_read_and_report() {
     // The MAP-Elites and adaptive arms of the tiny comparison, as the build before record
     // version 4 wrote them: elites named their fitness `mean`, an adaptive run's islands
     // kept their best under `best_per_position`.
-    let fixture = Path::new(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/tests/fixtures/results-v3-compare"
-    ));
-    let dir = tempfile::tempdir().unwrap();
-    copy_tree(fixture, dir.path());
+    let (fixture, dir) = fixture_copy("results-v3-compare");
     let results = experiment::read_results(dir.path()).unwrap();
     let arm = |name: &str| {
         let a = results.arms.iter().find(|a| a.name == name).unwrap();
