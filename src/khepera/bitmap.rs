@@ -35,15 +35,19 @@ pub struct Bitmap {
     bits: Vec<u64>,
     clearance: Vec<u8>,
     /// The wall pixels again, framed by [`FRAME`] pixels of wall on every side (outside the
-    /// world everything is wall), so that the sensors look their samples up without testing
-    /// where they lie: row j + FRAME, bit i + FRAME for pixel (i, j).
+    /// world everything is wall), so that the sensors' vector path looks its samples up
+    /// without testing where they lie: row j + FRAME, bit i + FRAME for pixel (i, j).
+    #[cfg(target_arch = "x86_64")]
     framed: Vec<u64>,
 }
 
 /// The frame of [`Bitmap::framed`], pixels: a word's width.
+#[cfg(target_arch = "x86_64")]
 pub(super) const FRAME: i32 = 64;
 /// Pixels along each side of the framed bitmap, and 64-bit words per framed row.
+#[cfg(target_arch = "x86_64")]
 const FRAMED: i32 = PIXELS + 2 * FRAME;
+#[cfg(target_arch = "x86_64")]
 pub(super) const FRAMED_WORDS: usize = (FRAMED as usize).div_ceil(64);
 
 impl Bitmap {
@@ -52,12 +56,14 @@ impl Bitmap {
             // One word of padding after the last row, for `window`.
             bits: vec![0; WORDS_PER_ROW * PIXELS as usize + 1],
             clearance: vec![0; (BLOCKS * BLOCKS) as usize],
+            #[cfg(target_arch = "x86_64")]
             framed: Vec::new(),
         }
     }
 
     /// Whether every pixel within `reach` pixels of pixel (i, j) along either axis lies in
     /// the frame of [`Bitmap::framed`], so that it may be looked up there.
+    #[cfg(target_arch = "x86_64")]
     #[inline(always)]
     pub(super) fn frames(&self, i: i32, j: i32, reach: i32) -> bool {
         let inside = |v: i32| v >= reach - FRAME && v < PIXELS + FRAME - reach;
@@ -73,14 +79,17 @@ impl Bitmap {
 
     /// Once every wall pixel is set: measure every pixel's clearance (the two-pass distance
     /// transform with the 3 x 3 mask of ones, exact for the Chebyshev distance; outside the
-    /// world counts as wall) and frame the wall pixels for the sensors.
+    /// world counts as wall) and, for the sensors' vector path, frame the wall pixels.
     pub(super) fn measure_clearance(&mut self) {
-        self.framed = vec![0; FRAMED_WORDS * FRAMED as usize];
-        for j in -FRAME..PIXELS + FRAME {
-            for i in -FRAME..PIXELS + FRAME {
-                if self.occupied(i, j) {
-                    let (c, r) = ((i + FRAME) as usize, (j + FRAME) as usize);
-                    self.framed[r * FRAMED_WORDS + (c >> 6)] |= 1 << (c & 63);
+        #[cfg(target_arch = "x86_64")]
+        {
+            self.framed = vec![0; FRAMED_WORDS * FRAMED as usize];
+            for j in -FRAME..PIXELS + FRAME {
+                for i in -FRAME..PIXELS + FRAME {
+                    if self.occupied(i, j) {
+                        let (c, r) = ((i + FRAME) as usize, (j + FRAME) as usize);
+                        self.framed[r * FRAMED_WORDS + (c >> 6)] |= 1 << (c & 63);
+                    }
                 }
             }
         }

@@ -293,13 +293,16 @@ fn raw_reading(
         // A NaN heading (which no step makes): the plain rule, which `as` handles.
         return plain_reading(bitmap, the_box, heading.pose, k);
     };
+    // `vector` is true only on x86-64 machines with AVX2 (`vector_path`).
     #[cfg(target_arch = "x86_64")]
     if vector && bitmap.frames(px, py, i32::from(WALL_REACH)) {
         let walls = clearance <= WALL_REACH;
-        // SAFETY: `vector` is true only where the machine has AVX2 (`vector_path`).
+        // SAFETY: the machine has AVX2, and the sensor's samples lie in the frame.
         let hits = unsafe { avx2::hits(bitmap, the_box, (px, py), direction, walls, box_near_fan) };
         return first_hits(hits);
     }
+    #[cfg(not(target_arch = "x86_64"))]
+    debug_assert!(!vector, "the vector path is x86-64's");
     let mut sum = 0;
     for (r, ray) in RAYS.iter().enumerate() {
         let (x0, x1, y0, y1) = RAY_BOUNDS[r];
