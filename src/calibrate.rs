@@ -91,10 +91,10 @@ pub const SPACE: [Dimension; 11] = [
 /// Where the search starts: about the best world of the last search (the two-stage random
 /// search over seven parameters, `calibration/random-search.json`, candidate 32, objective
 /// 2.80), in these coordinates: its 24 mm slots are about 0.27 and 0.26 of the widest that
-/// fit (89.75 and 93.75 mm in its world), 9 of the right wall's 18 bricks are turned and 4 of
-/// the left's, its left friction is 0.77 of the right's. It was fitted to column A alone, as this search is; it
-/// started from SPEC's guesses (slots 70 mm, gap 130, radius 20, tilt 15, frictions 0.25
-/// and 0.5, no grip). \[default\]
+/// fit (89.75 and 93.75 mm in its world), 9 of the right wall's 18 bricks are turned and 4
+/// of the left's, its left friction is 0.77 of the right's. It was fitted to column A
+/// alone, as this search is; it started from SPEC's guesses (slots 70 mm, gap 130, radius
+/// 20, tilt 15, frictions 0.25 and 0.5, no grip). \[default\]
 pub const START: [f64; SPACE.len()] = [
     0.27, 0.26, 158.0, 26.0, 0.25, 24.0, 0.5, 0.13, 1.0, 0.44, 0.77,
 ];
