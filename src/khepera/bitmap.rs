@@ -223,7 +223,9 @@ impl Bitmap {
     /// Only the wall pixels across the disc's width are visited, a set bit at a time, and
     /// each is tested against the disc as the plain rule tests it; open pixels cost nothing.
     /// (Near a wall only a few of a row's pixels are wall, so this is cheaper than working
-    /// out each row's chord, which takes a square root.)
+    /// out each row's chord, which takes a square root: measured, docs/SPEED.md.) A disc
+    /// inside the world and at most 64 pixels wide, the box's case, takes each row's pixels
+    /// by the same two words and shift, without a bounds test.
     #[inline(always)]
     fn visit_disc_walls(
         &self,
@@ -235,20 +237,44 @@ impl Bitmap {
             floor_i32((x - r) / PIXEL - 0.5),
             ceil_i32((x + r) / PIXEL - 0.5),
         );
-        for j in j0..=j1 {
+        let r2 = r * r;
+        // The wall pixels of row j from lo to hi, tested as the plain rule tests them.
+        let mut visit_row = |j: i32, c: i32, mut bits: u64| {
             let dy2 = (pixel_centre(0, j).1 - y).powi(2);
+            while bits != 0 {
+                let i = c + bits.trailing_zeros() as i32;
+                bits &= bits - 1;
+                if (pixel_centre(i, 0).0 - x).powi(2) + dy2 < r2 && visit(i, j) {
+                    return true;
+                }
+            }
+            false
+        };
+        if lo >= 0 && hi < PIXELS && hi - lo < 64 && j0 >= 0 && j1 < PIXELS {
+            // The common case, a disc inside the world at most 64 pixels wide: every row's
+            // window has the same words and shift, and no row needs a bounds test.
+            let (shift, mask) = (lo as u32 & 63, u64::MAX >> (63 - (hi - lo) as u32));
+            let first = j0 as usize * WORDS_PER_ROW + (lo as usize >> 6);
+            let last = j1 as usize * WORDS_PER_ROW + (lo as usize >> 6) + 1;
+            // Each row's word holding lo and the next one (as in `window`).
+            let words = self.bits[first..=last].windows(2).step_by(WORDS_PER_ROW);
+            for (j, pair) in (j0..=j1).zip(words) {
+                let bits = ((pair[0] >> shift) | ((pair[1] << 1) << (63 - shift))) & mask;
+                if bits != 0 && visit_row(j, lo, bits) {
+                    return true;
+                }
+            }
+            return false;
+        }
+        for j in j0..=j1 {
             // Windows of up to 64 pixels from lo to hi; counted in i64, since a disc far off
             // the world has its span saturated at the ends of i32.
             let mut c = lo;
             loop {
                 let left = i64::from(hi) - i64::from(c);
-                let mut bits = self.window(j, c, (left + 1).min(64) as u32);
-                while bits != 0 {
-                    let i = c + bits.trailing_zeros() as i32;
-                    bits &= bits - 1;
-                    if (pixel_centre(i, 0).0 - x).powi(2) + dy2 < r * r && visit(i, j) {
-                        return true;
-                    }
+                let bits = self.window(j, c, (left + 1).min(64) as u32);
+                if visit_row(j, c, bits) {
+                    return true;
                 }
                 if left < 64 {
                     break;
