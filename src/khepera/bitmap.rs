@@ -19,7 +19,11 @@ const WORDS_PER_ROW: usize = (PIXELS as usize).div_ceil(64);
 
 /// Side of a block of the clearance map, in pixels.
 pub(super) const BLOCK: i32 = 4;
-const BLOCKS: i32 = (PIXELS + BLOCK - 1) / BLOCK;
+pub(super) const BLOCKS: i32 = (PIXELS + BLOCK - 1) / BLOCK;
+
+/// Zero bytes after the clearance map, so that a 32-bit load at any block's byte stays inside
+/// it (the sensors' vector path gathers clearances four bytes at a time).
+const CLEARANCE_PAD: usize = 3;
 
 /// Clearances are counted up to this many pixels; anything farther is "far".
 pub(super) const CLEARANCE_CAP: u8 = 64;
@@ -55,7 +59,7 @@ impl Bitmap {
         Bitmap {
             // One word of padding after the last row, for `window`.
             bits: vec![0; WORDS_PER_ROW * PIXELS as usize + 1],
-            clearance: vec![0; (BLOCKS * BLOCKS) as usize],
+            clearance: vec![0; (BLOCKS * BLOCKS) as usize + CLEARANCE_PAD],
             #[cfg(target_arch = "x86_64")]
             framed: Vec::new(),
         }
@@ -141,7 +145,15 @@ impl Bitmap {
                     .min()
                     .unwrap_or(0)
             })
+            .chain([0; CLEARANCE_PAD])
             .collect();
+    }
+
+    /// The clearance map: block (bi, bj) at byte bj * BLOCKS + bi, then [`CLEARANCE_PAD`]
+    /// bytes of padding.
+    #[cfg(target_arch = "x86_64")]
+    pub(super) fn clearance_blocks(&self) -> &[u8] {
+        &self.clearance
     }
 
     /// A lower bound (within 3 pixels) on the Chebyshev distance in pixels from pixel (i, j)

@@ -257,17 +257,9 @@ const CENTRE_SLACK: f64 = 1.5 * std::f64::consts::SQRT_2 + 1e-9;
 /// nearer to the sensor than the walls' clearance test no wall pixel, and samples far from
 /// the box (measured in the sample frame, where the table's offsets are exact) test no box.
 ///
-/// With `vector` (see [`vector_path`]), the samples of a sensor that may see something are
-/// all placed and tested four at a time (`avx2::hits`), by the same operations in the same
-/// order: the same pixels, the same tests, the same reading.
+/// This is the scalar path; `avx2::sums` does the same for all 8 sensors at once.
 #[inline(always)]
-fn raw_reading(
-    bitmap: &Bitmap,
-    the_box: &Disc,
-    heading: &mut Heading,
-    k: usize,
-    vector: bool,
-) -> u32 {
+fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize) -> u32 {
     let (pose, sin_a, cos_a) = (heading.pose, heading.sin_a, heading.cos_a);
     let (xi, yi, _) = POSES[k];
     let xs = pose.x - yi * sin_a + xi * cos_a;
@@ -293,16 +285,6 @@ fn raw_reading(
         // A NaN heading (which no step makes): the plain rule, which `as` handles.
         return plain_reading(bitmap, the_box, heading.pose, k);
     };
-    // `vector` is true only on x86-64 machines with AVX2 (`vector_path`).
-    #[cfg(target_arch = "x86_64")]
-    if vector && bitmap.frames(px, py, i32::from(WALL_REACH)) {
-        let walls = clearance <= WALL_REACH;
-        // SAFETY: the machine has AVX2, and the sensor's samples lie in the frame.
-        let hits = unsafe { avx2::hits(bitmap, the_box, (px, py), direction, walls, box_near_fan) };
-        return first_hits(hits);
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    debug_assert!(!vector, "the vector path is x86-64's");
     let mut sum = 0;
     for (r, ray) in RAYS.iter().enumerate() {
         let (x0, x1, y0, y1) = RAY_BOUNDS[r];
@@ -339,8 +321,29 @@ fn raw_reading(
     sum
 }
 
-/// Whether the sensors place and test their samples four at a time: on x86-64 machines
-/// with AVX2 (found once, at the first reading). Either way the readings are the same.
+/// The noiseless sums of all 8 sensors for a robot at `heading`'s pose: by `avx2::sums`
+/// with `vector` (see [`vector_path`]) when the pose is one it takes, else by
+/// [`raw_reading`] a sensor at a time. Either way the same sums.
+#[inline(always)]
+fn raw_readings(
+    bitmap: &Bitmap,
+    the_box: &Disc,
+    heading: &mut Heading,
+    vector: bool,
+) -> [u32; SENSORS] {
+    // `vector` is true only on x86-64 machines with AVX2 (`vector_path`).
+    #[cfg(target_arch = "x86_64")]
+    if vector && avx2::takes(heading) {
+        // SAFETY: the machine has AVX2, and `takes` holds.
+        return unsafe { avx2::sums(bitmap, the_box, heading) };
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    debug_assert!(!vector, "the vector path is x86-64's");
+    std::array::from_fn(|k| raw_reading(bitmap, the_box, heading, k))
+}
+
+/// Whether the sensors work four at a time: on x86-64 machines with AVX2 (found once, at
+/// the first reading). Either way the readings are the same.
 #[inline(always)]
 fn vector_path() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -371,12 +374,155 @@ fn first_hits(hits: u32) -> u32 {
         .sum()
 }
 
-/// A sensor's samples placed and tested four at a time, with AVX2.
+/// The sensors four at a time, with AVX2: the 8 sensors' pixels and shortcuts, and a
+/// sensor's 15 samples.
 #[cfg(target_arch = "x86_64")]
 mod avx2 {
-    use super::super::bitmap::{Bitmap, FRAME, FRAMED_WORDS};
-    use super::{Direction, Disc, PIXEL, RAYS};
+    use super::super::bitmap::{BLOCKS, Bitmap, FRAME, FRAMED_WORDS, PIXELS};
+    use super::{
+        CENTRE_SLACK, Direction, Disc, FAN, Heading, PIXEL, POSES, RAYS, SENSORS, TURNS,
+        WALL_REACH, first_hits, plain_reading, raw_reading,
+    };
     use std::arch::x86_64::*;
+
+    /// Each sensor's position in the robot frame, x and y, and the cosine and sine of its
+    /// turn ([`POSES`], [`TURNS`]), as columns.
+    const COLUMNS_8: [[f64; SENSORS]; 4] = {
+        let mut t = [[0.0; SENSORS]; 4];
+        let mut k = 0;
+        while k < SENSORS {
+            t[0][k] = POSES[k].0;
+            t[1][k] = POSES[k].1;
+            t[2][k] = TURNS[k].0;
+            t[3][k] = TURNS[k].1;
+            k += 1;
+        }
+        t
+    };
+
+    /// Whether [`sums`] takes a robot at `heading`: a finite heading, and a position within
+    /// 10^6 mm of the origin, so that every sensor's position truncates to an `i32` by the
+    /// machine's conversion as by Rust's `as`.
+    #[inline(always)]
+    pub(super) fn takes(heading: &Heading) -> bool {
+        let near = |v: f64| v.abs() < 1e6;
+        near(heading.pose.x)
+            && near(heading.pose.y)
+            && heading.sin_a.is_finite()
+            && heading.cos_a.is_finite()
+    }
+
+    /// [`super::raw_reading`] of all 8 sensors. The sensors' pixels, the box in each
+    /// sensor's sample frame and the clearances are found four sensors at a time, by the
+    /// same IEEE operations in the same order (no fused multiply-add); then each sensor that
+    /// may see something casts its samples by [`hits`], or by the scalar path where its
+    /// samples may leave the frame.
+    ///
+    /// # Safety
+    /// The machine must have AVX2, and [`takes`] must hold for `heading`.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn sums(
+        bitmap: &Bitmap,
+        the_box: &Disc,
+        heading: &mut Heading,
+    ) -> [u32; SENSORS] {
+        let pose = heading.pose;
+        let (sin_a, cos_a) = (_mm256_set1_pd(heading.sin_a), _mm256_set1_pd(heading.cos_a));
+        let (x, y) = (_mm256_set1_pd(pose.x), _mm256_set1_pd(pose.y));
+        let (bx, by) = (
+            _mm256_set1_pd(the_box.x / PIXEL),
+            _mm256_set1_pd(the_box.y / PIXEL),
+        );
+        let box_reach = the_box.r / PIXEL + CENTRE_SLACK;
+        let fan_reach = _mm256_set1_pd((box_reach + FAN.1).powi(2));
+        let fan_out = _mm256_set1_pd(FAN.0);
+        let blocks = bitmap.clearance_blocks();
+        let (mut pi, mut pj, mut clear) = ([0i32; SENSORS], [0i32; SENSORS], [0i32; SENSORS]);
+        let mut near = 0u32;
+        for half in 0..2 {
+            let at = |column: usize| {
+                // SAFETY: 4 half + 3 < SENSORS, each column's length.
+                unsafe { _mm256_loadu_pd(COLUMNS_8[column].as_ptr().add(4 * half)) }
+            };
+            let (xi, yi, tc, ts) = (at(0), at(1), at(2), at(3));
+            // pose.x - yi sin a + xi cos a, and pose.y - yi cos a - xi sin a.
+            let xs = _mm256_add_pd(
+                _mm256_sub_pd(x, _mm256_mul_pd(yi, sin_a)),
+                _mm256_mul_pd(xi, cos_a),
+            );
+            let ys = _mm256_sub_pd(
+                _mm256_sub_pd(y, _mm256_mul_pd(yi, cos_a)),
+                _mm256_mul_pd(xi, sin_a),
+            );
+            // `pixel_of`: truncated toward zero (in range: `takes`), halved toward zero.
+            let halve = |v: __m128i| _mm_srai_epi32::<1>(_mm_add_epi32(v, _mm_srli_epi32::<31>(v)));
+            let (i, j) = (
+                halve(_mm256_cvttpd_epi32(xs)),
+                halve(_mm256_cvttpd_epi32(ys)),
+            );
+            // The turn by the angle-sum identities, and the box in the sample frame.
+            let c = _mm256_sub_pd(_mm256_mul_pd(cos_a, tc), _mm256_mul_pd(sin_a, ts));
+            let s = _mm256_add_pd(_mm256_mul_pd(sin_a, tc), _mm256_mul_pd(cos_a, ts));
+            let (dx, dy) = (
+                _mm256_sub_pd(bx, _mm256_cvtepi32_pd(i)),
+                _mm256_sub_pd(by, _mm256_cvtepi32_pd(j)),
+            );
+            let box_sx = _mm256_add_pd(_mm256_mul_pd(dx, s), _mm256_mul_pd(dy, c));
+            let box_sy = _mm256_sub_pd(_mm256_mul_pd(dx, c), _mm256_mul_pd(dy, s));
+            let out = _mm256_sub_pd(box_sy, fan_out);
+            let d2 = _mm256_add_pd(_mm256_mul_pd(box_sx, box_sx), _mm256_mul_pd(out, out));
+            let fan = _mm256_cmp_pd::<_CMP_LT_OQ>(d2, fan_reach);
+            near |= (_mm256_movemask_pd(fan) as u32) << (4 * half);
+            // `Bitmap::clearance`: the block's byte inside the world, 0 outside.
+            let inside = |v: __m128i| {
+                _mm_and_si128(
+                    _mm_cmpgt_epi32(v, _mm_set1_epi32(-1)),
+                    _mm_cmplt_epi32(v, _mm_set1_epi32(PIXELS)),
+                )
+            };
+            let mask = _mm_and_si128(inside(i), inside(j));
+            let block = _mm_add_epi32(
+                _mm_mullo_epi32(_mm_srai_epi32::<2>(j), _mm_set1_epi32(BLOCKS)),
+                _mm_srai_epi32::<2>(i),
+            );
+            // SAFETY: lanes outside the world are masked off and read nothing; every other
+            // lane's block is in the map, whose padding holds the 3 bytes after the last.
+            let bytes = unsafe {
+                _mm_mask_i32gather_epi32::<1>(
+                    _mm_setzero_si128(),
+                    blocks.as_ptr().cast(),
+                    block,
+                    mask,
+                )
+            };
+            let cleared = _mm_and_si128(bytes, _mm_set1_epi32(0xff));
+            // SAFETY: each array holds 8 i32s, and 4 half + 3 < 8.
+            unsafe {
+                _mm_storeu_si128(pi.as_mut_ptr().add(4 * half).cast(), i);
+                _mm_storeu_si128(pj.as_mut_ptr().add(4 * half).cast(), j);
+                _mm_storeu_si128(clear.as_mut_ptr().add(4 * half).cast(), cleared);
+            }
+        }
+        let mut sums = [0; SENSORS];
+        for (k, sum) in sums.iter_mut().enumerate() {
+            let box_near = near >> k & 1 == 1;
+            let walls = clear[k] <= i32::from(WALL_REACH);
+            if !box_near && !walls {
+                continue;
+            }
+            let (exact_s, exact_c) = heading.direction(k);
+            let (px, py) = (pi[k], pj[k]);
+            *sum = match Direction::new(exact_c, exact_s) {
+                Some(d) if bitmap.frames(px, py, i32::from(WALL_REACH)) => {
+                    // SAFETY: the machine has AVX2, and the sensor's samples lie in the frame.
+                    first_hits(unsafe { hits(bitmap, the_box, (px, py), d, walls, box_near) })
+                }
+                Some(_) => raw_reading(bitmap, the_box, heading, k),
+                None => plain_reading(bitmap, the_box, pose, k),
+            };
+        }
+        sums
+    }
 
     /// The 15 samples' offsets (sx, sy) in the sample frame, ray by ray and nearest first, as
     /// two columns of 16 (the last repeats the first, and its hit is dropped).
@@ -545,16 +691,13 @@ fn read_by(
     let walls = bitmap.clearance(ri, rj) <= ROBOT_SENSE_REACH;
     let (dx, dy) = (the_box.x - pose.x, the_box.y - pose.y);
     let sees_box = dx * dx + dy * dy < (ROBOT_SENSE_RADIUS + the_box.r).powi(2);
-    let mut readings = [0; SENSORS];
-    for (k, reading) in readings.iter_mut().enumerate() {
-        let sum = if walls || sees_box {
-            raw_reading(bitmap, the_box, &mut heading, k, vector)
-        } else {
-            0
-        };
-        *reading = noisy(sum, rng.as_deref_mut());
-    }
-    readings
+    let sums = if walls || sees_box {
+        raw_readings(bitmap, the_box, &mut heading, vector)
+    } else {
+        [0; SENSORS]
+    };
+    // The noise in sensor order, as KSim draws it (no sum draws anything).
+    sums.map(|sum| noisy(sum, rng.as_deref_mut()))
 }
 
 #[cfg(test)]
@@ -604,15 +747,12 @@ mod tests {
                 let (xi, _, _) = POSES[k];
                 let (px, _) = pixel_of(x + xi, 500.0);
                 let want = expected_from_table(px, 310);
-                let got = raw_reading(
-                    w.bitmap(),
-                    &FAR_BOX,
-                    &mut Heading::new(pose),
-                    k,
-                    vector_path(),
-                );
-                assert_eq!(got, want, "sensor {k} at gap {gap} mm");
-                seen.insert(got);
+                for vector in [false, vector_path()] {
+                    let got =
+                        raw_readings(w.bitmap(), &FAR_BOX, &mut Heading::new(pose), vector)[k];
+                    assert_eq!(got, want, "sensor {k} at gap {gap} mm, vector {vector}");
+                    seen.insert(got);
+                }
             }
         }
         // The sweep runs through every step of the table, from contact to out of range.
@@ -686,13 +826,14 @@ mod tests {
             };
             let fast = read(w.bitmap(), &the_box, pose, None);
             assert_eq!(read_scalar(w.bitmap(), &the_box, pose, None), fast);
+            // Both paths: the vector one (where this machine has it) and the scalar one.
+            let paths = [false, vector_path()]
+                .map(|v| raw_readings(w.bitmap(), &the_box, &mut Heading::new(pose), v));
             for (k, &reading) in fast.iter().enumerate() {
                 let plain = crate::khepera::reference::reading(w.bitmap(), &the_box, pose, k);
-                // Both paths: the vector one (where this machine has it) and the scalar one.
-                for vector in [false, vector_path()] {
+                for (sums, vector) in paths.iter().zip([false, vector_path()]) {
                     assert_eq!(
-                        raw_reading(w.bitmap(), &the_box, &mut Heading::new(pose), k, vector),
-                        plain,
+                        sums[k], plain,
                         "sensor {k} at {pose:?}, box {the_box:?}, vector {vector}"
                     );
                 }
@@ -705,6 +846,41 @@ mod tests {
             }
         }
         assert!(seen > 20_000, "only {seen} readings saw anything");
+    }
+
+    #[test]
+    fn poses_off_the_frame_read_as_the_plain_rule_says() {
+        let w = World::new(&WorldParams::default()).unwrap();
+        let the_box = Disc {
+            x: -40.0,
+            y: 480.0,
+            r: 20.0,
+        };
+        // Beyond the world's edge, where samples leave the vector path's frame and the
+        // scalar path casts them; far off the world, which the vector path does not take;
+        // and a heading no step makes.
+        let poses = [
+            (-60.0, 500.0, 0.3),
+            (1050.0, 20.0, 2.0),
+            (-75.0, -75.0, -2.5),
+            (3e6, 500.0, 0.3),
+            (-2e9, 7e9, 1.0),
+            (500.0, 500.0, f64::NAN),
+        ];
+        for pose in poses {
+            let pose = Pose {
+                x: pose.0,
+                y: pose.1,
+                alpha: pose.2,
+            };
+            let plain: [u32; SENSORS] = std::array::from_fn(|k| {
+                crate::khepera::reference::reading(w.bitmap(), &the_box, pose, k)
+            });
+            for vector in [false, vector_path()] {
+                let sums = raw_readings(w.bitmap(), &the_box, &mut Heading::new(pose), vector);
+                assert_eq!(sums, plain, "{pose:?}, vector {vector}");
+            }
+        }
     }
 
     #[test]
