@@ -3,14 +3,14 @@
 //! design).
 //!
 //! Only the rules that have shortcuts have a plain version here: the 8 readings (every sample
-//! of every ray, in KSim's order) and the box's tests against the walls (every pixel under the
-//! disc). Kinematics, the robot's collisions and the pushing rule are shared: a trial here
+//! of every ray, in KSim's order), the kinematics' sine and cosine (computed every step) and
+//! the box's tests against the walls (every pixel under the disc). Kinematics, the robot's collisions and the pushing rule are shared: a trial here
 //! runs the same code as [`super::trial()`], with these rules in place of the fast ones.
 
 use super::bitmap::{Bitmap, NORMAL_UNDEFINED, PIXEL, pixel_centre};
 use super::robot::Pose;
 use super::rules::Rules;
-use super::sensors::{Disc, SENSORS, noisy};
+use super::sensors::{Disc, Heading, SENSORS, noisy};
 use super::trial::{Controller, Outcome, Trace, run};
 use super::world::{StartPosition, World};
 use crate::math::hypot;
@@ -74,8 +74,16 @@ pub fn wall_normal(bitmap: &Bitmap, x: f64, y: f64, r: f64) -> Option<(f64, f64)
 pub(super) struct Plain;
 
 impl Rules for Plain {
-    fn read(b: &Bitmap, the_box: &Disc, pose: Pose, rng: Option<&mut Rng>) -> [u16; SENSORS] {
-        read(b, the_box, pose, rng)
+    fn read(
+        b: &Bitmap,
+        the_box: &Disc,
+        heading: &mut Heading,
+        rng: Option<&mut Rng>,
+    ) -> [u16; SENSORS] {
+        read(b, the_box, heading.pose(), rng)
+    }
+    fn sin_cos(_: &Heading, angle: f64) -> (f64, f64) {
+        crate::math::sin_cos(angle)
     }
     fn wall_normal(b: &Bitmap, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
         wall_normal(b, x, y, r)

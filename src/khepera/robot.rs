@@ -98,6 +98,17 @@ pub(super) fn factor(rng: &mut Rng, (base, n, scale): (f64, u32, f64)) -> f64 {
 /// `rng` is `None` when noise is off (every factor 1).
 #[inline(always)]
 pub fn kinematics(pose: Pose, m: Motors, rng: Option<&mut Rng>) -> Pose {
+    kinematics_by(pose, m, rng, sin_cos)
+}
+
+/// [`kinematics`], its sine and cosine by `trig` (which must give [`sin_cos`]'s bits).
+#[inline(always)]
+pub(super) fn kinematics_by(
+    pose: Pose,
+    m: Motors,
+    rng: Option<&mut Rng>,
+    trig: impl FnOnce(f64) -> (f64, f64),
+) -> Pose {
     let (n1, n2, n3) = match rng {
         Some(r) => (
             factor(r, MOTION_NOISE),
@@ -109,7 +120,7 @@ pub fn kinematics(pose: Pose, m: Motors, rng: Option<&mut Rng>) -> Pose {
     let dtheta = f64::from(m.right - m.left) / TURN_DIVISOR * n3;
     let mut alpha = wrap(pose.alpha + dtheta);
     let forward = f64::from(m.right + m.left);
-    let (s, c) = sin_cos(alpha);
+    let (s, c) = trig(alpha);
     // KSim's order of operations, ((m0 + m1) * n1 * cos) / 4, for the same bits.
     let x = pose.x + forward * n1 * c / SPEED_DIVISOR;
     let y = pose.y - forward * n2 * s / SPEED_DIVISOR;

@@ -104,7 +104,11 @@ const RAY_BOUNDS: [(f64, f64, f64, f64); 3] = [
 /// and KSim's of each sensor's direction (of the normalised angle `alpha + a_k`), each
 /// computed when a sensor first needs it. Sensors 2 and 3 look along the heading itself;
 /// 6 and 7 share one direction.
-struct Heading {
+///
+/// A trial keeps one from step to step ([`Heading::at`]): they are functions of the heading
+/// alone, and a robot that drives straight keeps its heading bit for bit.
+#[derive(Clone, Debug)]
+pub(super) struct Heading {
     pose: Pose,
     sin_a: f64,
     cos_a: f64,
@@ -124,13 +128,39 @@ const DIRECTION: [Option<usize>; SENSORS] = [
 ];
 
 impl Heading {
-    fn new(pose: Pose) -> Self {
+    pub(super) fn new(pose: Pose) -> Self {
         let (sin_a, cos_a) = sin_cos(pose.alpha);
         Heading {
             pose,
             sin_a,
             cos_a,
             directions: [None; 5],
+        }
+    }
+
+    /// The robot now at `pose`: its sines and cosines kept if its heading has the same bits,
+    /// else worked out afresh.
+    #[inline(always)]
+    pub(super) fn at(&mut self, pose: Pose) {
+        if pose.alpha.to_bits() == self.pose.alpha.to_bits() {
+            self.pose = pose;
+        } else {
+            *self = Heading::new(pose);
+        }
+    }
+
+    /// The robot's pose.
+    pub(super) fn pose(&self) -> Pose {
+        self.pose
+    }
+
+    /// `sin_cos(angle)`: the heading's own when `angle` has its bits.
+    #[inline(always)]
+    pub(super) fn sin_cos(&self, angle: f64) -> (f64, f64) {
+        if angle.to_bits() == self.pose.alpha.to_bits() {
+            (self.sin_a, self.cos_a)
+        } else {
+            sin_cos(angle)
         }
     }
 
@@ -663,7 +693,18 @@ const ROBOT_SENSE_RADIUS: f64 = 25.2 + 58.0 + 7.1;
 /// anything: all read 0 before noise, as their rays would, without casting them.
 #[inline]
 pub fn read(bitmap: &Bitmap, the_box: &Disc, pose: Pose, rng: Option<&mut Rng>) -> [u16; SENSORS] {
-    read_by(bitmap, the_box, pose, rng, vector_path())
+    read_by(bitmap, the_box, &mut Heading::new(pose), rng, vector_path())
+}
+
+/// [`read`] for a robot at `heading`'s pose, whose sines and cosines it keeps.
+#[inline(always)]
+pub(super) fn read_at(
+    bitmap: &Bitmap,
+    the_box: &Disc,
+    heading: &mut Heading,
+    rng: Option<&mut Rng>,
+) -> [u16; SENSORS] {
+    read_by(bitmap, the_box, heading, rng, vector_path())
 }
 
 /// [`read`] by the scalar path whatever the machine: the same readings, for benchmarks to
@@ -674,25 +715,25 @@ pub fn read_scalar(
     pose: Pose,
     rng: Option<&mut Rng>,
 ) -> [u16; SENSORS] {
-    read_by(bitmap, the_box, pose, rng, false)
+    read_by(bitmap, the_box, &mut Heading::new(pose), rng, false)
 }
 
-/// [`read`], on the vector path (see [`vector_path`]) or not.
+/// [`read`] for a robot at `heading`'s pose, on the vector path (see [`vector_path`]) or not.
 #[inline(always)]
 fn read_by(
     bitmap: &Bitmap,
     the_box: &Disc,
-    pose: Pose,
+    heading: &mut Heading,
     mut rng: Option<&mut Rng>,
     vector: bool,
 ) -> [u16; SENSORS] {
-    let mut heading = Heading::new(pose);
+    let pose = heading.pose;
     let (ri, rj) = pixel_of(pose.x, pose.y);
     let walls = bitmap.clearance(ri, rj) <= ROBOT_SENSE_REACH;
     let (dx, dy) = (the_box.x - pose.x, the_box.y - pose.y);
     let sees_box = dx * dx + dy * dy < (ROBOT_SENSE_RADIUS + the_box.r).powi(2);
     let sums = if walls || sees_box {
-        raw_readings(bitmap, the_box, &mut heading, vector)
+        raw_readings(bitmap, the_box, heading, vector)
     } else {
         [0; SENSORS]
     };

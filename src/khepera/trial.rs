@@ -1,9 +1,9 @@
 //! One trial: a controller drives the robot for 100 steps from a starting position.
 
 use super::pushing::push;
-use super::robot::{Motors, Pose, collide, kinematics};
+use super::robot::{Motors, Pose, collide, kinematics_by};
 use super::rules::{Fast, Rules};
-use super::sensors::{Disc, SENSORS};
+use super::sensors::{Disc, Heading, SENSORS};
 use super::world::{StartPosition, World};
 use crate::math::hypot;
 use crate::seed::{Rng, Seed};
@@ -126,6 +126,8 @@ pub struct Episode<W: Deref<Target = World>> {
     start_box: (f64, f64),
     steps: usize,
     sensors: [u16; SENSORS],
+    /// The robot's heading with its sines and cosines, kept from step to step.
+    heading: Heading,
 }
 
 impl<W: Deref<Target = World>> Episode<W> {
@@ -144,6 +146,7 @@ impl<W: Deref<Target = World>> Episode<W> {
             start_box,
             steps: 0,
             sensors: [0; SENSORS],
+            heading: Heading::new(robot),
         };
         episode.sense::<R>(true);
         episode
@@ -210,7 +213,8 @@ impl<W: Deref<Target = World>> Episode<W> {
             r: self.world.box_radius(),
         };
         let rng = (noisy && self.world.noise()).then_some(&mut self.rng);
-        self.sensors = R::read(self.world.bitmap(), &disc, self.robot, rng);
+        self.heading.at(self.robot);
+        self.sensors = R::read(self.world.bitmap(), &disc, &mut self.heading, rng);
     }
 
     /// A step by the rules `R`: motion, collisions and the box, then (unless it was the last)
@@ -219,7 +223,10 @@ impl<W: Deref<Target = World>> Episode<W> {
     fn advance<R: Rules>(&mut self, motors: Motors) {
         let world = &*self.world;
         let noise = world.noise().then_some(&mut self.rng);
-        let moved = kinematics(self.robot, motors.clamped(), noise);
+        let heading = &self.heading;
+        let moved = kinematics_by(self.robot, motors.clamped(), noise, |a| {
+            R::sin_cos(heading, a)
+        });
         let moved = collide(
             world.bitmap(),
             self.robot,
