@@ -737,8 +737,13 @@ fn read_by(
     } else {
         [0; SENSORS]
     };
-    // The noise in sensor order, as KSim draws it (no sum draws anything).
-    sums.map(|sum| noisy(sum, rng.as_deref_mut()))
+    // The noise in sensor order, as KSim draws it (no sum draws anything). A loop, not
+    // `array::map`, whose closure the compiler leaves out of line.
+    let mut readings = [0; SENSORS];
+    for (reading, sum) in readings.iter_mut().zip(sums) {
+        *reading = noisy(sum, rng.as_deref_mut());
+    }
+    readings
 }
 
 #[cfg(test)]
