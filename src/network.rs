@@ -654,6 +654,19 @@ impl Relabelling {
 /// lockstep on the same weights, so each operation is one of two lanes.
 type Pair = [f64; 2];
 
+/// One node's values in `N` copies of the network side by side: the left and right copies of
+/// one controller ([`Pair`]), or of several robots' controllers, robot by robot (`[left 0,
+/// right 0, left 1, right 1, ...]`, see [`MirroredController::step_lanes`]).
+type Lanes<const N: usize> = [f64; N];
+
+/// Robots whose controllers [`MirroredController::step_lanes`] steps side by side: so that
+/// the additions of one robot's network, each waiting for the one before, run beside the
+/// others'. \[default\]
+pub const LANES: usize = 4;
+
+/// Copies of the network in [`MirroredController::step_lanes`]: two a robot.
+const COPIES: usize = 2 * LANES;
+
 /// `a` and `b` in increasing order. Only the sign of a zero can depend on which was which
 /// (`-0.0` and `0.0` compare equal), and a term's zero sign can only change the sign of a
 /// zero sum (see the module docs). A NaN term (a non-finite weight, which `genes_mut` allows,
@@ -668,7 +681,7 @@ fn ordered(a: f64, b: f64) -> (f64, f64) {
 /// `sum(-t) = -sum(t)` exactly (up to the sign of a zero result; see the module docs): the
 /// terms sorted by value, then added pairwise from both ends. Sorts `terms` in place.
 #[inline(always)]
-fn symmetric_sum<const N: usize>(terms: &mut [Pair; N]) -> Pair {
+fn symmetric_sum<const N: usize, const L: usize>(terms: &mut [Lanes<L>; N]) -> Lanes<L> {
     if N == 4 {
         // The paper's 4 hidden nodes: the sorting network without its last exchange, free of
         // data-dependent branches (a minimum and a maximum per exchange, both lanes at once).
@@ -676,13 +689,13 @@ fn symmetric_sum<const N: usize>(terms: &mut [Pair; N]) -> Pair {
         // order, but they are added to each other, which does not depend on their order.
         for (i, j) in [(0, 1), (2, 3), (0, 2), (1, 3)] {
             let [first, second] = [terms[i], terms[j]];
-            for lane in 0..2 {
+            for lane in 0..L {
                 (terms[i][lane], terms[j][lane]) = ordered(first[lane], second[lane]);
             }
         }
     } else {
         // Insertion sort, a lane at a time: a network has few hidden nodes.
-        for lane in 0..2 {
+        for lane in 0..L {
             let mut column: [f64; N] = std::array::from_fn(|i| terms[i][lane]);
             for i in 1..N {
                 let mut j = i;
@@ -696,8 +709,8 @@ fn symmetric_sum<const N: usize>(terms: &mut [Pair; N]) -> Pair {
             }
         }
     }
-    let mut sum = [0.0; 2];
-    for lane in 0..2 {
+    let mut sum = [0.0; L];
+    for lane in 0..L {
         for i in 0..N / 2 {
             sum[lane] += terms[i][lane] + terms[N - 1 - i][lane];
         }
@@ -778,11 +791,17 @@ static MOTOR_STEPS: std::sync::LazyLock<[f64; 2 * MOTOR_MAX as usize]> =
 /// half-integer, far beyond what `exp`'s error can move).
 #[inline(always)]
 fn motor(activation: f64) -> i32 {
+    motor_by(&MOTOR_STEPS, activation)
+}
+
+/// [`motor`] by the steps `steps` (which must be [`MOTOR_STEPS`]).
+#[inline(always)]
+fn motor_by(steps: &[f64; 2 * MOTOR_MAX as usize], activation: f64) -> i32 {
     if activation.is_nan() {
         return 0;
     }
-    let steps = MOTOR_STEPS.iter().map(|&t| i32::from(activation >= t));
-    steps.sum::<i32>() - MOTOR_MAX
+    let below = steps.iter().map(|&t| i32::from(activation >= t));
+    below.sum::<i32>() - MOTOR_MAX
 }
 
 /// The effective weights (absent genes as 0) of a network with `H` hidden nodes, in fixed
@@ -844,61 +863,94 @@ impl<const H: usize, const T: usize> Weights<H, T> {
         }
     }
 
-    /// Node `j` of the `T` feeding a sum, in both lanes: this side's node for `j < H`, else
-    /// the other side's node `j - H` (the lanes swapped).
+    /// Node `j` of the `T` feeding a sum, in every lane: this side's node for `j < H`, else
+    /// the other side's node `j - H` (each robot's left and right lanes swapped).
     #[inline(always)]
-    fn feeder(state: &[Pair; H], j: usize) -> Pair {
+    fn feeder<const L: usize>(state: &[Lanes<L>; H], j: usize) -> Lanes<L> {
         if j < H {
             state[j]
         } else {
-            let [left, right] = state[j - H];
-            [right, left]
+            let other = state[j - H];
+            std::array::from_fn(|lane| other[lane ^ 1])
         }
     }
 
-    /// One step of both copies: updates their hidden `state` (the previous step's values)
-    /// from their `inputs` and returns their output activations. Each lane computes what one
-    /// copy alone would, operation for operation.
+    /// One step of `L` copies (each robot's left and right side by side): updates their
+    /// hidden `state` (the previous step's values) from their `inputs` and returns their
+    /// output activations. Each lane computes what one copy alone would, operation for
+    /// operation.
     #[inline(always)]
-    fn step(&self, inputs: &[Pair; MAX_INPUTS], state: &mut [Pair; H]) -> Pair {
-        let mut next: [Pair; H] = self.bias.map(|b| [b; 2]);
+    fn step<const L: usize>(
+        &self,
+        inputs: &[Lanes<L>; MAX_INPUTS],
+        state: &mut [Lanes<L>; H],
+    ) -> Lanes<L> {
+        let mut next: [Lanes<L>; H] = self.bias.map(|b| [b; L]);
         for (row, x) in self.input[..self.inputs].iter().zip(inputs) {
             for k in 0..H {
-                for lane in 0..2 {
+                for lane in 0..L {
                     next[k][lane] += row[k] * x[lane];
                 }
             }
         }
         if self.recurrent {
             for (value, weights) in next.iter_mut().zip(&self.recurrent_weights) {
-                let mut terms: [Pair; T] =
+                let mut terms: [Lanes<L>; T] =
                     std::array::from_fn(|j| Self::feeder(state, j).map(|h| weights[j] * h));
                 let sum = symmetric_sum(&mut terms);
-                for lane in 0..2 {
+                for lane in 0..L {
                     value[lane] += sum[lane];
                 }
             }
         }
-        *state = next.map(|v| v.map(sanitise));
-        let mut terms: [Pair; T] =
+        // Loops, not `array::map`, whose closures the compiler may leave out of line.
+        for (kept, value) in state.iter_mut().zip(&next) {
+            for (kept, &value) in kept.iter_mut().zip(value) {
+                *kept = sanitise(value);
+            }
+        }
+        let mut terms: [Lanes<L>; T] =
             std::array::from_fn(|j| Self::feeder(state, j).map(|h| self.output[j] * h));
         symmetric_sum(&mut terms).map(|sum| self.output_bias + sum)
     }
 }
 
-/// The sensor readings scaled to [0, 1].
+/// Every reading scaled to [0, 1]: `SCALED[s]` is `s / SENSOR_MAX`, the division done once
+/// (at compile time, by the same IEEE rule), so that a step looks it up.
+const SCALED: [f64; SENSOR_MAX as usize + 1] = {
+    let mut t = [0.0; SENSOR_MAX as usize + 1];
+    let mut s = 0;
+    while s <= SENSOR_MAX as usize {
+        t[s] = s as f64 / SENSOR_MAX as f64;
+        s += 1;
+    }
+    t
+};
+
+/// The sensor readings scaled to [0, 1] (larger readings as [`SENSOR_MAX`]).
+#[inline(always)]
 fn scale(sensors: &[u16; SENSORS]) -> [f64; SENSORS] {
-    sensors.map(|s| f64::from(s.min(SENSOR_MAX)) / f64::from(SENSOR_MAX))
+    sensors.map(|s| SCALED[usize::from(s.min(SENSOR_MAX))])
 }
 
-/// The inputs of both copies from scaled readings: the left copy's lane sees them as they
-/// are, the right copy's through [`MIRROR`].
-fn fill_inputs(scaled: &[f64; SENSORS]) -> [Pair; MAX_INPUTS] {
-    let seen: [Pair; SENSORS] = std::array::from_fn(|k| [scaled[k], scaled[MIRROR[k]]]);
-    let mut inputs = [[0.0; 2]; MAX_INPUTS];
-    inputs[..SENSORS].copy_from_slice(&seen);
-    for (x, &(a, b)) in inputs[SENSORS..].iter_mut().zip(&EDGE_PAIRS) {
-        *x = [seen[a][0] - seen[b][0], seen[a][1] - seen[b][1]];
+/// The inputs of the copies of `L / 2` robots from their readings, robot by robot: each
+/// robot's left copy sees its readings as they are, its right copy through [`MIRROR`].
+#[inline(always)]
+fn fill_inputs<const L: usize>(sensors: &[[u16; SENSORS]]) -> [Lanes<L>; MAX_INPUTS] {
+    debug_assert_eq!(2 * sensors.len(), L);
+    let mut inputs = [[0.0; L]; MAX_INPUTS];
+    for (robot, readings) in sensors.iter().enumerate() {
+        let scaled = scale(readings);
+        let (left, right) = (2 * robot, 2 * robot + 1);
+        for k in 0..SENSORS {
+            inputs[k][left] = scaled[k];
+            inputs[k][right] = scaled[MIRROR[k]];
+        }
+        for (n, &(a, b)) in EDGE_PAIRS.iter().enumerate() {
+            for lane in [left, right] {
+                inputs[SENSORS + n][lane] = inputs[a][lane] - inputs[b][lane];
+            }
+        }
     }
     inputs
 }
@@ -909,12 +961,31 @@ fn fill_inputs(scaled: &[f64; SENSORS]) -> [Pair; MAX_INPUTS] {
 struct Mirrored<const H: usize, const T: usize> {
     weights: Weights<H, T>,
     state: [Pair; H],
+    /// The states of [`LANES`] robots' copies, for [`MirroredController::step_lanes`].
+    lanes: [Lanes<COPIES>; H],
+}
+
+/// [`Weights::step`] of [`LANES`] robots compiled for AVX2, whose 16 registers of four
+/// lanes hold the sums that SSE2's of two spill: the same IEEE operations in the same order
+/// (no fused multiply-add), so the same bits.
+///
+/// # Safety
+/// The machine must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn lane_step_avx2<const H: usize, const T: usize>(
+    weights: &Weights<H, T>,
+    sensors: &[[u16; SENSORS]; LANES],
+    state: &mut [Lanes<COPIES>; H],
+) -> Lanes<COPIES> {
+    weights.step(&fill_inputs(sensors), state)
 }
 
 /// What [`MirroredController`] needs of a [`Mirrored`] network of any size.
 trait Copies: std::fmt::Debug + Send + Sync {
     fn reset(&mut self);
     fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64);
+    fn lane_activations(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> Lanes<COPIES>;
     #[cfg(test)]
     fn state(&self) -> (Vec<f64>, Vec<f64>);
     fn boxed_clone(&self) -> Box<dyn Copies>;
@@ -923,13 +994,22 @@ trait Copies: std::fmt::Debug + Send + Sync {
 impl<const H: usize, const T: usize> Copies for Mirrored<H, T> {
     fn reset(&mut self) {
         self.state = [[0.0; 2]; H];
+        self.lanes = [[0.0; COPIES]; H];
     }
 
     fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64) {
-        let [left, right] = self
-            .weights
-            .step(&fill_inputs(&scale(sensors)), &mut self.state);
+        let inputs = fill_inputs(std::slice::from_ref(sensors));
+        let [left, right] = self.weights.step(&inputs, &mut self.state);
         (left, right)
+    }
+
+    fn lane_activations(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> Lanes<COPIES> {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the machine has AVX2.
+            return unsafe { lane_step_avx2(&self.weights, sensors, &mut self.lanes) };
+        }
+        self.weights.step(&fill_inputs(sensors), &mut self.lanes)
     }
 
     #[cfg(test)]
@@ -951,6 +1031,7 @@ fn mirrored(genome: &Genome) -> Box<dyn Copies> {
         Box::new(Mirrored::<H, T> {
             weights: Weights::new(genome),
             state: [[0.0; 2]; H],
+            lanes: [[0.0; COPIES]; H],
         })
     }
     macro_rules! by_size {
@@ -989,7 +1070,8 @@ impl MirroredController {
         }
     }
 
-    /// Zeroes the recurrent state of both copies, as at the start of a trial.
+    /// Zeroes the recurrent state of both copies, as at the start of a trial, and of every
+    /// robot of [`MirroredController::step_lanes`].
     pub fn reset(&mut self) {
         self.copies.reset();
     }
@@ -999,6 +1081,23 @@ impl MirroredController {
     pub fn step(&mut self, sensors: &[u16; SENSORS]) -> (i32, i32) {
         let (left, right) = self.activations(sensors);
         (motor(left), motor(right))
+    }
+
+    /// One step of [`LANES`] robots side by side, each with its own recurrent state (apart
+    /// from [`MirroredController::step`]'s): robot `i`'s motor commands are what a controller
+    /// of its own, reset when these were and stepped by `step` with robot `i`'s readings
+    /// alone, would give, bit for bit.
+    pub fn step_lanes(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES] {
+        let a = self.copies.lane_activations(sensors);
+        let steps = &*MOTOR_STEPS;
+        let mut motors = [(0, 0); LANES];
+        for (robot, m) in motors.iter_mut().enumerate() {
+            *m = (
+                motor_by(steps, a[2 * robot]),
+                motor_by(steps, a[2 * robot + 1]),
+            );
+        }
+        motors
     }
 
     /// The output activations before the sigmoid, `(left, right)`.
@@ -1338,9 +1437,18 @@ mod tests {
     }
 
     #[test]
+    fn the_scaled_readings_are_the_divisions() {
+        for s in 0..=SENSOR_MAX {
+            let want = f64::from(s) / f64::from(SENSOR_MAX);
+            assert_eq!(SCALED[usize::from(s)].to_bits(), want.to_bits(), "{s}");
+        }
+        assert_eq!(scale(&[5000, 1023, 0, 1, 2, 3, 4, 65535])[0], 1.0);
+    }
+
+    #[test]
     fn edge_detectors_are_differences_of_neighbours_and_readings_saturate() {
         let sensors = [1023, 0, 512, 100, 2000, 7, 300, 1];
-        let both = fill_inputs(&scale(&sensors));
+        let both: [Pair; MAX_INPUTS] = fill_inputs(&[sensors]);
         let (inputs, mirrored): (Vec<f64>, Vec<f64>) = both.iter().map(|&[l, r]| (l, r)).unzip();
         let s = |i: usize| f64::from(sensors[i].min(1023)) / 1023.0;
         assert_eq!(inputs[4], 1.0);
@@ -1631,6 +1739,51 @@ mod tests {
                 Self::output(g, &self.right, &self.left),
             )
         }
+    }
+
+    #[test]
+    fn robots_stepped_side_by_side_move_as_each_alone() {
+        use rand::RngExt;
+        let mut rng = crate::seed::Seed::new(77).rng();
+        let mut turned = 0;
+        for topology in all_topologies() {
+            for _ in 0..4 {
+                let genes = (0..topology.gene_count())
+                    .map(|_| Gene {
+                        present: rng.random_range(0..10) < 7,
+                        weight: rng.random_range(-3.0..3.0),
+                    })
+                    .collect();
+                let g = Genome::new(topology, genes).unwrap();
+                let mut side = MirroredController::new(&g);
+                let mut alone: Vec<_> = (0..LANES).map(|_| MirroredController::new(&g)).collect();
+                let mut single = MirroredController::new(&g);
+                for step in 0..60 {
+                    if step == 40 {
+                        side.reset();
+                        alone.iter_mut().for_each(MirroredController::reset);
+                        single.reset();
+                    }
+                    let sensors: [[u16; SENSORS]; LANES] = std::array::from_fn(|_| {
+                        std::array::from_fn(|_| {
+                            if rng.random_range(0..3) == 0 {
+                                0
+                            } else {
+                                rng.random_range(0..1100)
+                            }
+                        })
+                    });
+                    let want: [(i32, i32); LANES] =
+                        std::array::from_fn(|i| alone[i].step(&sensors[i]));
+                    assert_eq!(side.step_lanes(&sensors), want, "{topology:?}, step {step}");
+                    // Its own single robot is apart from the lanes.
+                    assert_eq!(side.step(&sensors[1]), single.step(&sensors[1]));
+                    turned += want.iter().filter(|(l, r)| l != r).count();
+                }
+            }
+        }
+        // The robots do not all drive alike: the lanes are checked on varied commands.
+        assert!(turned > 1000, "{turned}");
     }
 
     #[test]

@@ -2,8 +2,8 @@
 //! both the simulator and the networks and the EA.
 
 use crate::evolve::Task;
-use crate::khepera::{Controller, Motors, SENSORS, StartPosition, World, trial};
-use crate::network::{Genome, MirroredController};
+use crate::khepera::{Controller, Episode, Motors, SENSORS, StartPosition, World, trial};
+use crate::network::{Genome, LANES, MirroredController};
 use crate::seed::Seed;
 
 /// A network drives the Khepera: its left and right outputs are the left and right motors.
@@ -32,6 +32,35 @@ impl BoxPushing {
     pub fn world(&self) -> &World {
         &self.world
     }
+
+    /// [`LANES`] trials of one controller side by side, in lockstep: each is the trial it
+    /// would be alone (its own episode, noise and recurrent state), and all share the
+    /// network's steps.
+    fn side_by_side(
+        &self,
+        controller: &mut MirroredController,
+        jobs: &[(usize, Seed); LANES],
+    ) -> [f64; LANES] {
+        let mut episodes =
+            jobs.map(|(instance, seed)| Episode::new(&self.world, position(instance), seed));
+        controller.reset();
+        while !episodes[0].done() {
+            let mut sensors = [[0; SENSORS]; LANES];
+            for (readings, episode) in sensors.iter_mut().zip(&episodes) {
+                *readings = *episode.sensors();
+            }
+            for (episode, (left, right)) in episodes.iter_mut().zip(controller.step_lanes(&sensors))
+            {
+                episode.advance_fast(Motors::new(left, right));
+            }
+        }
+        episodes.map(|e| e.outcome().fitness)
+    }
+}
+
+/// Starting position `instance`.
+fn position(instance: usize) -> StartPosition {
+    StartPosition::new(instance).expect("the EA asks only for instances below instances()")
 }
 
 impl Task for BoxPushing {
@@ -40,10 +69,27 @@ impl Task for BoxPushing {
     }
 
     fn episode(&self, genome: &Genome, instance: usize, seed: Seed) -> f64 {
-        let position =
-            StartPosition::new(instance).expect("the EA asks only for instances below instances()");
         let mut controller = MirroredController::new(genome);
-        trial(&self.world, &mut controller, position, seed).fitness
+        trial(&self.world, &mut controller, position(instance), seed).fitness
+    }
+
+    fn lanes(&self) -> usize {
+        LANES
+    }
+
+    /// Runs of [`LANES`] episodes side by side, the rest one at a time, all with one
+    /// controller built once.
+    fn episodes(&self, genome: &Genome, episodes: &[(usize, Seed)], out: &mut [f64]) {
+        let mut controller = MirroredController::new(genome);
+        let mut jobs = episodes.chunks_exact(LANES);
+        let mut fitness = out.chunks_exact_mut(LANES);
+        for (run, out) in (&mut jobs).zip(&mut fitness) {
+            let run: &[(usize, Seed); LANES] = run.try_into().expect("chunks of LANES");
+            out.copy_from_slice(&self.side_by_side(&mut controller, run));
+        }
+        for (&(instance, seed), out) in jobs.remainder().iter().zip(fitness.into_remainder()) {
+            *out = trial(&self.world, &mut controller, position(instance), seed).fitness;
+        }
     }
 }
 
@@ -56,6 +102,42 @@ mod tests {
     /// A network with only the output bias: both motors at round(20 / (1 + e^-b) - 10).
     fn bias_only(bias: f64) -> Genome {
         Genome::from_connections(Topology::default(), &[(Connection::OutputBias, bias)]).unwrap()
+    }
+
+    #[test]
+    fn episodes_side_by_side_are_each_the_episode_alone() {
+        let task = BoxPushing::new(World::new(&WorldParams::default()).unwrap());
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/fixtures/evolved.json");
+        let evolved = crate::controller::ControllerFile::load(std::path::Path::new(path))
+            .unwrap()
+            .genome;
+        let mut rng = Seed::new(5).rng();
+        let random = crate::evolve::Chromosome::random(
+            Topology::default(),
+            &crate::evolve::EaParams::default(),
+            0,
+            &mut rng,
+        )
+        .unwrap()
+        .genome()
+        .clone();
+        let mut pushed = 0;
+        for g in [&evolved, &random, &bias_only(20.0)] {
+            // Runs of LANES side by side, and the rest one at a time.
+            for n in [1, 3, LANES, LANES + 1, 9, 2 * LANES + 3] {
+                let jobs: Vec<(usize, Seed)> = (0..n)
+                    .map(|i| (i * 5 % 9, Seed::new(1000 + i as u64)))
+                    .collect();
+                let mut out = vec![f64::NAN; n];
+                task.episodes(g, &jobs, &mut out);
+                for (&(k, seed), &fitness) in jobs.iter().zip(&out) {
+                    let alone = task.episode(g, k, seed);
+                    assert_eq!(fitness.to_bits(), alone.to_bits(), "position {k}, {n} jobs");
+                    pushed += usize::from(fitness > 100.0);
+                }
+            }
+        }
+        assert!(pushed > 20, "{pushed}");
     }
 
     #[test]

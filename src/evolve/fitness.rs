@@ -97,7 +97,8 @@ impl Evaluation {
 }
 
 /// Brings every evaluation in `batch` to at least `trials` trials on each of its instances,
-/// running all the missing episodes in parallel. Returns the number of episodes run.
+/// running all the missing episodes in parallel, a member's in runs of up to
+/// [`Task::lanes`] (which the task may run side by side). Returns the number of episodes run.
 pub(crate) fn top_up<T: Task + ?Sized>(
     task: &T,
     batch: &mut [(&Genome, &mut Evaluation)],
@@ -113,14 +114,33 @@ pub(crate) fn top_up<T: Task + ?Sized>(
             })
         })
         .collect();
+    // Runs of up to `lanes` consecutive jobs of one member.
+    let lanes = task.lanes().max(1);
+    let mut runs: Vec<std::ops::Range<usize>> = Vec::new();
+    for (n, &(who, _, _)) in jobs.iter().enumerate() {
+        match runs.last_mut() {
+            Some(run) if run.len() < lanes && jobs[run.start].0 == who => run.end = n + 1,
+            _ => runs.push(n..n + 1),
+        }
+    }
     let shared = &*batch;
-    let results: Vec<f64> = jobs
+    let results: Vec<f64> = runs
         .par_iter()
-        .map(|&(who, slot, trial)| {
-            let (genome, e) = &shared[who];
-            let instance = e.trials[slot].instance;
-            let seed = e.identity.path(&[instance as u64, u64::from(trial)]);
-            task.episode(genome, instance, seed)
+        .flat_map_iter(|run| {
+            let (genome, e) = &shared[jobs[run.start].0];
+            let episodes: Vec<(usize, Seed)> = jobs[run.clone()]
+                .iter()
+                .map(|&(_, slot, trial)| {
+                    let instance = e.trials[slot].instance;
+                    (
+                        instance,
+                        e.identity.path(&[instance as u64, u64::from(trial)]),
+                    )
+                })
+                .collect();
+            let mut fitness = vec![0.0; episodes.len()];
+            task.episodes(genome, &episodes, &mut fitness);
+            fitness
         })
         .collect();
     for (&(who, slot, _), fitness) in jobs.iter().zip(results) {

@@ -41,6 +41,21 @@ pub trait Task: Sync {
     /// The fitness of one episode of `genome` on `instance`, higher is better. All its
     /// randomness must come from `seed`, and it must be finite.
     fn episode(&self, genome: &Genome, instance: usize, seed: Seed) -> f64;
+
+    /// How many episodes of one genome [`Task::episodes`] runs side by side at best: the EA
+    /// hands it up to this many at once. 1 by default.
+    fn lanes(&self) -> usize {
+        1
+    }
+
+    /// The fitnesses of several episodes of `genome`, `out[i]` for `(instance, seed) =
+    /// episodes[i]`: each exactly what [`Task::episode`] gives. A task that runs episodes
+    /// side by side (box pushing) does so here; by default they run one at a time.
+    fn episodes(&self, genome: &Genome, episodes: &[(usize, Seed)], out: &mut [f64]) {
+        for (fitness, &(instance, seed)) in out.iter_mut().zip(episodes) {
+            *fitness = self.episode(genome, instance, seed);
+        }
+    }
 }
 
 /// The island a gene came from, carried along by crossovers for later analysis.

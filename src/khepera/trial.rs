@@ -205,6 +205,14 @@ impl<W: Deref<Target = World>> Episode<W> {
         true
     }
 
+    /// [`Episode::step`] short of the noiseless readings after the last step, which only a
+    /// controller outside the simulator reads: a step as [`trial`] takes it. The trial must
+    /// not be over.
+    pub(crate) fn advance_fast(&mut self, motors: Motors) {
+        debug_assert!(!self.done());
+        self.advance::<Fast>(motors);
+    }
+
     /// The readings for the pose now, noisy when the world is and `noisy` asks.
     fn sense<R: Rules>(&mut self, noisy: bool) {
         let disc = Disc {
