@@ -128,10 +128,26 @@ pub(super) fn kinematics_by(
     Pose { x, y, alpha }
 }
 
+/// The probes' reach from the robot's pixel along either axis, pixels: a robot whose pixel's
+/// clearance (see [`Bitmap::clearance`]) is beyond it has every probe on a free pixel.
+const PROBE_REACH: u8 = 15;
+
+const _: () = {
+    let mut k = 0;
+    while k < PROBES.len() {
+        let (dx, dy) = PROBES[k];
+        assert!(dx.abs() <= PROBE_REACH as i32 && dy.abs() <= PROBE_REACH as i32);
+        k += 1;
+    }
+};
+
 /// The first of the 8 probes, in testing order, that lies on a wall pixel.
 #[inline(always)]
 fn first_hit(bitmap: &Bitmap, x: f64, y: f64) -> Option<usize> {
     let (i, j) = pixel_of(x, y);
+    if bitmap.clearance(i, j) > PROBE_REACH {
+        return None;
+    }
     PROBES
         .iter()
         .position(|&(dx, dy)| bitmap.occupied(i + dx, j + dy))
