@@ -5,21 +5,28 @@
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use islands::controller::ControllerFile;
+use islands::evolve::Task;
 use islands::khepera::reference;
 use islands::khepera::sensors::{Disc, read, read_scalar};
 use islands::khepera::{
     Constant, Controller, Motors, Pose, SENSORS, STEPS, StartPosition, World, WorldParams, trial,
 };
-use islands::network::MirroredController;
+use islands::network::{Genome, LANES, MirroredController};
 use islands::seed::Seed;
+use islands::task::BoxPushing;
 use std::hint::black_box;
 
 /// The controller `islands evolve --positions 0-8 --seed 1` evolves at the paper's settings
 /// (overall fitness 325.5): it runs along walls and pushes the box, as evolved ones do.
 fn evolved() -> MirroredController {
+    MirroredController::new(&evolved_genome())
+}
+
+fn evolved_genome() -> Genome {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/fixtures/evolved.json");
-    let file = ControllerFile::load(std::path::Path::new(path)).unwrap();
-    MirroredController::new(&file.genome)
+    ControllerFile::load(std::path::Path::new(path))
+        .unwrap()
+        .genome
 }
 
 /// A controller that reacts to its sensors like an early evolved one: it steers by the
@@ -67,6 +74,27 @@ fn trials(c: &mut Criterion) {
     bench("evolved, all positions", &|| Box::new(evolved()));
     // The same trials by the plain rules (every ray cast, every pixel under the box tested,
     // every step recorded), the reference the fast path reproduces bit for bit.
+    // The evolved controller's trials as evolution runs them (`Task::episodes`): LANES
+    // trials of each position side by side, with one network stepping them all.
+    let task = BoxPushing::new(world.clone());
+    let genome = evolved_genome();
+    group.throughput(Throughput::Elements(
+        (STEPS * positions.len() * LANES) as u64,
+    ));
+    group.bench_function("evolved, all positions, 4 side by side", |b| {
+        let mut fitness = vec![0.0; positions.len() * LANES];
+        b.iter(|| {
+            seed += 1;
+            let root = Seed::new(seed);
+            let jobs: Vec<(usize, Seed)> = positions
+                .iter()
+                .flat_map(|p| (0..LANES as u64).map(move |l| (p.index(), root.child(l))))
+                .collect();
+            task.episodes(&genome, &jobs, &mut fitness);
+            black_box(&fitness);
+        })
+    });
+    group.throughput(Throughput::Elements((STEPS * positions.len()) as u64));
     group.bench_function("evolved, all positions, reference rules", |b| {
         let mut controller = evolved();
         b.iter(|| {

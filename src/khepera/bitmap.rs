@@ -97,50 +97,36 @@ impl Bitmap {
                 }
             }
         }
-        let n = PIXELS;
-        let at = |i: i32, j: i32| (j * n + i) as usize;
-        let mut d: Vec<u8> = (0..n * n)
-            .map(|k| {
-                if self.occupied(k % n, k / n) {
-                    0
-                } else {
-                    CLEARANCE_CAP
+        // The pixels with a border of wall one pixel wide (outside the world is wall), row
+        // by row: pixel (i, j) at (j + 1) * w + i + 1.
+        let (n, w) = (PIXELS as usize, PIXELS as usize + 2);
+        let mut d = vec![0u8; w * w];
+        for j in 0..n {
+            for i in 0..n {
+                if !self.occupied(i as i32, j as i32) {
+                    d[(j + 1) * w + i + 1] = CLEARANCE_CAP;
                 }
-            })
-            .collect();
-        // Outside the world is wall, one pixel beyond the edge.
-        let get = |d: &[u8], i: i32, j: i32| {
-            if i < 0 || j < 0 || i >= n || j >= n {
-                0
-            } else {
-                d[at(i, j)]
-            }
-        };
-        // Forward over the pixels with the neighbours already visited, then backward.
-        let forward: Vec<(i32, i32)> = (0..n).flat_map(|j| (0..n).map(move |i| (i, j))).collect();
-        let passes = [
-            (forward.clone(), [(-1, -1), (0, -1), (1, -1), (-1, 0)]),
-            (
-                forward.into_iter().rev().collect(),
-                [(1, 1), (0, 1), (-1, 1), (1, 0)],
-            ),
-        ];
-        for (order, neighbours) in passes {
-            for (i, j) in order {
-                let m = neighbours
-                    .iter()
-                    .map(|&(di, dj)| get(&d, i + di, j + dj))
-                    .min()
-                    .unwrap_or(CLEARANCE_CAP);
-                let k = at(i, j);
-                d[k] = d[k].min(m.saturating_add(1));
             }
         }
+        // Forward over the pixels with the neighbours already visited, then backward.
+        for j in 1..=n {
+            for p in j * w + 1..=j * w + n {
+                let m = d[p - w - 1].min(d[p - w]).min(d[p - w + 1]).min(d[p - 1]);
+                d[p] = d[p].min(m.saturating_add(1));
+            }
+        }
+        for j in (1..=n).rev() {
+            for p in (j * w + 1..=j * w + n).rev() {
+                let m = d[p + w + 1].min(d[p + w]).min(d[p + w - 1]).min(d[p + 1]);
+                d[p] = d[p].min(m.saturating_add(1));
+            }
+        }
+        let at = |i: i32, j: i32| (j as usize + 1) * w + i as usize + 1;
         self.clearance = (0..BLOCKS * BLOCKS)
             .map(|b| {
                 let (bi, bj) = (b % BLOCKS * BLOCK, b / BLOCKS * BLOCK);
-                (bj..(bj + BLOCK).min(n))
-                    .flat_map(|j| (bi..(bi + BLOCK).min(n)).map(move |i| (i, j)))
+                let rows = bj..(bj + BLOCK).min(PIXELS);
+                rows.flat_map(|j| (bi..(bi + BLOCK).min(PIXELS)).map(move |i| (i, j)))
                     .map(|(i, j)| d[at(i, j)])
                     .min()
                     .unwrap_or(0)
