@@ -468,6 +468,7 @@ mod avx2 {
         let fan_out = _mm256_set1_pd(FAN.0);
         let blocks = bitmap.clearance_blocks();
         let (mut pi, mut pj, mut clear) = ([0i32; SENSORS], [0i32; SENSORS], [0i32; SENSORS]);
+        let mut fan_clear = [0i32; SENSORS];
         let mut near = 0u32;
         for half in 0..2 {
             let at = |column: usize| {
@@ -504,39 +505,56 @@ mod avx2 {
             let fan = _mm256_cmp_pd::<_CMP_LT_OQ>(d2, fan_reach);
             near |= (_mm256_movemask_pd(fan) as u32) << (4 * half);
             // `Bitmap::clearance`: the block's byte inside the world, 0 outside.
-            let inside = |v: __m128i| {
-                _mm_and_si128(
-                    _mm_cmpgt_epi32(v, _mm_set1_epi32(-1)),
-                    _mm_cmplt_epi32(v, _mm_set1_epi32(PIXELS)),
-                )
+            let clearance = |i: __m128i, j: __m128i| {
+                let inside = |v: __m128i| {
+                    _mm_and_si128(
+                        _mm_cmpgt_epi32(v, _mm_set1_epi32(-1)),
+                        _mm_cmplt_epi32(v, _mm_set1_epi32(PIXELS)),
+                    )
+                };
+                let block = _mm_add_epi32(
+                    _mm_mullo_epi32(_mm_srai_epi32::<2>(j), _mm_set1_epi32(BLOCKS)),
+                    _mm_srai_epi32::<2>(i),
+                );
+                // SAFETY: lanes outside the world are masked off and read nothing; every
+                // other lane's block is in the map, whose padding holds the 3 bytes after
+                // the last.
+                let bytes = unsafe {
+                    _mm_mask_i32gather_epi32::<1>(
+                        _mm_setzero_si128(),
+                        blocks.as_ptr().cast(),
+                        block,
+                        _mm_and_si128(inside(i), inside(j)),
+                    )
+                };
+                _mm_and_si128(bytes, _mm_set1_epi32(0xff))
             };
-            let mask = _mm_and_si128(inside(i), inside(j));
-            let block = _mm_add_epi32(
-                _mm_mullo_epi32(_mm_srai_epi32::<2>(j), _mm_set1_epi32(BLOCKS)),
-                _mm_srai_epi32::<2>(i),
+            // The fan's centre, FAN.0 out along the turn (placed as `sample_pixel` places
+            // (0, FAN.0)): every sample's pixel lies within FAN.1 + 2 pixels of its pixel.
+            let (fu, fv) = (
+                _mm256_mul_pd(fan_out, c),
+                _mm256_sub_pd(_mm256_setzero_pd(), _mm256_mul_pd(fan_out, s)),
             );
-            // SAFETY: lanes outside the world are masked off and read nothing; every other
-            // lane's block is in the map, whose padding holds the 3 bytes after the last.
-            let bytes = unsafe {
-                _mm_mask_i32gather_epi32::<1>(
-                    _mm_setzero_si128(),
-                    blocks.as_ptr().cast(),
-                    block,
-                    mask,
-                )
-            };
-            let cleared = _mm_and_si128(bytes, _mm_set1_epi32(0xff));
+            let (fi, fj) = (
+                _mm_add_epi32(i, _mm256_cvttpd_epi32(fu)),
+                _mm_add_epi32(j, _mm256_cvttpd_epi32(fv)),
+            );
             // SAFETY: each array holds 8 i32s, and 4 half + 3 < 8.
             unsafe {
                 _mm_storeu_si128(pi.as_mut_ptr().add(4 * half).cast(), i);
                 _mm_storeu_si128(pj.as_mut_ptr().add(4 * half).cast(), j);
-                _mm_storeu_si128(clear.as_mut_ptr().add(4 * half).cast(), cleared);
+                _mm_storeu_si128(clear.as_mut_ptr().add(4 * half).cast(), clearance(i, j));
+                _mm_storeu_si128(
+                    fan_clear.as_mut_ptr().add(4 * half).cast(),
+                    clearance(fi, fj),
+                );
             }
         }
         let mut sums = [0; SENSORS];
         for (k, sum) in sums.iter_mut().enumerate() {
             let box_near = near >> k & 1 == 1;
-            let walls = clear[k] <= i32::from(WALL_REACH);
+            // Walls within reach of the sensor, and of its fan (as `raw_reading`'s rays).
+            let walls = clear[k] <= i32::from(WALL_REACH) && f64::from(fan_clear[k]) < FAN.1 + 2.0;
             if !box_near && !walls {
                 continue;
             }
