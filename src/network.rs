@@ -977,15 +977,43 @@ unsafe fn lane_step_avx2<const H: usize, const T: usize>(
     weights: &Weights<H, T>,
     sensors: &[[u16; SENSORS]; LANES],
     state: &mut [Lanes<COPIES>; H],
-) -> Lanes<COPIES> {
-    weights.step(&fill_inputs(sensors), state)
+    steps: &[f64; 2 * MOTOR_MAX as usize],
+) -> [(i32, i32); LANES] {
+    lane_motors(&weights.step(&fill_inputs(sensors), state), steps)
+}
+
+/// [`motor_by`] of every lane, robot by robot `(left, right)`: each threshold compared with
+/// all lanes at once.
+#[inline(always)]
+fn lane_motors(
+    activations: &Lanes<COPIES>,
+    steps: &[f64; 2 * MOTOR_MAX as usize],
+) -> [(i32, i32); LANES] {
+    let mut reached = [0i32; COPIES];
+    for &t in steps {
+        for (count, &a) in reached.iter_mut().zip(activations) {
+            *count += i32::from(a >= t);
+        }
+    }
+    let command = |lane: usize| {
+        if activations[lane].is_nan() {
+            0
+        } else {
+            reached[lane] - MOTOR_MAX
+        }
+    };
+    let mut motors = [(0, 0); LANES];
+    for (robot, m) in motors.iter_mut().enumerate() {
+        *m = (command(2 * robot), command(2 * robot + 1));
+    }
+    motors
 }
 
 /// What [`MirroredController`] needs of a [`Mirrored`] network of any size.
 trait Copies: std::fmt::Debug + Send + Sync {
     fn reset(&mut self);
     fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64);
-    fn lane_activations(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> Lanes<COPIES>;
+    fn lane_motors(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES];
     #[cfg(test)]
     fn state(&self) -> (Vec<f64>, Vec<f64>);
     fn boxed_clone(&self) -> Box<dyn Copies>;
@@ -1003,13 +1031,17 @@ impl<const H: usize, const T: usize> Copies for Mirrored<H, T> {
         (left, right)
     }
 
-    fn lane_activations(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> Lanes<COPIES> {
+    fn lane_motors(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES] {
+        let steps = &*MOTOR_STEPS;
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the machine has AVX2.
-            return unsafe { lane_step_avx2(&self.weights, sensors, &mut self.lanes) };
+            return unsafe { lane_step_avx2(&self.weights, sensors, &mut self.lanes, steps) };
         }
-        self.weights.step(&fill_inputs(sensors), &mut self.lanes)
+        lane_motors(
+            &self.weights.step(&fill_inputs(sensors), &mut self.lanes),
+            steps,
+        )
     }
 
     #[cfg(test)]
@@ -1088,16 +1120,7 @@ impl MirroredController {
     /// of its own, reset when these were and stepped by `step` with robot `i`'s readings
     /// alone, would give, bit for bit.
     pub fn step_lanes(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES] {
-        let a = self.copies.lane_activations(sensors);
-        let steps = &*MOTOR_STEPS;
-        let mut motors = [(0, 0); LANES];
-        for (robot, m) in motors.iter_mut().enumerate() {
-            *m = (
-                motor_by(steps, a[2 * robot]),
-                motor_by(steps, a[2 * robot + 1]),
-            );
-        }
-        motors
+        self.copies.lane_motors(sensors)
     }
 
     /// The output activations before the sigmoid, `(left, right)`.
@@ -1738,6 +1761,30 @@ mod tests {
                 Self::output(g, &self.left, &self.right),
                 Self::output(g, &self.right, &self.left),
             )
+        }
+    }
+
+    #[test]
+    fn the_lanes_motor_commands_are_the_motors() {
+        let steps = &*MOTOR_STEPS;
+        let mut values = vec![f64::NAN, f64::INFINITY, f64::NEG_INFINITY, 0.0, -0.0, 1e300];
+        for &t in steps.iter() {
+            values.extend([
+                t,
+                f64::from_bits(t.to_bits() - 1),
+                f64::from_bits(t.to_bits() + 1),
+            ]);
+        }
+        for chunk in values.chunks(COPIES) {
+            let mut a = [0.25; COPIES];
+            a[..chunk.len()].copy_from_slice(chunk);
+            let got = lane_motors(&a, steps);
+            for (robot, &(left, right)) in got.iter().enumerate() {
+                assert_eq!(
+                    (left, right),
+                    (motor(a[2 * robot]), motor(a[2 * robot + 1]))
+                );
+            }
         }
     }
 
