@@ -791,17 +791,27 @@ static MOTOR_STEPS: std::sync::LazyLock<[f64; 2 * MOTOR_MAX as usize]> =
 /// half-integer, far beyond what `exp`'s error can move).
 #[inline(always)]
 fn motor(activation: f64) -> i32 {
-    motor_by(&MOTOR_STEPS, activation)
+    motors(&[activation], &MOTOR_STEPS)[0]
 }
 
-/// [`motor`] by the steps `steps` (which must be [`MOTOR_STEPS`]).
+/// [`motor`] of each of `N` activations, by the steps `steps` (which must be
+/// [`MOTOR_STEPS`]): each step compared with all the activations at once.
 #[inline(always)]
-fn motor_by(steps: &[f64; 2 * MOTOR_MAX as usize], activation: f64) -> i32 {
-    if activation.is_nan() {
-        return 0;
+fn motors<const N: usize>(
+    activations: &[f64; N],
+    steps: &[f64; 2 * MOTOR_MAX as usize],
+) -> [i32; N] {
+    let mut reached = [0i32; N];
+    for &t in steps {
+        for (count, &a) in reached.iter_mut().zip(activations) {
+            *count += i32::from(a >= t);
+        }
     }
-    let below = steps.iter().map(|&t| i32::from(activation >= t));
-    below.sum::<i32>() - MOTOR_MAX
+    let mut commands = [0; N];
+    for ((command, &count), &a) in commands.iter_mut().zip(&reached).zip(activations) {
+        *command = if a.is_nan() { 0 } else { count - MOTOR_MAX };
+    }
+    commands
 }
 
 /// The effective weights (absent genes as 0) of a network with `H` hidden nodes, in fixed
@@ -982,31 +992,18 @@ unsafe fn lane_step_avx2<const H: usize, const T: usize>(
     lane_motors(&weights.step(&fill_inputs(sensors), state), steps)
 }
 
-/// [`motor_by`] of every lane, robot by robot `(left, right)`: each threshold compared with
-/// all lanes at once.
+/// The motor commands of every lane ([`motors`]), robot by robot `(left, right)`.
 #[inline(always)]
 fn lane_motors(
     activations: &Lanes<COPIES>,
     steps: &[f64; 2 * MOTOR_MAX as usize],
 ) -> [(i32, i32); LANES] {
-    let mut reached = [0i32; COPIES];
-    for &t in steps {
-        for (count, &a) in reached.iter_mut().zip(activations) {
-            *count += i32::from(a >= t);
-        }
+    let commands = motors(activations, steps);
+    let mut pairs = [(0, 0); LANES];
+    for (robot, pair) in pairs.iter_mut().enumerate() {
+        *pair = (commands[2 * robot], commands[2 * robot + 1]);
     }
-    let command = |lane: usize| {
-        if activations[lane].is_nan() {
-            0
-        } else {
-            reached[lane] - MOTOR_MAX
-        }
-    };
-    let mut motors = [(0, 0); LANES];
-    for (robot, m) in motors.iter_mut().enumerate() {
-        *m = (command(2 * robot), command(2 * robot + 1));
-    }
-    motors
+    pairs
 }
 
 /// What [`MirroredController`] needs of a [`Mirrored`] network of any size.
