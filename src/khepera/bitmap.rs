@@ -207,12 +207,7 @@ impl Bitmap {
                 .fold(0, |w, k| w | 1 << k);
         }
         let at = j as usize * WORDS_PER_ROW + (lo as usize >> 6);
-        let shift = lo as u32 & 63;
-        // The next word fills the top bits: of this row, or (past the row's last pixel, so
-        // masked off) the next row's first word or the padding word after the last row.
-        let low = self.bits[at] >> shift;
-        let high = (self.bits[at + 1] << 1) << (63 - shift);
-        (low | high) & (u64::MAX >> (64 - len))
+        joined([self.bits[at], self.bits[at + 1]], lo as u32 & 63) & (u64::MAX >> (64 - len))
     }
 
     /// Visit the wall pixels whose centres lie strictly inside the disc, row by row, left to
@@ -254,10 +249,10 @@ impl Bitmap {
             let (shift, mask) = (lo as u32 & 63, u64::MAX >> (63 - (hi - lo) as u32));
             let first = j0 as usize * WORDS_PER_ROW + (lo as usize >> 6);
             let last = j1 as usize * WORDS_PER_ROW + (lo as usize >> 6) + 1;
-            // Each row's word holding lo and the next one (as in `window`).
+            // Each row's word holding lo and the next one, joined as `window` joins them.
             let words = self.bits[first..=last].windows(2).step_by(WORDS_PER_ROW);
             for (j, pair) in (j0..=j1).zip(words) {
-                let bits = ((pair[0] >> shift) | ((pair[1] << 1) << (63 - shift))) & mask;
+                let bits = joined([pair[0], pair[1]], shift) & mask;
                 if bits != 0 && visit_row(j, lo, bits) {
                     return true;
                 }
@@ -320,6 +315,15 @@ impl Bitmap {
         let len = hypot(dx, dy);
         (len > NORMAL_UNDEFINED).then(|| (dx / len, dy / len))
     }
+}
+
+/// The 64 bits from bit `shift` of `words[0]` on: the word holding a window's first pixel and
+/// the next one, which fills the top bits (of the same row, or, past the row's last pixel and
+/// so masked off by the caller, the next row's first word or the padding word after the last
+/// row).
+#[inline(always)]
+fn joined(words: [u64; 2], shift: u32) -> u64 {
+    (words[0] >> shift) | ((words[1] << 1) << (63 - shift))
 }
 
 /// A wall normal is undefined when the centroid of the wall pixels inside a disc lies this

@@ -4,8 +4,9 @@
 //!
 //! Only the rules that have shortcuts have a plain version here: the 8 readings (every sample
 //! of every ray, in KSim's order), the kinematics' sine and cosine (computed every step) and
-//! the box's tests against the walls (every pixel under the disc). Kinematics, the robot's collisions and the pushing rule are shared: a trial here
-//! runs the same code as [`super::trial()`], with these rules in place of the fast ones.
+//! the box's tests against the walls (every pixel under the disc). Kinematics, the robot's
+//! collisions and the pushing rule are shared: a trial here runs the same code as
+//! [`super::trial()`], with these rules in place of the fast ones.
 
 use super::bitmap::{Bitmap, NORMAL_UNDEFINED, PIXEL, pixel_centre};
 use super::robot::Pose;
