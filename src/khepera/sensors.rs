@@ -113,6 +113,9 @@ pub(super) struct Heading {
     sin_a: f64,
     cos_a: f64,
     directions: [Option<(f64, f64)>; 5],
+    /// Each direction's samples placed, for the vector path.
+    #[cfg(target_arch = "x86_64")]
+    placements: avx2::Placements,
 }
 
 /// Which of [`Heading`]'s cached directions each sensor uses; `None`: the heading's own.
@@ -135,6 +138,8 @@ impl Heading {
             sin_a,
             cos_a,
             directions: [None; 5],
+            #[cfg(target_arch = "x86_64")]
+            placements: avx2::Placements::default(),
         }
     }
 
@@ -142,10 +147,13 @@ impl Heading {
     /// else worked out afresh.
     #[inline(always)]
     pub(super) fn at(&mut self, pose: Pose) {
-        if pose.alpha.to_bits() == self.pose.alpha.to_bits() {
-            self.pose = pose;
-        } else {
-            *self = Heading::new(pose);
+        let turned = pose.alpha.to_bits() != self.pose.alpha.to_bits();
+        self.pose = pose;
+        if turned {
+            (self.sin_a, self.cos_a) = sin_cos(pose.alpha);
+            self.directions = [None; 5];
+            #[cfg(target_arch = "x86_64")]
+            self.placements.clear();
         }
     }
 
@@ -410,7 +418,7 @@ fn first_hits(hits: u32) -> u32 {
 mod avx2 {
     use super::super::bitmap::{BLOCKS, Bitmap, FRAME, FRAMED_WORDS, PIXELS};
     use super::{
-        CENTRE_SLACK, Direction, Disc, FAN, Heading, PIXEL, POSES, RAYS, SENSORS, TURNS,
+        CENTRE_SLACK, DIRECTION, Direction, Disc, FAN, Heading, PIXEL, POSES, RAYS, SENSORS, TURNS,
         WALL_REACH, first_hits, plain_reading, raw_reading,
     };
     use std::arch::x86_64::*;
@@ -558,18 +566,161 @@ mod avx2 {
             if !box_near && !walls {
                 continue;
             }
-            let (exact_s, exact_c) = heading.direction(k);
             let (px, py) = (pi[k], pj[k]);
-            *sum = match Direction::new(exact_c, exact_s) {
-                Some(d) if bitmap.frames(px, py, i32::from(WALL_REACH)) => {
-                    // SAFETY: the machine has AVX2, and the sensor's samples lie in the frame.
-                    first_hits(unsafe { hits(bitmap, the_box, (px, py), d, walls, box_near) })
+            if !bitmap.frames(px, py, i32::from(WALL_REACH)) {
+                *sum = raw_reading(bitmap, the_box, heading, k);
+                continue;
+            }
+            // SAFETY: the machine has AVX2.
+            *sum = match unsafe { placed(heading, k) } {
+                // SAFETY: the machine has AVX2, and the sensor's samples lie in the frame.
+                Some(p) => {
+                    first_hits(unsafe { hits(bitmap, the_box, (px, py), p, walls, box_near) })
                 }
-                Some(_) => raw_reading(bitmap, the_box, heading, k),
                 None => plain_reading(bitmap, the_box, pose, k),
             };
         }
         sums
+    }
+
+    /// How far a sample's offset may lie from KSim's when its direction comes from the
+    /// angle-sum identities ([`TURNS`]) rather than from KSim's sine and cosine of the
+    /// normalised angle `alpha + a_k`, pixels. The two cosines (and the two sines) lie within
+    /// about 3e-15 of the true one: the angle's sum and wrap are rounded (about 7e-16 each),
+    /// the library's sine and cosine are within an ulp, and so are the identities' products
+    /// and sums of the heading's own. An offset `sy c + sx s` with |sx|, |sy| <= 29 then
+    /// moves by under 3e-13, rounding included; the margin is 300 times that.
+    const IDENTITY_MARGIN: f64 = 1e-10;
+
+    /// One direction's 16 samples (the 15, and the first again) placed as KSim places them,
+    /// relative to the sensor's pixel, for [`hits`]: each sample's offset (du, dv) is
+    /// [`Direction::sample_pixel`]'s, truncated toward zero.
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    struct Placed {
+        /// The sample pixel's centre relative to the sensor pixel's corner, mm:
+        /// `(du + 0.5) * PIXEL` and `(dv + 0.5) * PIXEL`. Pixels are 2 mm, so these and
+        /// the corner's `px * PIXEL` are whole numbers of mm and their sum is exact: it is
+        /// the pixel's `(i + 0.5) * PIXEL`, bit for bit.
+        centre_x: [f64; 16],
+        centre_y: [f64; 16],
+        /// The sample's bit in the framed bitmap relative to the sensor pixel's:
+        /// `dv * FRAMED_BITS + du`.
+        bit: [i32; 16],
+    }
+
+    /// Bits in a row of the framed bitmap.
+    const FRAMED_BITS: i32 = 64 * FRAMED_WORDS as i32;
+
+    // [`Placed`]'s centres add exactly only for pixels of a power of two in mm.
+    const _: () = assert!(PIXEL == 2.0);
+
+    /// The samples of each of a heading's 6 directions (sensors 2 and 3 look along the
+    /// heading; see [`DIRECTION`]), each placed when a sensor first needs it.
+    #[derive(Clone, Debug, Default)]
+    pub(super) struct Placements {
+        slots: [Placed; 6],
+        /// Bit `d`: slot `d` is placed.
+        ready: u8,
+    }
+
+    impl Placements {
+        /// Forget every placement (the heading has turned).
+        pub(super) fn clear(&mut self) {
+            self.ready = 0;
+        }
+    }
+
+    /// The slot of [`Placements`] for sensor `k`'s direction.
+    const fn slot(k: usize) -> usize {
+        match DIRECTION[k] {
+            Some(d) => d,
+            None => 5,
+        }
+    }
+
+    /// Sensor `k`'s samples placed for the robot at `heading`, as KSim places them: by the
+    /// identities' direction where no offset lies near a whole pixel (see
+    /// [`IDENTITY_MARGIN`]), else by KSim's own sine and cosine. `None` where KSim's
+    /// direction is beyond 1 in size (which no finite heading gives).
+    ///
+    /// # Safety
+    /// The machine must have AVX2.
+    #[target_feature(enable = "avx2")]
+    unsafe fn placed(heading: &mut Heading, k: usize) -> Option<&Placed> {
+        let slot = slot(k);
+        if heading.placements.ready >> slot & 1 == 0 {
+            let mut placed = None;
+            if DIRECTION[k].is_some() {
+                let (tc, ts) = TURNS[k];
+                let (cos_a, sin_a) = (heading.cos_a, heading.sin_a);
+                let (c, s) = (cos_a * tc - sin_a * ts, sin_a * tc + cos_a * ts);
+                // SAFETY: the machine has AVX2.
+                placed = unsafe { place(c, s, true) };
+            }
+            if placed.is_none() {
+                let (exact_s, exact_c) = heading.direction(k);
+                let d = Direction::new(exact_c, exact_s)?;
+                // SAFETY: the machine has AVX2.
+                placed = unsafe { place(d.c, d.s, false) };
+            }
+            heading.placements.slots[slot] = placed?;
+            heading.placements.ready |= 1 << slot;
+        }
+        Some(&heading.placements.slots[slot])
+    }
+
+    /// The 16 samples placed along a direction of cosine `c` and sine `s` (each at most
+    /// about 1 in size): the same IEEE operations in the same order as
+    /// [`Direction::sample_pixel`], truncated toward zero. When `checked`, `None` if any
+    /// offset lies within [`IDENTITY_MARGIN`] of a whole number other than 0, where a
+    /// direction that close to KSim's could truncate otherwise (truncation toward zero
+    /// steps at every whole number but 0).
+    ///
+    /// # Safety
+    /// The machine must have AVX2.
+    #[target_feature(enable = "avx2")]
+    unsafe fn place(c: f64, s: f64, checked: bool) -> Option<Placed> {
+        let (xs, ys) = &COLUMNS;
+        let (c, s) = (_mm256_set1_pd(c), _mm256_set1_pd(s));
+        let (margin, sign) = (_mm256_set1_pd(IDENTITY_MARGIN), _mm256_set1_pd(-0.0));
+        let near_step = |u: __m256d| {
+            let whole = _mm256_round_pd::<{ _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC }>(u);
+            let part = _mm256_andnot_pd(sign, _mm256_sub_pd(u, whole));
+            let off_zero = _mm256_cmp_pd::<_CMP_NEQ_UQ>(whole, _mm256_setzero_pd());
+            let near_whole = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(part, margin), off_zero);
+            let near_next =
+                _mm256_cmp_pd::<_CMP_GE_OQ>(part, _mm256_sub_pd(_mm256_set1_pd(1.0), margin));
+            _mm256_movemask_pd(_mm256_or_pd(near_whole, near_next))
+        };
+        let mut placed = Placed::default();
+        let mut near = 0;
+        for q in 0..4 {
+            // SAFETY: 4q + 3 < 16, the columns' length and the placement's.
+            unsafe {
+                let (sx, sy) = (
+                    _mm256_loadu_pd(xs.as_ptr().add(4 * q)),
+                    _mm256_loadu_pd(ys.as_ptr().add(4 * q)),
+                );
+                // sy * c + sx * s and sx * c - sy * s, as `Direction::sample_pixel`.
+                let u = _mm256_add_pd(_mm256_mul_pd(sy, c), _mm256_mul_pd(sx, s));
+                let v = _mm256_sub_pd(_mm256_mul_pd(sx, c), _mm256_mul_pd(sy, s));
+                if checked {
+                    near |= near_step(u) | near_step(v);
+                }
+                let (du, dv) = (_mm256_cvttpd_epi32(u), _mm256_cvttpd_epi32(v));
+                let centre = |d: __m128i| {
+                    _mm256_mul_pd(
+                        _mm256_add_pd(_mm256_cvtepi32_pd(d), _mm256_set1_pd(0.5)),
+                        _mm256_set1_pd(PIXEL),
+                    )
+                };
+                _mm256_storeu_pd(placed.centre_x.as_mut_ptr().add(4 * q), centre(du));
+                _mm256_storeu_pd(placed.centre_y.as_mut_ptr().add(4 * q), centre(dv));
+                let bit = _mm_add_epi32(_mm_mullo_epi32(dv, _mm_set1_epi32(FRAMED_BITS)), du);
+                _mm_storeu_si128(placed.bit.as_mut_ptr().add(4 * q).cast(), bit);
+            }
+        }
+        (near == 0).then_some(placed)
     }
 
     /// The 15 samples' offsets (sx, sy) in the sample frame, ray by ray and nearest first, as
@@ -586,63 +737,64 @@ mod avx2 {
         (xs, ys)
     };
 
-    /// The set of the sensor's 15 samples that hit (bit `5r + n` for ray `r`'s `n`th): on a
-    /// wall pixel, when `walls`, or on a pixel whose centre is inside the box, when
-    /// `box_near`. Each sample's pixel is [`Direction::sample_pixel`]'s, its tests
-    /// [`Bitmap::occupied`]'s and [`Disc::covers_pixel`]'s: the same IEEE operations in the
-    /// same order (no fused multiply-add), and truncation toward zero.
+    /// The set of the sensor's 15 samples that hit (bit `5r + n` for ray `r`'s `n`th), the
+    /// samples `placed` from the sensor's pixel: on a wall pixel, when `walls`, or on a pixel
+    /// whose centre is inside the box, when `box_near`. The tests are [`Bitmap::occupied`]'s
+    /// and [`Disc::covers_pixel`]'s: the same IEEE operations on the same values.
     ///
     /// # Safety
     /// The machine must have AVX2, and every pixel within [`super::WALL_REACH`] of the
     /// sensor's pixel must lie in the frame ([`Bitmap::frames`]).
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn hits(
+    unsafe fn hits(
         bitmap: &Bitmap,
         the_box: &Disc,
         (px, py): (i32, i32),
-        direction: Direction,
+        placed: &Placed,
         walls: bool,
         box_near: bool,
     ) -> u32 {
-        let (xs, ys) = &COLUMNS;
-        let (c, s) = (_mm256_set1_pd(direction.c), _mm256_set1_pd(direction.s));
-        let (pi, pj) = (_mm_set1_epi32(px), _mm_set1_epi32(py));
         let words = bitmap.framed_words();
-        let (frame, row) = (_mm_set1_epi32(FRAME), _mm_set1_epi32(FRAMED_WORDS as i32));
-        let (half, pixel) = (_mm256_set1_pd(0.5), _mm256_set1_pd(PIXEL));
+        // The sensor pixel's bit in the framed bitmap, and its corner, mm.
+        let base = _mm_set1_epi32((py + FRAME) * FRAMED_BITS + px + FRAME);
+        let (corner_x, corner_y) = (
+            _mm256_set1_pd(f64::from(px) * PIXEL),
+            _mm256_set1_pd(f64::from(py) * PIXEL),
+        );
         let (bx, by) = (_mm256_set1_pd(the_box.x), _mm256_set1_pd(the_box.y));
         let r2 = _mm256_set1_pd(the_box.r * the_box.r);
         let mut hits = 0u32;
         for q in 0..4 {
-            // SAFETY: 4q + 3 < 16, the columns' length.
-            let (sx, sy) = unsafe {
-                (
-                    _mm256_loadu_pd(xs.as_ptr().add(4 * q)),
-                    _mm256_loadu_pd(ys.as_ptr().add(4 * q)),
-                )
-            };
-            // sy * c + sx * s and sx * c - sy * s, truncated toward zero (in range: see
-            // `Direction::sample_pixel`), added to the sensor's pixel.
-            let u = _mm256_add_pd(_mm256_mul_pd(sy, c), _mm256_mul_pd(sx, s));
-            let v = _mm256_sub_pd(_mm256_mul_pd(sx, c), _mm256_mul_pd(sy, s));
-            let i = _mm_add_epi32(pi, _mm256_cvttpd_epi32(u));
-            let j = _mm_add_epi32(pj, _mm256_cvttpd_epi32(v));
             let mut found = 0;
             if walls {
-                let (col, line) = (_mm_add_epi32(i, frame), _mm_add_epi32(j, frame));
-                let index = _mm_add_epi32(_mm_mullo_epi32(line, row), _mm_srli_epi32::<6>(col));
+                // SAFETY: 4q + 3 < 16, the placement's length.
+                let bit = unsafe { _mm_loadu_si128(placed.bit.as_ptr().add(4 * q).cast()) };
+                let bit = _mm_add_epi32(base, bit);
+                let index = _mm_srli_epi32::<6>(bit);
                 // SAFETY: every sample lies within WALL_REACH of the sensor's pixel, which the
                 // caller checked is inside the frame: each index is in `words`.
                 let word = unsafe { _mm256_i32gather_epi64::<8>(words.as_ptr().cast(), index) };
-                let bit = _mm256_cvtepi32_epi64(_mm_and_si128(col, _mm_set1_epi32(63)));
-                let set = _mm256_and_si256(_mm256_srlv_epi64(word, bit), _mm256_set1_epi64x(1));
+                let shift = _mm256_cvtepi32_epi64(_mm_and_si128(bit, _mm_set1_epi32(63)));
+                let set = _mm256_and_si256(_mm256_srlv_epi64(word, shift), _mm256_set1_epi64x(1));
                 let wall = _mm256_cmpeq_epi64(set, _mm256_set1_epi64x(1));
                 found |= _mm256_movemask_pd(_mm256_castsi256_pd(wall));
             }
             if box_near {
-                // The pixel's centre, (i + 0.5) * 2, against the box as `covers_pixel` tests.
-                let cx = _mm256_mul_pd(_mm256_add_pd(_mm256_cvtepi32_pd(i), half), pixel);
-                let cy = _mm256_mul_pd(_mm256_add_pd(_mm256_cvtepi32_pd(j), half), pixel);
+                // The pixel's centre, (i + 0.5) * PIXEL as the corner plus the placed centre
+                // (exact: see `Placed`), against the box as `covers_pixel` tests it.
+                // SAFETY: 4q + 3 < 16, the placement's length.
+                let (cx, cy) = unsafe {
+                    (
+                        _mm256_add_pd(
+                            corner_x,
+                            _mm256_loadu_pd(placed.centre_x.as_ptr().add(4 * q)),
+                        ),
+                        _mm256_add_pd(
+                            corner_y,
+                            _mm256_loadu_pd(placed.centre_y.as_ptr().add(4 * q)),
+                        ),
+                    )
+                };
                 let (dx, dy) = (_mm256_sub_pd(cx, bx), _mm256_sub_pd(cy, by));
                 let d2 = _mm256_add_pd(_mm256_mul_pd(dx, dx), _mm256_mul_pd(dy, dy));
                 found |= _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(d2, r2));
@@ -650,6 +802,70 @@ mod avx2 {
             hits |= (found as u32) << (4 * q);
         }
         hits & 0x7fff
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::super::sample_pixel;
+        use super::*;
+        use crate::khepera::robot::wrap;
+        use crate::math::sin_cos;
+        use rand::RngExt;
+        use std::f64::consts::PI;
+
+        #[test]
+        fn the_identities_place_samples_as_ksims_direction_does() {
+            if !std::arch::is_x86_feature_detected!("avx2") {
+                return;
+            }
+            let mut rng = crate::seed::Seed::new(14).rng();
+            let (mut checked, mut delicate) = (0, 0);
+            for n in 0..40_000 {
+                // Any heading, and headings on multiples of pi/8, where offsets are whole.
+                let alpha = if n % 4 == 0 {
+                    f64::from(rng.random_range(-8..=8)) * PI / 8.0
+                } else {
+                    rng.random_range(-PI..=PI)
+                };
+                let (sin_a, cos_a) = sin_cos(alpha);
+                for k in (0..SENSORS).filter(|&k| DIRECTION[k].is_some()) {
+                    let (tc, ts) = TURNS[k];
+                    let (c, s) = (cos_a * tc - sin_a * ts, sin_a * tc + cos_a * ts);
+                    let (exact_s, exact_c) = sin_cos(wrap(alpha + POSES[k].2));
+                    // SAFETY: the machine has AVX2.
+                    let (by_identities, by_ksim) =
+                        unsafe { (place(c, s, true), place(exact_c, exact_s, false)) };
+                    match by_identities {
+                        Some(p) => {
+                            assert_eq!(Some(p), by_ksim, "sensor {k} at {alpha}");
+                            checked += 1;
+                        }
+                        None => delicate += 1,
+                    }
+                    // Each placed sample is the scalar rule's offset.
+                    let p = by_ksim.unwrap();
+                    for (n, &(sx, sy, _)) in RAYS.iter().flatten().enumerate() {
+                        let (i, j) =
+                            sample_pixel(0, 0, exact_c, exact_s, f64::from(sx), f64::from(sy));
+                        assert_eq!(
+                            (p.centre_x[n], p.centre_y[n], p.bit[n]),
+                            (
+                                (f64::from(i) + 0.5) * PIXEL,
+                                (f64::from(j) + 0.5) * PIXEL,
+                                j * FRAMED_BITS + i
+                            ),
+                            "sensor {k} at {alpha}, sample {n}"
+                        );
+                    }
+                }
+            }
+            // The check turns the whole-pixel headings over to KSim's direction, and few
+            // others.
+            assert!(
+                checked > 200_000 && delicate > 10_000,
+                "{checked}, {delicate}"
+            );
+        }
     }
 }
 
@@ -910,6 +1126,48 @@ mod tests {
             }
         }
         assert!(seen > 20_000, "only {seen} readings saw anything");
+    }
+
+    #[test]
+    fn a_kept_heading_reads_as_the_plain_rule_says() {
+        use rand::RngExt;
+        let w = World::new(&WorldParams::default()).unwrap();
+        let mut rng = crate::seed::Seed::new(15).rng();
+        let start = Pose {
+            x: 500.0,
+            y: 500.0,
+            alpha: 0.0,
+        };
+        let mut kept = Heading::new(start);
+        for n in 0..4_000 {
+            // A heading kept over several moves, then a turn, as a trial keeps it.
+            let alpha = if n % 4 == 0 {
+                f64::from(rng.random_range(-8..=8)) * PI / 8.0
+            } else {
+                rng.random_range(-PI..PI)
+            };
+            for _ in 0..6 {
+                let pose = Pose {
+                    x: rng.random_range(330.0..670.0),
+                    y: rng.random_range(20.0..980.0),
+                    alpha,
+                };
+                let (d, a): (f64, f64) = (rng.random_range(20.0..90.0), rng.random_range(-PI..PI));
+                let the_box = Disc {
+                    x: pose.x + d * a.cos(),
+                    y: pose.y + d * a.sin(),
+                    r: 20.0,
+                };
+                kept.at(pose);
+                let plain: [u32; SENSORS] = std::array::from_fn(|k| {
+                    crate::khepera::reference::reading(w.bitmap(), &the_box, pose, k)
+                });
+                for vector in [false, vector_path()] {
+                    let sums = raw_readings(w.bitmap(), &the_box, &mut kept, vector);
+                    assert_eq!(sums, plain, "{pose:?}, box {the_box:?}, vector {vector}");
+                }
+            }
+        }
     }
 
     #[test]
