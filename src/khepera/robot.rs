@@ -52,10 +52,10 @@ impl Motors {
 
 /// The forward-motion noise factors n1 and n2 are `0.9 + k / 1000` with k uniform in 0..200
 /// (KSim's `0.9 + Rnd(200) / 1000.0`): 200 steps of 0.001 in [0.9, 1.099]. \[ksim\]
-const MOTION_NOISE: (f64, u32, f64) = (0.9, 200, 1000.0);
+static MOTION_NOISE: Noise<200> = Noise::new(0.9, 1000.0);
 /// The turning noise factor n3 is `0.95 + k / 1000` with k uniform in 0..100 (KSim's
 /// `0.95 + Rnd(100) / 1000.0`). \[ksim\]
-const TURN_NOISE: (f64, u32, f64) = (0.95, 100, 1000.0);
+static TURN_NOISE: Noise<100> = Noise::new(0.95, 1000.0);
 /// dtheta = (m_right - m_left) / TURN_DIVISOR, applied twice per step. \[ksim\]
 const TURN_DIVISOR: f64 = 200.0;
 /// Forward motion per step = (m_right + m_left) / SPEED_DIVISOR mm. \[ksim\]
@@ -88,10 +88,29 @@ pub fn wrap(mut a: f64) -> f64 {
     a
 }
 
-/// One of KSim's noise factors, `base + Rnd(n) / scale`: an integer uniform in 0..n, scaled.
-#[inline(always)]
-pub(super) fn factor(rng: &mut Rng, (base, n, scale): (f64, u32, f64)) -> f64 {
-    base + f64::from(rng.random_range(0..n)) / scale
+/// One of KSim's noise factors, `base + Rnd(N) / scale`: an integer k uniform in 0..N,
+/// scaled. Its N values are worked out once, at compile time, by the same IEEE operations
+/// (`base + k / scale`), so that a draw looks one up in place of a division.
+pub(super) struct Noise<const N: usize> {
+    values: [f64; N],
+}
+
+impl<const N: usize> Noise<N> {
+    pub(super) const fn new(base: f64, scale: f64) -> Self {
+        let mut values = [0.0; N];
+        let mut k = 0;
+        while k < N {
+            values[k] = base + k as f64 / scale;
+            k += 1;
+        }
+        Noise { values }
+    }
+
+    /// A factor: k drawn as `rng.random_range(0..N)` (a `u32` range, KSim's `Rnd(N)`).
+    #[inline(always)]
+    pub(super) fn draw(&self, rng: &mut Rng) -> f64 {
+        self.values[rng.random_range(0..N as u32) as usize]
+    }
 }
 
 /// The pose after one step of KSim's kinematics (`SolveEffectors`), before collisions;
@@ -111,9 +130,9 @@ pub(super) fn kinematics_by(
 ) -> Pose {
     let (n1, n2, n3) = match rng {
         Some(r) => (
-            factor(r, MOTION_NOISE),
-            factor(r, MOTION_NOISE),
-            factor(r, TURN_NOISE),
+            MOTION_NOISE.draw(r),
+            MOTION_NOISE.draw(r),
+            TURN_NOISE.draw(r),
         ),
         None => (1.0, 1.0, 1.0),
     };
@@ -247,16 +266,34 @@ mod tests {
     }
 
     #[test]
+    fn a_noise_factor_is_its_division_and_its_draw() {
+        // The table, worked out at compile time, holds what the division gives at run time.
+        let (base, scale) = (std::hint::black_box(0.9), std::hint::black_box(1000.0));
+        for (k, &value) in MOTION_NOISE.values.iter().enumerate() {
+            assert_eq!(value.to_bits(), (base + k as f64 / scale).to_bits(), "{k}");
+        }
+        // A draw takes k as the rule does: the same generator's same range.
+        let (mut a, mut b) = (
+            crate::seed::Seed::new(4).rng(),
+            crate::seed::Seed::new(4).rng(),
+        );
+        for _ in 0..1000 {
+            let k = b.random_range(0..100u32);
+            assert_eq!(TURN_NOISE.draw(&mut a), 0.95 + f64::from(k) / 1000.0);
+        }
+    }
+
+    #[test]
     fn noise_factors_are_ksims_steps_of_a_thousandth() {
         let mut rng = crate::seed::Seed::new(3).rng();
         let mut seen = std::collections::BTreeSet::new();
         for _ in 0..5000 {
-            let n = factor(&mut rng, MOTION_NOISE);
+            let n = MOTION_NOISE.draw(&mut rng);
             let k = ((n - 0.9) * 1000.0).round();
             assert_eq!(n, 0.9 + k / 1000.0);
             assert!((0.0..200.0).contains(&k), "{n}");
             seen.insert(k as u32);
-            let t = factor(&mut rng, TURN_NOISE);
+            let t = TURN_NOISE.draw(&mut rng);
             assert!((0.95..=1.0491).contains(&t), "{t}");
         }
         assert_eq!((seen.first(), seen.last()), (Some(&0), Some(&199)));

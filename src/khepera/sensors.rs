@@ -6,7 +6,7 @@
 
 use super::bitmap::{Bitmap, PIXEL, pixel_centre, pixel_of};
 use super::robot::Pose;
-use super::robot::{factor, wrap};
+use super::robot::{Noise, wrap};
 use crate::math::sin_cos;
 use crate::seed::Rng;
 use rand::RngExt;
@@ -75,7 +75,7 @@ const RAYS: [[(i8, i8, u16); 5]; 3] = [
 const NOISE_FLOOR: u32 = 7;
 /// A noisy reading is scaled by `0.9 + k / 10000` with k uniform in 0..2000 (KSim's
 /// `0.90 + Rnd(2000) / 10000.0`), then truncated. \[ksim\]
-const READING_NOISE: (f64, u32, f64) = (0.9, 2000, 10000.0);
+static READING_NOISE: Noise<2000> = Noise::new(0.9, 10000.0);
 
 /// The movable box as the sensors see it: a disc.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -907,7 +907,7 @@ pub(super) fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
     } else if sum >= cap {
         MAX_READING
     } else {
-        ((f64::from(sum) * factor(rng, READING_NOISE)) as u32).min(cap) as u16
+        ((f64::from(sum) * READING_NOISE.draw(rng)) as u32).min(cap) as u16
     }
 }
 
