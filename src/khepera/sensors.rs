@@ -396,21 +396,35 @@ fn vector_path() -> bool {
 
 /// The sum of the 3 rays' values from the set of a sensor's samples that hit (bit `5r + n`
 /// for ray `r`'s `n`th sample): each ray is worth its nearest sample that hits.
+///
+/// Without a branch: a ray's samples and a sixth bit above them, worth 0, so that the lowest
+/// set bit is the ray's first hit or, if none, the sixth.
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn first_hits(hits: u32) -> u32 {
-    RAYS.iter()
-        .enumerate()
-        .map(|(r, ray)| {
-            let mine = (hits >> (5 * r)) & 0b11111;
-            if mine == 0 {
-                0
-            } else {
-                u32::from(ray[mine.trailing_zeros() as usize].2)
-            }
-        })
-        .sum()
+    let mut sum = 0;
+    for (r, values) in RAY_VALUES.iter().enumerate() {
+        let first = ((hits >> (5 * r)) | 1 << 5).trailing_zeros() as usize;
+        sum += u32::from(values[first.min(5)]);
+    }
+    sum
 }
+
+/// Each ray's sample values, nearest first, and 0 after them (see [`first_hits`]).
+#[cfg(target_arch = "x86_64")]
+const RAY_VALUES: [[u16; 6]; 3] = {
+    let mut t = [[0; 6]; 3];
+    let mut r = 0;
+    while r < 3 {
+        let mut n = 0;
+        while n < 5 {
+            t[r][n] = RAYS[r][n].2;
+            n += 1;
+        }
+        r += 1;
+    }
+    t
+};
 
 /// The sensors four at a time, with AVX2: the 8 sensors' pixels and shortcuts, and a
 /// sensor's 15 samples.
