@@ -824,8 +824,6 @@ mod avx2 {
         use super::*;
         use crate::khepera::robot::wrap;
         use crate::math::sin_cos;
-        use rand::RngExt;
-        use std::f64::consts::PI;
 
         #[test]
         fn the_identities_place_samples_as_ksims_direction_does() {
@@ -835,12 +833,7 @@ mod avx2 {
             let mut rng = crate::seed::Seed::new(14).rng();
             let (mut checked, mut delicate) = (0, 0);
             for n in 0..40_000 {
-                // Any heading, and headings on multiples of pi/8, where offsets are whole.
-                let alpha = if n % 4 == 0 {
-                    f64::from(rng.random_range(-8..=8)) * PI / 8.0
-                } else {
-                    rng.random_range(-PI..=PI)
-                };
+                let alpha = super::super::test_heading(&mut rng, n);
                 let (sin_a, cos_a) = sin_cos(alpha);
                 for k in (0..SENSORS).filter(|&k| DIRECTION[k].is_some()) {
                     let (tc, ts) = TURNS[k];
@@ -880,6 +873,17 @@ mod avx2 {
                 "{checked}, {delicate}"
             );
         }
+    }
+}
+
+/// Heading `n` of a test: any heading, and every fourth a multiple of pi/8, where samples'
+/// offsets land on whole pixels and truncation is at its most delicate.
+#[cfg(test)]
+fn test_heading(rng: &mut Rng, n: usize) -> f64 {
+    if n.is_multiple_of(4) {
+        f64::from(rng.random_range(-8..=8)) * PI / 8.0
+    } else {
+        rng.random_range(-PI..=PI)
     }
 }
 
@@ -1155,11 +1159,7 @@ mod tests {
         let mut kept = Heading::new(start);
         for n in 0..4_000 {
             // A heading kept over several moves, then a turn, as a trial keeps it.
-            let alpha = if n % 4 == 0 {
-                f64::from(rng.random_range(-8..=8)) * PI / 8.0
-            } else {
-                rng.random_range(-PI..PI)
-            };
+            let alpha = test_heading(&mut rng, n);
             for _ in 0..6 {
                 let pose = Pose {
                     x: rng.random_range(330.0..670.0),
@@ -1224,12 +1224,7 @@ mod tests {
         use rand::RngExt;
         let mut rng = crate::seed::Seed::new(8).rng();
         for n in 0..20_000 {
-            // Any heading, and headings on multiples of pi/8 where offsets are whole.
-            let alpha = if n % 4 == 0 {
-                f64::from(rng.random_range(-8..=8)) * PI / 8.0
-            } else {
-                rng.random_range(-PI..=PI)
-            };
+            let alpha = test_heading(&mut rng, n);
             let (s, c) = sin_cos(alpha);
             let d = Direction::new(c, s).unwrap();
             let (px, py) = (rng.random_range(-5..505), rng.random_range(-5..505));
