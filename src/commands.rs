@@ -6,12 +6,14 @@ use crate::controller::{ControllerFile, ControllerFileError, Origin};
 use crate::evolve::{EaParams, InstanceFitness, Population};
 use crate::experiment::{self, Experiment, ExperimentError, Workers};
 use crate::files::{FileError, read_text, toml_problem};
-use crate::khepera::{Constant, Controller, Motors, SENSORS, StartPosition, World, WorldParams};
-use crate::network::{MirroredController, Topology};
+use crate::khepera::{
+    Constant, Controller, Motors, Outcome, SENSORS, StartPosition, World, WorldParams,
+};
+use crate::network::{LANES, MirroredController, Topology};
 use crate::report::ReportError;
 use crate::seed::Seed;
 use crate::stats::Running;
-use crate::task::BoxPushing;
+use crate::task::{BoxPushing, side_by_side};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -127,6 +129,34 @@ impl Driver {
     }
 }
 
+impl Driver {
+    /// Trials `range` from `position`, trial i drawing its noise from `root`'s child i, each
+    /// outcome handed to `each` in order. A network runs them [`LANES`] side by side
+    /// ([`side_by_side`]), the rest one at a time: the same outcomes either way.
+    fn trials(
+        &mut self,
+        world: &World,
+        position: StartPosition,
+        root: Seed,
+        range: std::ops::Range<u64>,
+        mut each: impl FnMut(Outcome),
+    ) {
+        let mut next = range.start;
+        if let Driver::Network(network) = self {
+            while next + LANES as u64 <= range.end {
+                let jobs = std::array::from_fn(|k| (position, root.child(next + k as u64)));
+                side_by_side(world, network, &jobs)
+                    .into_iter()
+                    .for_each(&mut each);
+                next += LANES as u64;
+            }
+        }
+        for i in next..range.end {
+            each(crate::khepera::trial(world, self, position, root.child(i)));
+        }
+    }
+}
+
 impl Controller for Driver {
     fn reset(&mut self) {
         match self {
@@ -189,11 +219,16 @@ pub fn simulate(
                 |d, task| {
                     let (mut f, mut b) = (Running::default(), Running::default());
                     let first = task * TRIALS_PER_TASK;
-                    for i in first..trials.min(first + TRIALS_PER_TASK) {
-                        let o = crate::khepera::trial(world, d, position, root.child(i));
-                        f.push(o.fitness);
-                        b.push(o.box_displacement);
-                    }
+                    d.trials(
+                        world,
+                        position,
+                        root,
+                        first..trials.min(first + TRIALS_PER_TASK),
+                        |o| {
+                            f.push(o.fitness);
+                            b.push(o.box_displacement);
+                        },
+                    );
                     progress();
                     (f, b)
                 },
@@ -363,4 +398,32 @@ pub fn run_experiment(
         source,
     })?;
     Ok(experiment::run_on(&experiment, out, progress, workers)?)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_network_simulated_side_by_side_gives_its_trials_one_at_a_time() {
+        let world = World::new(&WorldParams::default()).unwrap();
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/fixtures/evolved.json");
+        let network = Driver::load(Path::new(path)).unwrap();
+        let constant = Driver::constant(10, 8).unwrap();
+        let root = Seed::new(7);
+        for driver in [network, constant] {
+            for (k, range) in [(2, 0..1), (5, 0..3), (2, 0..4), (8, 5..14), (0, 1000..1030)] {
+                let position = StartPosition::new(k).unwrap();
+                let mut got = Vec::new();
+                driver
+                    .clone()
+                    .trials(&world, position, root, range.clone(), |o| got.push(o));
+                let mut alone = driver.clone();
+                let want: Vec<Outcome> = range
+                    .map(|i| crate::khepera::trial(&world, &mut alone, position, root.child(i)))
+                    .collect();
+                assert_eq!(got, want, "position {k}");
+            }
+        }
+    }
 }

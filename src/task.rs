@@ -2,7 +2,7 @@
 //! both the simulator and the networks and the EA.
 
 use crate::evolve::Task;
-use crate::khepera::{Controller, Episode, Motors, SENSORS, StartPosition, World, trial};
+use crate::khepera::{Controller, Episode, Motors, Outcome, SENSORS, StartPosition, World, trial};
 use crate::network::{Genome, LANES, MirroredController};
 use crate::seed::Seed;
 
@@ -33,29 +33,37 @@ impl BoxPushing {
         &self.world
     }
 
-    /// [`LANES`] trials of one controller side by side, in lockstep: each is the trial it
-    /// would be alone (its own episode, noise and recurrent state), and all share the
-    /// network's steps.
-    fn side_by_side(
+    /// [`side_by_side`] of box pushing's instances and seeds, their fitness.
+    fn fitness_side_by_side(
         &self,
         controller: &mut MirroredController,
         jobs: &[(usize, Seed); LANES],
     ) -> [f64; LANES] {
-        let mut episodes =
-            jobs.map(|(instance, seed)| Episode::new(&self.world, position(instance), seed));
-        controller.reset();
-        while !episodes[0].done() {
-            let mut sensors = [[0; SENSORS]; LANES];
-            for (readings, episode) in sensors.iter_mut().zip(&episodes) {
-                *readings = *episode.sensors();
-            }
-            for (episode, (left, right)) in episodes.iter_mut().zip(controller.step_lanes(&sensors))
-            {
-                episode.advance_fast(Motors::new(left, right));
-            }
-        }
-        episodes.map(|e| e.outcome().fitness)
+        let jobs = jobs.map(|(instance, seed)| (position(instance), seed));
+        side_by_side(&self.world, controller, &jobs).map(|o| o.fitness)
     }
+}
+
+/// [`LANES`] trials of one controller side by side, in lockstep: each is the trial it
+/// would be alone (its own episode, noise and recurrent state; the same [`Outcome`] as
+/// [`trial`]'s), and all share the network's steps.
+pub fn side_by_side(
+    world: &World,
+    controller: &mut MirroredController,
+    jobs: &[(StartPosition, Seed); LANES],
+) -> [Outcome; LANES] {
+    let mut episodes = jobs.map(|(position, seed)| Episode::new(world, position, seed));
+    controller.reset();
+    while !episodes[0].done() {
+        let mut sensors = [[0; SENSORS]; LANES];
+        for (readings, episode) in sensors.iter_mut().zip(&episodes) {
+            *readings = *episode.sensors();
+        }
+        for (episode, (left, right)) in episodes.iter_mut().zip(controller.step_lanes(&sensors)) {
+            episode.advance_fast(Motors::new(left, right));
+        }
+    }
+    episodes.map(|e| e.outcome())
 }
 
 /// Starting position `instance`.
@@ -85,7 +93,7 @@ impl Task for BoxPushing {
         let mut fitness = out.chunks_exact_mut(LANES);
         for (run, out) in (&mut jobs).zip(&mut fitness) {
             let run: &[(usize, Seed); LANES] = run.try_into().expect("chunks of LANES");
-            out.copy_from_slice(&self.side_by_side(&mut controller, run));
+            out.copy_from_slice(&self.fitness_side_by_side(&mut controller, run));
         }
         for (&(instance, seed), out) in jobs.remainder().iter().zip(fitness.into_remainder()) {
             *out = trial(&self.world, &mut controller, position(instance), seed).fitness;
