@@ -72,8 +72,6 @@ fn trials(c: &mut Criterion) {
     });
     bench("reactive, all positions", &|| Box::new(Reactive));
     bench("evolved, all positions", &|| Box::new(evolved()));
-    // The same trials by the plain rules (every ray cast, every pixel under the box tested,
-    // every step recorded), the reference the fast path reproduces bit for bit.
     // The evolved controller's trials as evolution runs them (`Task::episodes`): LANES
     // trials of each position side by side, with one network stepping them all.
     let task = BoxPushing::new(world.clone());
@@ -94,6 +92,8 @@ fn trials(c: &mut Criterion) {
             black_box(&fitness);
         })
     });
+    // The same trials by the plain rules (every ray cast, every pixel under the box tested,
+    // every step recorded), the reference the fast path reproduces bit for bit.
     group.throughput(Throughput::Elements((STEPS * positions.len()) as u64));
     group.bench_function("evolved, all positions, reference rules", |b| {
         let mut controller = evolved();
