@@ -127,9 +127,7 @@ impl Driver {
             &file.genome,
         ))))
     }
-}
 
-impl Driver {
     /// Trials `range` from `position`, trial i drawing its noise from `root`'s child i, each
     /// outcome handed to `each` in order. A network runs them [`LANES`] side by side
     /// ([`side_by_side`]), the rest one at a time: the same outcomes either way.
