@@ -436,6 +436,7 @@ mod avx2 {
         WALL_REACH, first_hits, plain_reading, raw_reading,
     };
     use std::arch::x86_64::*;
+    use std::f64::consts::PI;
 
     /// Each sensor's position in the robot frame, x and y, and the cosine and sine of its
     /// turn ([`POSES`], [`TURNS`]), as columns.
@@ -664,7 +665,9 @@ mod avx2 {
         let slot = slot(k);
         if heading.placements.ready >> slot & 1 == 0 {
             let mut placed = None;
-            if DIRECTION[k].is_some() {
+            // The margin's bound holds for a heading already normalised, as every step's is
+            // (`alpha + a_k` then wraps at most once); KSim's own rule serves any other.
+            if DIRECTION[k].is_some() && (-PI..=PI).contains(&heading.pose.alpha) {
                 let (tc, ts) = TURNS[k];
                 let (cos_a, sin_a) = (heading.cos_a, heading.sin_a);
                 let (c, s) = (cos_a * tc - sin_a * ts, sin_a * tc + cos_a * ts);
@@ -1194,7 +1197,7 @@ mod tests {
         };
         // Beyond the world's edge, where samples leave the vector path's frame and the
         // scalar path casts them; far off the world, which the vector path does not take;
-        // and a heading no step makes.
+        // and headings no step makes.
         let poses = [
             (-60.0, 500.0, 0.3),
             (1050.0, 20.0, 2.0),
@@ -1202,6 +1205,9 @@ mod tests {
             (3e6, 500.0, 0.3),
             (-2e9, 7e9, 1.0),
             (500.0, 500.0, f64::NAN),
+            // Headings no step makes, far from normalised.
+            (480.0, 500.0, 1000.5),
+            (520.0, 400.0, -777.0),
         ];
         for pose in poses {
             let pose = Pose {
