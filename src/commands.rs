@@ -9,11 +9,11 @@ use crate::files::{FileError, read_text, toml_problem};
 use crate::khepera::{
     Constant, Controller, Motors, Outcome, SENSORS, StartPosition, World, WorldParams,
 };
-use crate::network::{LANES, MirroredController, Topology};
+use crate::network::{MirroredController, Topology};
 use crate::report::ReportError;
 use crate::seed::Seed;
 use crate::stats::Running;
-use crate::task::{BoxPushing, side_by_side};
+use crate::task::{BoxPushing, trials};
 use rayon::prelude::*;
 use std::path::Path;
 
@@ -129,8 +129,9 @@ impl Driver {
     }
 
     /// Trials `range` from `position`, trial i drawing its noise from `root`'s child i, each
-    /// outcome handed to `each` in order. A network runs them [`LANES`] side by side
-    /// ([`side_by_side`]), the rest one at a time: the same outcomes either way.
+    /// outcome handed to `each` in order. A network runs them side by side in runs of
+    /// [`LANES`](crate::network::LANES) ([`trials`]), the rest one at a time: the same
+    /// outcomes either way.
     fn trials(
         &mut self,
         world: &World,
@@ -139,18 +140,17 @@ impl Driver {
         range: std::ops::Range<u64>,
         mut each: impl FnMut(Outcome),
     ) {
-        let mut next = range.start;
-        if let Driver::Network(network) = self {
-            while next + LANES as u64 <= range.end {
-                let jobs = std::array::from_fn(|k| (position, root.child(next + k as u64)));
-                side_by_side(world, network, &jobs)
-                    .into_iter()
-                    .for_each(&mut each);
-                next += LANES as u64;
+        match self {
+            Driver::Network(network) => {
+                let numbers: Vec<u64> = range.collect();
+                let job = |&i: &u64| (position, root.child(i));
+                trials(world, network, &numbers, job, each);
             }
-        }
-        for i in next..range.end {
-            each(crate::khepera::trial(world, self, position, root.child(i)));
+            Driver::Constant(_) => {
+                for i in range {
+                    each(crate::khepera::trial(world, self, position, root.child(i)));
+                }
+            }
         }
     }
 }

@@ -32,22 +32,35 @@ impl BoxPushing {
     pub fn world(&self) -> &World {
         &self.world
     }
+}
 
-    /// [`side_by_side`] of box pushing's instances and seeds, their fitness.
-    fn fitness_side_by_side(
-        &self,
-        controller: &mut MirroredController,
-        jobs: &[(usize, Seed); LANES],
-    ) -> [f64; LANES] {
-        let jobs = jobs.map(|(instance, seed)| (position(instance), seed));
-        side_by_side(&self.world, controller, &jobs).map(|o| o.fitness)
+/// The trials `jobs` of one controller (`job` gives each one's starting position and seed),
+/// each outcome handed to `each` in order: runs of [`LANES`] side by side, in lockstep
+/// with one network stepping them all, the rest one at a time. Each outcome is [`trial`]'s.
+pub fn trials<J>(
+    world: &World,
+    controller: &mut MirroredController,
+    jobs: &[J],
+    job: impl Fn(&J) -> (StartPosition, Seed),
+    mut each: impl FnMut(Outcome),
+) {
+    let mut runs = jobs.chunks_exact(LANES);
+    for run in &mut runs {
+        let run: [(StartPosition, Seed); LANES] = std::array::from_fn(|k| job(&run[k]));
+        side_by_side(world, controller, &run)
+            .into_iter()
+            .for_each(&mut each);
+    }
+    for j in runs.remainder() {
+        let (position, seed) = job(j);
+        each(trial(world, controller, position, seed));
     }
 }
 
 /// [`LANES`] trials of one controller side by side, in lockstep: each is the trial it
 /// would be alone (its own episode, noise and recurrent state; the same [`Outcome`] as
 /// [`trial`]'s), and all share the network's steps.
-pub fn side_by_side(
+fn side_by_side(
     world: &World,
     controller: &mut MirroredController,
     jobs: &[(StartPosition, Seed); LANES],
@@ -85,19 +98,18 @@ impl Task for BoxPushing {
         LANES
     }
 
-    /// Runs of [`LANES`] episodes side by side, the rest one at a time, all with one
-    /// controller built once.
+    /// Runs of [`LANES`] episodes side by side, the rest one at a time ([`trials`]), all
+    /// with one controller built once.
     fn episodes(&self, genome: &Genome, episodes: &[(usize, Seed)], out: &mut [f64]) {
+        debug_assert_eq!(episodes.len(), out.len());
         let mut controller = MirroredController::new(genome);
-        let mut jobs = episodes.chunks_exact(LANES);
-        let mut fitness = out.chunks_exact_mut(LANES);
-        for (run, out) in (&mut jobs).zip(&mut fitness) {
-            let run: &[(usize, Seed); LANES] = run.try_into().expect("chunks of LANES");
-            out.copy_from_slice(&self.fitness_side_by_side(&mut controller, run));
-        }
-        for (&(instance, seed), out) in jobs.remainder().iter().zip(fitness.into_remainder()) {
-            *out = trial(&self.world, &mut controller, position(instance), seed).fitness;
-        }
+        let mut fitness = out.iter_mut();
+        let job = |&(instance, seed): &(usize, Seed)| (position(instance), seed);
+        trials(&self.world, &mut controller, episodes, job, |o| {
+            if let Some(f) = fitness.next() {
+                *f = o.fitness;
+            }
+        });
     }
 }
 
