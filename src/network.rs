@@ -975,9 +975,20 @@ struct Mirrored<const H: usize, const T: usize> {
     lanes: [Lanes<COPIES>; H],
 }
 
-/// [`Weights::step`] of [`LANES`] robots compiled for AVX2, whose 16 registers of four
-/// lanes hold the sums that SSE2's of two spill: the same IEEE operations in the same order
-/// (no fused multiply-add), so the same bits.
+/// One step of [`LANES`] robots' networks ([`Weights::step`]), and their motor commands.
+#[inline(always)]
+fn lane_step<const H: usize, const T: usize>(
+    weights: &Weights<H, T>,
+    sensors: &[[u16; SENSORS]; LANES],
+    state: &mut [Lanes<COPIES>; H],
+    steps: &[f64; 2 * MOTOR_MAX as usize],
+) -> [(i32, i32); LANES] {
+    lane_motors(&weights.step(&fill_inputs(sensors), state), steps)
+}
+
+/// [`lane_step`] compiled for AVX2, whose 16 registers of four lanes hold the sums that
+/// SSE2's of two spill: the same IEEE operations in the same order (no fused multiply-add),
+/// so the same bits.
 ///
 /// # Safety
 /// The machine must have AVX2.
@@ -989,7 +1000,7 @@ unsafe fn lane_step_avx2<const H: usize, const T: usize>(
     state: &mut [Lanes<COPIES>; H],
     steps: &[f64; 2 * MOTOR_MAX as usize],
 ) -> [(i32, i32); LANES] {
-    lane_motors(&weights.step(&fill_inputs(sensors), state), steps)
+    lane_step(weights, sensors, state, steps)
 }
 
 /// The motor commands of every lane ([`motors`]), robot by robot `(left, right)`.
@@ -1035,10 +1046,7 @@ impl<const H: usize, const T: usize> Copies for Mirrored<H, T> {
             // SAFETY: the machine has AVX2.
             return unsafe { lane_step_avx2(&self.weights, sensors, &mut self.lanes, steps) };
         }
-        lane_motors(
-            &self.weights.step(&fill_inputs(sensors), &mut self.lanes),
-            steps,
-        )
+        lane_step(&self.weights, sensors, &mut self.lanes, steps)
     }
 
     #[cfg(test)]
