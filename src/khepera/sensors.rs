@@ -172,6 +172,18 @@ impl Heading {
         }
     }
 
+    /// (cosine, sine) of sensor `k`'s direction by the angle-sum identities ([`TURNS`]) from
+    /// the heading's own: within about 3e-15 of KSim's (see `avx2::IDENTITY_MARGIN`), not
+    /// always bit for bit.
+    #[inline(always)]
+    fn turned(&self, k: usize) -> (f64, f64) {
+        let (tc, ts) = TURNS[k];
+        (
+            self.cos_a * tc - self.sin_a * ts,
+            self.sin_a * tc + self.cos_a * ts,
+        )
+    }
+
     /// (sine, cosine) of sensor `k`'s direction, exactly as KSim computes them.
     #[inline(always)]
     fn direction(&mut self, k: usize) -> (f64, f64) {
@@ -304,9 +316,7 @@ fn raw_reading(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, k: usize)
     let ys = pose.y - yi * cos_a - xi * sin_a;
     let (px, py) = pixel_of(xs, ys);
     // The sensor's direction by the angle-sum identities, for the shortcuts' bounds only.
-    let (tc, ts) = TURNS[k];
-    let c = cos_a * tc - sin_a * ts;
-    let s = sin_a * tc + cos_a * ts;
+    let (c, s) = heading.turned(k);
     let (fx, fy) = (f64::from(px), f64::from(py));
     // The box's centre in the sample frame, pixels: the inverse of the sample rotation.
     let (dx, dy) = (the_box.x / PIXEL - fx, the_box.y / PIXEL - fy);
@@ -668,9 +678,7 @@ mod avx2 {
             // The margin's bound holds for a heading already normalised, as every step's is
             // (`alpha + a_k` then wraps at most once); KSim's own rule serves any other.
             if DIRECTION[k].is_some() && (-PI..=PI).contains(&heading.pose.alpha) {
-                let (tc, ts) = TURNS[k];
-                let (cos_a, sin_a) = (heading.cos_a, heading.sin_a);
-                let (c, s) = (cos_a * tc - sin_a * ts, sin_a * tc + cos_a * ts);
+                let (c, s) = heading.turned(k);
                 // SAFETY: the machine has AVX2.
                 placed = unsafe { place(c, s, true) };
             }
@@ -823,7 +831,7 @@ mod avx2 {
 
     #[cfg(test)]
     mod tests {
-        use super::super::sample_pixel;
+        use super::super::{Pose, sample_pixel};
         use super::*;
         use crate::khepera::robot::wrap;
         use crate::math::sin_cos;
@@ -837,10 +845,13 @@ mod avx2 {
             let (mut checked, mut delicate) = (0, 0);
             for n in 0..40_000 {
                 let alpha = super::super::test_heading(&mut rng, n);
-                let (sin_a, cos_a) = sin_cos(alpha);
+                let heading = Heading::new(Pose {
+                    x: 0.0,
+                    y: 0.0,
+                    alpha,
+                });
                 for k in (0..SENSORS).filter(|&k| DIRECTION[k].is_some()) {
-                    let (tc, ts) = TURNS[k];
-                    let (c, s) = (cos_a * tc - sin_a * ts, sin_a * tc + cos_a * ts);
+                    let (c, s) = heading.turned(k);
                     let (exact_s, exact_c) = sin_cos(wrap(alpha + POSES[k].2));
                     // SAFETY: the machine has AVX2.
                     let (by_identities, by_ksim) =
