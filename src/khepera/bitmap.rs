@@ -57,8 +57,9 @@ pub(super) const FRAMED_WORDS: usize = (FRAMED as usize).div_ceil(64);
 impl Bitmap {
     pub(super) fn empty() -> Self {
         Bitmap {
-            // One word of padding after the last row, for `window`.
-            bits: vec![0; WORDS_PER_ROW * PIXELS as usize + 1],
+            // A row of padding after the last, for `window` (a word) and the discs' rows
+            // (`visit_disc_walls`: a row's worth from any word of the last row).
+            bits: vec![0; WORDS_PER_ROW * (PIXELS as usize + 1)],
             clearance: vec![0; (BLOCKS * BLOCKS) as usize + CLEARANCE_PAD],
             #[cfg(target_arch = "x86_64")]
             framed: Vec::new(),
@@ -210,15 +211,17 @@ impl Bitmap {
         joined([self.bits[at], self.bits[at + 1]], lo as u32 & 63) & (u64::MAX >> (64 - len))
     }
 
-    /// Visit the wall pixels whose centres lie strictly inside the disc, row by row, left to
-    /// right: `visit(i, j)` for each until it returns true (and then so does this).
+    /// Visit the wall pixels whose centres lie strictly inside the disc, each once and row by
+    /// row (within a row in no set order): `visit(i, j)` for each until it returns true (and
+    /// then so does this).
     ///
     /// Only the wall pixels across the disc's width are visited, a set bit at a time, and
     /// each is tested against the disc as the plain rule tests it; open pixels cost nothing.
     /// (Near a wall only a few of a row's pixels are wall, so this is cheaper than working
     /// out each row's chord, which takes a square root: measured, docs/SPEED.md.) A disc
     /// inside the world and at most 64 pixels wide, the box's case, takes each row's pixels
-    /// by the same two words and shift, without a bounds test.
+    /// by the same two words and shift, without a bounds test, and tests on each side of the
+    /// centre only the wall pixels inside and the first outside (see [`centre_split`]).
     #[inline(always)]
     fn visit_disc_walls(
         &self,
@@ -248,13 +251,45 @@ impl Bitmap {
             // window has the same words and shift, and no row needs a bounds test.
             let (shift, mask) = (lo as u32 & 63, u64::MAX >> (63 - (hi - lo) as u32));
             let first = j0 as usize * WORDS_PER_ROW + (lo as usize >> 6);
-            let last = j1 as usize * WORDS_PER_ROW + (lo as usize >> 6) + 1;
-            // Each row's word holding lo and the next one, joined as `window` joins them.
-            let words = self.bits[first..=last].windows(2).step_by(WORDS_PER_ROW);
-            for (j, pair) in (j0..=j1).zip(words) {
-                let bits = joined([pair[0], pair[1]], shift) & mask;
-                if bits != 0 && visit_row(j, lo, bits) {
-                    return true;
+            // A row's worth of words from the one holding lo, row by row (the padding row
+            // completes the last): that word and the next, joined as `window` joins them.
+            let rows = self.bits[first..].chunks_exact(WORDS_PER_ROW);
+            debug_assert!(rows.len() > (j1 - j0) as usize, "a row for each of j0..=j1");
+            // Bit k of a row for pixel lo + k: below `split`, the pixels whose centres lie
+            // left of the disc's (see `centre_split`).
+            let split = (centre_split(x) - lo).clamp(0, 64) as u32;
+            let left_of = u64::MAX.checked_shr(64 - split).unwrap_or(0);
+            for (j, row) in (j0..=j1).zip(rows) {
+                let bits = joined([row[0], row[1]], shift) & mask;
+                if bits == 0 {
+                    continue;
+                }
+                let dy2 = (pixel_centre(0, j).1 - y).powi(2);
+                let inside = |i: i32| (pixel_centre(i, 0).0 - x).powi(2) + dy2 < r2;
+                // Each side from the pixel nearest the centre outwards, up to the first
+                // outside the disc: the pixels beyond it are outside too (`centre_split`).
+                let mut left = bits & left_of;
+                while left != 0 {
+                    let k = 63 - left.leading_zeros();
+                    let i = lo + k as i32;
+                    if !inside(i) {
+                        break;
+                    }
+                    if visit(i, j) {
+                        return true;
+                    }
+                    left ^= 1 << k;
+                }
+                let mut right = bits & !left_of;
+                while right != 0 {
+                    let i = lo + right.trailing_zeros() as i32;
+                    if !inside(i) {
+                        break;
+                    }
+                    if visit(i, j) {
+                        return true;
+                    }
+                    right &= right - 1;
                 }
             }
             return false;
@@ -323,7 +358,20 @@ impl Bitmap {
 /// row).
 #[inline(always)]
 fn joined(words: [u64; 2], shift: u32) -> u64 {
-    (words[0] >> shift) | ((words[1] << 1) << (63 - shift))
+    ((u128::from(words[1]) << 64 | u128::from(words[0])) >> shift) as u64
+}
+
+/// The first pixel whose centre lies at or right of `x`, so that the plain rule's test of a
+/// pixel against a disc centred at `x` grows or stays from there on along a row, and shrinks
+/// or stays up to there: left of `x`, `cx - x` is negative and grows with `cx`, so its
+/// rounded square and the rounded sum with the row's term shrink or stay (rounding is
+/// monotone); right of it they grow or stay. So on each side the wall pixels inside the disc
+/// are those nearest the centre, up to the first outside. (`x / PIXEL` is exact, so its floor
+/// is the pixel holding `x`, whose centre lies within half a pixel of it.)
+#[inline(always)]
+fn centre_split(x: f64) -> i32 {
+    let holding = floor_i32(x / PIXEL);
+    holding + i32::from(pixel_centre(holding, 0).0 < x)
 }
 
 /// A wall normal is undefined when the centroid of the wall pixels inside a disc lies this

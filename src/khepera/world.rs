@@ -455,15 +455,37 @@ mod tests {
                 reference::wall_normal(b, x, x, 20.0)
             );
         }
-        // Exact cases on pixel boundaries too.
+        // Exact cases on pixel boundaries too, and centres on a pixel's edge or centre across
+        // the rough walls, where a row's pixels split into those left and right of the centre.
         for x in [398.0, 398.5, 399.0, 401.0, 600.0, 601.0, 601.5, 602.0] {
             for y in [61.0, 80.0, 500.0, 919.0, 920.0] {
                 assert_eq!(
                     b.disc_hits_wall(x, y, 20.0),
                     reference::disc_hits_wall(b, x, y, 20.0)
                 );
+                assert_eq!(
+                    b.wall_normal(x, y, 20.0),
+                    reference::wall_normal(b, x, y, 20.0)
+                );
             }
         }
+        let mut overlaps = 0;
+        for step in 0..=240 {
+            let x = 370.0 + 0.25 * f64::from(step);
+            for y in (0..20).map(|k| 70.0 + 43.25 * f64::from(k)) {
+                for r in [20.0, 25.0, 25.5] {
+                    let (left, right) = (x, 1000.0 - x);
+                    for x in [left, right] {
+                        let normal = reference::wall_normal(b, x, y, r);
+                        assert_eq!(b.wall_normal(x, y, r), normal, "({x}, {y}), r = {r}");
+                        let hit = reference::disc_hits_wall(b, x, y, r);
+                        assert_eq!(b.disc_hits_wall(x, y, r), hit, "({x}, {y}), r = {r}");
+                        overlaps += usize::from(hit);
+                    }
+                }
+            }
+        }
+        assert!(overlaps > 10_000 && overlaps < 25_000, "{overlaps}");
         assert!(hits > 2_000 && hits < 18_000, "{hits}");
     }
 
