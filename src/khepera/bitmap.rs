@@ -254,12 +254,15 @@ impl Bitmap {
             // A row's worth of words from the one holding lo, row by row (the padding row
             // completes the last): that word and the next, joined as `window` joins them.
             let rows = self.bits[first..].chunks_exact(WORDS_PER_ROW);
-            debug_assert!(rows.len() > (j1 - j0) as usize, "a row for each of j0..=j1");
+            // Rows j0..=j1 (none if j1 < j0), counted without `RangeInclusive`'s end flag.
+            let count = (j1 - j0 + 1).max(0) as usize;
+            debug_assert!(rows.len() >= count, "a row for each of j0..=j1");
+            let rows = rows.take(count).zip(j0..);
             // Bit k of a row for pixel lo + k: below `split`, the pixels whose centres lie
             // left of the disc's (see `centre_split`).
             let split = (centre_split(x) - lo).clamp(0, 64) as u32;
             let left_of = u64::MAX.checked_shr(64 - split).unwrap_or(0);
-            for (j, row) in (j0..=j1).zip(rows) {
+            for (row, j) in rows {
                 let bits = joined([row[0], row[1]], shift) & mask;
                 if bits == 0 {
                     continue;
