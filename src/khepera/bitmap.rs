@@ -357,8 +357,8 @@ impl Bitmap {
 
 /// The 64 bits from bit `shift` of `words[0]` on: the word holding a window's first pixel and
 /// the next one, which fills the top bits (of the same row, or, past the row's last pixel and
-/// so masked off by the caller, the next row's first word or the padding word after the last
-/// row).
+/// so masked off by the caller, the next row's first word or the padding row after the last).
+/// Bits `shift..shift + 64` of the two words as one 128-bit number, by one double shift.
 #[inline(always)]
 fn joined(words: [u64; 2], shift: u32) -> u64 {
     ((u128::from(words[1]) << 64 | u128::from(words[0])) >> shift) as u64
