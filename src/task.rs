@@ -2,7 +2,10 @@
 //! both the simulator and the networks and the EA.
 
 use crate::evolve::Task;
-use crate::khepera::{Controller, Episode, Motors, Outcome, SENSORS, StartPosition, World, trial};
+use crate::khepera::{
+    Controller, Episode, Motors, Outcome, SENSORS, StartPosition, World, advance_side_by_side,
+    trial,
+};
 use crate::network::{Genome, LANES, MirroredController};
 use crate::seed::Seed;
 
@@ -72,9 +75,10 @@ fn side_by_side(
         for (readings, episode) in sensors.iter_mut().zip(&episodes) {
             *readings = *episode.sensors();
         }
-        for (episode, (left, right)) in episodes.iter_mut().zip(controller.step_lanes(&sensors)) {
-            episode.advance_fast(Motors::new(left, right));
-        }
+        let motors = controller
+            .step_lanes(&sensors)
+            .map(|(left, right)| Motors::new(left, right));
+        advance_side_by_side(&mut episodes, motors);
     }
     episodes.map(|e| e.outcome())
 }

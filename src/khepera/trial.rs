@@ -205,14 +205,6 @@ impl<W: Deref<Target = World>> Episode<W> {
         true
     }
 
-    /// [`Episode::step`] short of the noiseless readings after the last step, which only a
-    /// controller outside the simulator reads: a step as [`trial`] takes it. The trial must
-    /// not be over.
-    pub(crate) fn advance_fast(&mut self, motors: Motors) {
-        debug_assert!(!self.done());
-        self.advance::<Fast>(motors);
-    }
-
     /// The readings for the pose now, noisy when the world is and `noisy` asks.
     fn sense<R: Rules>(&mut self, noisy: bool) {
         let disc = Disc {
@@ -229,23 +221,63 @@ impl<W: Deref<Target = World>> Episode<W> {
     /// the next step's readings.
     #[inline(always)]
     fn advance<R: Rules>(&mut self, motors: Motors) {
+        let moved = self.moved::<R>(motors);
+        self.push_to::<R>(moved);
+        self.sense_next::<R>();
+    }
+
+    /// The first part of a step: where the robot's motion with `motors` and its wall
+    /// collisions take it (the motor noise drawn).
+    #[inline(always)]
+    fn moved<R: Rules>(&mut self, motors: Motors) -> Pose {
         let world = &*self.world;
         let noise = world.noise().then_some(&mut self.rng);
         let heading = &self.heading;
         let moved = kinematics_by(self.robot, motors.clamped(), noise, |a| {
             R::sin_cos(heading, a)
         });
-        let moved = collide(
+        collide(
             world.bitmap(),
             self.robot,
             moved,
             world.refuse_blocked_slides(),
-        );
-        (self.robot, self.the_box) = push::<R>(world, self.robot, self.the_box, moved);
+        )
+    }
+
+    /// The second part: the robot at `moved` and the box resolved, and the step counted.
+    #[inline(always)]
+    fn push_to<R: Rules>(&mut self, moved: Pose) {
+        (self.robot, self.the_box) = push::<R>(&self.world, self.robot, self.the_box, moved);
         self.steps += 1;
+    }
+
+    /// The last part: unless the step was the last, the next step's readings.
+    #[inline(always)]
+    fn sense_next<R: Rules>(&mut self) {
         if !self.done() {
             self.sense::<R>(true);
         }
+    }
+}
+
+/// A step of every episode with its motors, part by part across them: every episode's
+/// motion and collisions, then every one's box, then every one's readings.
+/// Each episode takes the very operations and draws (from its own generator, in its own
+/// order) it would take alone; only their interleaving across episodes differs, so that the
+/// episodes' independent chains of operations (square roots, divisions) overlap in the
+/// machine. No episode may be over.
+#[inline(always)]
+pub(crate) fn advance_side_by_side<W: Deref<Target = World>, const N: usize>(
+    episodes: &mut [Episode<W>; N],
+    motors: [Motors; N],
+) {
+    debug_assert!(episodes.iter().all(|e| !e.done()));
+    let moved: [Pose; N] = std::array::from_fn(|k| episodes[k].moved::<Fast>(motors[k]));
+    for (episode, moved) in episodes.iter_mut().zip(moved) {
+        episode.push_to::<Fast>(moved);
+    }
+    for episode in episodes.iter_mut() {
+        episode.sense_next::<Fast>();
     }
 }
 
