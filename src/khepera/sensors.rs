@@ -674,50 +674,51 @@ mod avx2 {
     unsafe fn placed(heading: &mut Heading, k: usize) -> Option<&Placed> {
         let slot = slot(k);
         if heading.placements.ready >> slot & 1 == 0 {
-            let mut placed = None;
+            let mut placed = false;
             // The margin's bound holds for a heading already normalised, as every step's is
             // (`alpha + a_k` then wraps at most once); KSim's own rule serves any other.
             if DIRECTION[k].is_some() && (-PI..=PI).contains(&heading.pose.alpha) {
                 let (c, s) = heading.turned(k);
+                let slot = &mut heading.placements.slots[slot];
                 // SAFETY: the machine has AVX2.
-                placed = unsafe { place(c, s, true) };
+                placed = unsafe { place(c, s, true, slot) };
             }
-            if placed.is_none() {
+            if !placed {
                 let (exact_s, exact_c) = heading.direction(k);
                 let d = Direction::new(exact_c, exact_s)?;
+                let slot = &mut heading.placements.slots[slot];
                 // SAFETY: the machine has AVX2.
-                placed = unsafe { place(d.c, d.s, false) };
+                unsafe { place(d.c, d.s, false, slot) };
             }
-            heading.placements.slots[slot] = placed?;
             heading.placements.ready |= 1 << slot;
         }
         Some(&heading.placements.slots[slot])
     }
 
     /// The 16 samples placed along a direction of cosine `c` and sine `s` (each at most
-    /// about 1 in size): the same IEEE operations in the same order as
-    /// [`Direction::sample_pixel`], truncated toward zero. When `checked`, `None` if any
-    /// offset lies within [`IDENTITY_MARGIN`] of a whole number other than 0, where a
-    /// direction that close to KSim's could truncate otherwise (truncation toward zero
-    /// steps at every whole number but 0).
+    /// about 1 in size), into `placed`: the same IEEE operations in the same order as
+    /// [`Direction::sample_pixel`], truncated toward zero. When `checked`, `false` (and
+    /// `placed` to be placed again) if any offset lies within [`IDENTITY_MARGIN`] of a
+    /// whole number other than 0, where a direction that close to KSim's could truncate
+    /// otherwise (truncation toward zero steps at every whole number but 0).
     ///
     /// # Safety
     /// The machine must have AVX2.
     #[target_feature(enable = "avx2")]
-    unsafe fn place(c: f64, s: f64, checked: bool) -> Option<Placed> {
+    unsafe fn place(c: f64, s: f64, checked: bool, placed: &mut Placed) -> bool {
         let (xs, ys) = &COLUMNS;
         let (c, s) = (_mm256_set1_pd(c), _mm256_set1_pd(s));
         let (margin, sign) = (_mm256_set1_pd(IDENTITY_MARGIN), _mm256_set1_pd(-0.0));
+        // Within the margin of the nearest whole number, and that number not 0.
         let near_step = |u: __m256d| {
-            let whole = _mm256_round_pd::<{ _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC }>(u);
-            let part = _mm256_andnot_pd(sign, _mm256_sub_pd(u, whole));
+            let whole = _mm256_round_pd::<{ _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC }>(u);
+            let gap = _mm256_andnot_pd(sign, _mm256_sub_pd(u, whole));
             let off_zero = _mm256_cmp_pd::<_CMP_NEQ_UQ>(whole, _mm256_setzero_pd());
-            let near_whole = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LE_OQ>(part, margin), off_zero);
-            let near_next =
-                _mm256_cmp_pd::<_CMP_GE_OQ>(part, _mm256_sub_pd(_mm256_set1_pd(1.0), margin));
-            _mm256_movemask_pd(_mm256_or_pd(near_whole, near_next))
+            _mm256_movemask_pd(_mm256_and_pd(
+                _mm256_cmp_pd::<_CMP_LE_OQ>(gap, margin),
+                off_zero,
+            ))
         };
-        let mut placed = Placed::default();
         let mut near = 0;
         for q in 0..4 {
             // SAFETY: 4q + 3 < 16, the columns' length and the placement's.
@@ -745,7 +746,7 @@ mod avx2 {
                 _mm_storeu_si128(placed.bit.as_mut_ptr().add(4 * q).cast(), bit);
             }
         }
-        (near == 0).then_some(placed)
+        near == 0
     }
 
     /// The 15 samples' offsets (sx, sy) in the sample frame, ray by ray and nearest first, as
@@ -853,18 +854,19 @@ mod avx2 {
                 for k in (0..SENSORS).filter(|&k| DIRECTION[k].is_some()) {
                     let (c, s) = heading.turned(k);
                     let (exact_s, exact_c) = sin_cos(wrap(alpha + POSES[k].2));
+                    let (mut by_identities, mut p) = (Placed::default(), Placed::default());
                     // SAFETY: the machine has AVX2.
-                    let (by_identities, by_ksim) =
-                        unsafe { (place(c, s, true), place(exact_c, exact_s, false)) };
-                    match by_identities {
-                        Some(p) => {
-                            assert_eq!(Some(p), by_ksim, "sensor {k} at {alpha}");
-                            checked += 1;
-                        }
-                        None => delicate += 1,
+                    let passed = unsafe {
+                        place(exact_c, exact_s, false, &mut p);
+                        place(c, s, true, &mut by_identities)
+                    };
+                    if passed {
+                        assert_eq!(by_identities, p, "sensor {k} at {alpha}");
+                        checked += 1;
+                    } else {
+                        delicate += 1;
                     }
                     // Each placed sample is the scalar rule's offset.
-                    let p = by_ksim.unwrap();
                     for (n, &(sx, sy, _)) in RAYS.iter().flatten().enumerate() {
                         let (i, j) =
                             sample_pixel(0, 0, exact_c, exact_s, f64::from(sx), f64::from(sy));
