@@ -854,14 +854,14 @@ mod avx2 {
                 for k in (0..SENSORS).filter(|&k| DIRECTION[k].is_some()) {
                     let (c, s) = heading.turned(k);
                     let (exact_s, exact_c) = sin_cos(wrap(alpha + POSES[k].2));
-                    let (mut by_identities, mut p) = (Placed::default(), Placed::default());
+                    let (mut by_identities, mut by_ksim) = (Placed::default(), Placed::default());
                     // SAFETY: the machine has AVX2.
                     let passed = unsafe {
-                        place(exact_c, exact_s, false, &mut p);
+                        place(exact_c, exact_s, false, &mut by_ksim);
                         place(c, s, true, &mut by_identities)
                     };
                     if passed {
-                        assert_eq!(by_identities, p, "sensor {k} at {alpha}");
+                        assert_eq!(by_identities, by_ksim, "sensor {k} at {alpha}");
                         checked += 1;
                     } else {
                         delicate += 1;
@@ -871,7 +871,7 @@ mod avx2 {
                         let (i, j) =
                             sample_pixel(0, 0, exact_c, exact_s, f64::from(sx), f64::from(sy));
                         assert_eq!(
-                            (p.centre_x[n], p.centre_y[n], p.bit[n]),
+                            (by_ksim.centre_x[n], by_ksim.centre_y[n], by_ksim.bit[n]),
                             (
                                 (f64::from(i) + 0.5) * PIXEL,
                                 (f64::from(j) + 0.5) * PIXEL,
