@@ -269,30 +269,27 @@ impl Bitmap {
                 }
                 let dy2 = (pixel_centre(0, j).1 - y).powi(2);
                 let inside = |i: i32| (pixel_centre(i, 0).0 - x).powi(2) + dy2 < r2;
-                // Each side from the pixel nearest the centre outwards, up to the first
-                // outside the disc: the pixels beyond it are outside too (`centre_split`).
-                let mut left = bits & left_of;
-                while left != 0 {
-                    let k = 63 - left.leading_zeros();
-                    let i = lo + k as i32;
-                    if !inside(i) {
-                        break;
+                // A side's pixels from the one nearest the centre (`nearest` finds its bit)
+                // outwards, up to the first outside the disc: the pixels beyond it are
+                // outside too (`centre_split`). True once `visit` is.
+                let mut walk = |mut side: u64, nearest: fn(u64) -> u32| {
+                    while side != 0 {
+                        let k = nearest(side);
+                        let i = lo + k as i32;
+                        if !inside(i) {
+                            return false;
+                        }
+                        if visit(i, j) {
+                            return true;
+                        }
+                        side &= !(1 << k);
                     }
-                    if visit(i, j) {
-                        return true;
-                    }
-                    left ^= 1 << k;
-                }
-                let mut right = bits & !left_of;
-                while right != 0 {
-                    let i = lo + right.trailing_zeros() as i32;
-                    if !inside(i) {
-                        break;
-                    }
-                    if visit(i, j) {
-                        return true;
-                    }
-                    right &= right - 1;
+                    false
+                };
+                if walk(bits & left_of, |b| 63 - b.leading_zeros())
+                    || walk(bits & !left_of, u64::trailing_zeros)
+                {
+                    return true;
                 }
             }
             return false;
