@@ -25,17 +25,33 @@ pub const OVERLAP_TOLERANCE: f64 = 1.0;
 /// Then a robot still overlapping the box is set back along the line of centres to touching
 /// distance, and if that would put the robot into a wall, it keeps its old position (and the
 /// box too, if the two would overlap). The robot's own wall collisions ignore the box.
+///
+/// In three parts, [`aim`], [`slide`] and [`settle`], which episodes side by side take each
+/// across all of them (`trial::advance_side_by_side`).
 pub(super) fn push<R: Rules>(
     world: &World,
     old: Pose,
     old_box: (f64, f64),
     robot: Pose,
 ) -> (Pose, (f64, f64)) {
+    let slid = aim(world, old, old_box, robot).map(|to| slide::<R>(world, old_box, to));
+    settle(world, old, old_box, robot, slid)
+}
+
+/// The first part of [`push`]: where the robot at `robot` (from `old`) pushes the box at
+/// `old_box` if no wall is in the way, or `None` if it does not reach the box.
+#[inline(always)]
+pub(super) fn aim(
+    world: &World,
+    old: Pose,
+    old_box: (f64, f64),
+    robot: Pose,
+) -> Option<(f64, f64)> {
     let touching = world.touching();
     let (dx, dy) = (old_box.0 - robot.x, old_box.1 - robot.y);
     let d2 = dx * dx + dy * dy;
     if d2 >= touching * touching {
-        return (robot, old_box);
+        return None;
     }
     let d = d2.sqrt();
     // Coincident centres cannot arise from a touching start, but have a direction anyway.
@@ -56,12 +72,27 @@ pub(super) fn push<R: Rules>(
     } else {
         0.0
     };
-    let target = (
+    Some((
         robot.x + ux * touching + tx * drag,
         robot.y + uy * touching + ty * drag,
-    );
-    let the_box = slide::<R>(world, old_box, target);
+    ))
+}
 
+/// The last part of [`push`]: the robot at `robot` (from `old`) and the box pushed from
+/// `old_box`, where [`slide`] left it (`slid`), or left where it was if [`aim`] found the
+/// robot short of it (`None`).
+#[inline(always)]
+pub(super) fn settle(
+    world: &World,
+    old: Pose,
+    old_box: (f64, f64),
+    robot: Pose,
+    slid: Option<(f64, f64)>,
+) -> (Pose, (f64, f64)) {
+    let Some(the_box) = slid else {
+        return (robot, old_box);
+    };
+    let touching = world.touching();
     let (ex, ey) = (robot.x - the_box.0, robot.y - the_box.1);
     let e = hypot(ex, ey);
     if e >= touching {
@@ -88,7 +119,7 @@ pub(super) fn push<R: Rules>(
 }
 
 /// Where a box at `from`, pushed towards `target`, ends up against the walls.
-fn slide<R: Rules>(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64, f64) {
+pub(super) fn slide<R: Rules>(world: &World, from: (f64, f64), target: (f64, f64)) -> (f64, f64) {
     let r = world.box_radius();
     let bitmap = world.bitmap();
     let Some((nx, ny)) = R::wall_normal(bitmap, target.0, target.1, r) else {

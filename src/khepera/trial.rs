@@ -1,6 +1,6 @@
 //! One trial: a controller drives the robot for 100 steps from a starting position.
 
-use super::pushing::push;
+use super::pushing::{aim, push, settle, slide};
 use super::robot::{Motors, Pose, collide, kinematics_by};
 use super::rules::{Fast, Rules};
 use super::sensors::{Disc, Heading, SENSORS};
@@ -247,7 +247,14 @@ impl<W: Deref<Target = World>> Episode<W> {
     /// The second part: the robot at `moved` and the box resolved, and the step counted.
     #[inline(always)]
     fn push_to<R: Rules>(&mut self, moved: Pose) {
-        (self.robot, self.the_box) = push::<R>(&self.world, self.robot, self.the_box, moved);
+        let settled = push::<R>(&self.world, self.robot, self.the_box, moved);
+        self.settled(settled);
+    }
+
+    /// The robot and the box where a step's push left them, and the step counted.
+    #[inline(always)]
+    fn settled(&mut self, (robot, the_box): (Pose, (f64, f64))) {
+        (self.robot, self.the_box) = (robot, the_box);
         self.steps += 1;
     }
 
@@ -261,7 +268,8 @@ impl<W: Deref<Target = World>> Episode<W> {
 }
 
 /// A step of every episode with its motors, part by part across them: every episode's
-/// motion and collisions, then every one's box, then every one's readings.
+/// motion and collisions, then every one's push (its aim, then its slide, then the robot
+/// settled against the box: `pushing::push`'s parts), then every one's readings.
 /// Each episode takes the very operations and draws (from its own generator, in its own
 /// order) it would take alone; only their interleaving across episodes differs, so that the
 /// episodes' independent chains of operations (square roots, divisions) overlap in the
@@ -273,8 +281,17 @@ pub(crate) fn advance_side_by_side<W: Deref<Target = World>, const N: usize>(
 ) {
     debug_assert!(episodes.iter().all(|e| !e.done()));
     let moved: [Pose; N] = std::array::from_fn(|k| episodes[k].moved::<Fast>(motors[k]));
-    for (episode, moved) in episodes.iter_mut().zip(moved) {
-        episode.push_to::<Fast>(moved);
+    let aims: [Option<(f64, f64)>; N] = std::array::from_fn(|k| {
+        let e = &episodes[k];
+        aim(&e.world, e.robot, e.the_box, moved[k])
+    });
+    let slid: [Option<(f64, f64)>; N] = std::array::from_fn(|k| {
+        let e = &episodes[k];
+        aims[k].map(|to| slide::<Fast>(&e.world, e.the_box, to))
+    });
+    for ((episode, moved), slid) in episodes.iter_mut().zip(moved).zip(slid) {
+        let settled = settle(&episode.world, episode.robot, episode.the_box, moved, slid);
+        episode.settled(settled);
     }
     for episode in episodes.iter_mut() {
         episode.sense_next::<Fast>();
