@@ -383,7 +383,9 @@ fn raw_readings(
     #[cfg(target_arch = "x86_64")]
     if vector && avx2::takes(heading) {
         // SAFETY: the machine has AVX2, and `takes` holds.
-        return unsafe { avx2::sums(bitmap, the_box, heading) };
+        let mut sums = [0; SENSORS];
+        unsafe { avx2::sums(bitmap, the_box, heading, &mut sums) };
+        return sums;
     }
     #[cfg(not(target_arch = "x86_64"))]
     debug_assert!(!vector, "the vector path is x86-64's");
@@ -475,11 +477,16 @@ mod avx2 {
             && heading.cos_a.is_finite()
     }
 
-    /// [`super::raw_reading`] of all 8 sensors. The sensors' pixels, the box in each
+    /// [`super::raw_reading`] of all 8 sensors, into `sums` (each sensor that sees nothing
+    /// left as it is: the caller gives zeros). The sensors' pixels, the box in each
     /// sensor's sample frame and the clearances are found four sensors at a time, by the
     /// same IEEE operations in the same order (no fused multiply-add); then each sensor that
     /// may see something casts its samples by [`hits`], or by the scalar path where its
     /// samples may leave the frame.
+    ///
+    /// The sums go straight to the caller's array, which reads them one by one: returned,
+    /// they were stored one by one and then copied as a whole, and that copy's load waits
+    /// on the eight stores it cannot take its bytes from (about 2% of a step's time).
     ///
     /// # Safety
     /// The machine must have AVX2, and [`takes`] must hold for `heading`.
@@ -488,7 +495,8 @@ mod avx2 {
         bitmap: &Bitmap,
         the_box: &Disc,
         heading: &mut Heading,
-    ) -> [u32; SENSORS] {
+        sums: &mut [u32; SENSORS],
+    ) {
         let pose = heading.pose;
         let (sin_a, cos_a) = (_mm256_set1_pd(heading.sin_a), _mm256_set1_pd(heading.cos_a));
         let (x, y) = (_mm256_set1_pd(pose.x), _mm256_set1_pd(pose.y));
@@ -583,7 +591,6 @@ mod avx2 {
                 );
             }
         }
-        let mut sums = [0; SENSORS];
         for (k, sum) in sums.iter_mut().enumerate() {
             let box_near = near >> k & 1 == 1;
             // Walls within reach of the sensor, and of its fan (as `raw_reading`'s rays).
@@ -605,7 +612,6 @@ mod avx2 {
                 None => plain_reading(bitmap, the_box, pose, k),
             };
         }
-        sums
     }
 
     /// How far a sample's offset may lie from KSim's when its direction comes from the
