@@ -8,7 +8,7 @@ use rand::RngExt;
 use std::f64::consts::PI;
 
 /// The robot's centre (mm) and heading (radians, counter-clockwise on screen, in [-pi, pi]).
-#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
 pub struct Pose {
     pub x: f64,
     pub y: f64,

@@ -280,15 +280,20 @@ pub(crate) fn advance_side_by_side<W: Deref<Target = World>, const N: usize>(
     motors: [Motors; N],
 ) {
     debug_assert!(episodes.iter().all(|e| !e.done()));
-    let moved: [Pose; N] = std::array::from_fn(|k| episodes[k].moved::<Fast>(motors[k]));
-    let aims: [Option<(f64, f64)>; N] = std::array::from_fn(|k| {
-        let e = &episodes[k];
-        aim(&e.world, e.robot, e.the_box, moved[k])
-    });
-    let slid: [Option<(f64, f64)>; N] = std::array::from_fn(|k| {
-        let e = &episodes[k];
-        aims[k].map(|to| slide::<Fast>(&e.world, e.the_box, to))
-    });
+    // Loops, not `array::from_fn`, whose closures the compiler leaves out of line: their
+    // results then go through memory, and `perf` found the step waiting on those loads.
+    let mut moved = [Pose::default(); N];
+    for ((pose, episode), motors) in moved.iter_mut().zip(episodes.iter_mut()).zip(motors) {
+        *pose = episode.moved::<Fast>(motors);
+    }
+    let mut aims = [None; N];
+    for ((target, e), &pose) in aims.iter_mut().zip(episodes.iter()).zip(&moved) {
+        *target = aim(&e.world, e.robot, e.the_box, pose);
+    }
+    let mut slid = [None; N];
+    for ((the_box, e), target) in slid.iter_mut().zip(episodes.iter()).zip(aims) {
+        *the_box = target.map(|to| slide::<Fast>(&e.world, e.the_box, to));
+    }
     for ((episode, moved), slid) in episodes.iter_mut().zip(moved).zip(slid) {
         let settled = settle(&episode.world, episode.robot, episode.the_box, moved, slid);
         episode.settled(settled);
