@@ -382,8 +382,8 @@ fn raw_readings(
     // `vector` is true only on x86-64 machines with AVX2 (`vector_path`).
     #[cfg(target_arch = "x86_64")]
     if vector && avx2::takes(heading) {
-        // SAFETY: the machine has AVX2, and `takes` holds.
         let mut sums = [0; SENSORS];
+        // SAFETY: the machine has AVX2, and `takes` holds.
         unsafe { avx2::sums(bitmap, the_box, heading, &mut sums) };
         return sums;
     }
