@@ -80,7 +80,7 @@ fn side_by_side(
             .map(|(left, right)| Motors::new(left, right));
         advance_side_by_side(&mut episodes, motors);
     }
-    episodes.map(|e| e.outcome())
+    episodes.each_ref().map(|e| e.outcome())
 }
 
 /// Starting position `instance`.
