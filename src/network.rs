@@ -655,8 +655,10 @@ impl Relabelling {
 type Pair = [f64; 2];
 
 /// One node's values in `N` copies of the network side by side: the left and right copies of
-/// one controller ([`Pair`]), or of several robots' controllers, robot by robot (`[left 0,
-/// right 0, left 1, right 1, ...]`, see [`MirroredController::step_lanes`]).
+/// one controller ([`Pair`]), or of several robots' controllers, the left copies first and
+/// then the right ones in the same order (`[left 0, left 1, ..., right 0, right 1, ...]`,
+/// see [`MirroredController::step_lanes`]). So the right copies' inputs are the left copies'
+/// inputs of the mirrored sensor, taken whole, and a copy's other side is `N / 2` lanes on.
 type Lanes<const N: usize> = [f64; N];
 
 /// Robots whose controllers [`MirroredController::step_lanes`] steps side by side: so that
@@ -721,13 +723,23 @@ fn symmetric_sum<const N: usize, const L: usize>(terms: &mut [Lanes<L>; N]) -> L
     sum
 }
 
-/// A hidden value made safe to use and store (see the module docs).
+/// A hidden value made safe to use and store (see the module docs): clamped as
+/// `f64::clamp` clamps, and 0 for NaN. Written as selects, without `clamp`'s branch on NaN,
+/// so that the lanes' step takes all its lanes at once (compare, select), where it took
+/// them one by one.
+#[inline(always)]
 fn sanitise(value: f64) -> f64 {
-    if value.is_nan() {
-        0.0
+    let low = if value < -HIDDEN_LIMIT {
+        -HIDDEN_LIMIT
     } else {
-        value.clamp(-HIDDEN_LIMIT, HIDDEN_LIMIT)
-    }
+        value
+    };
+    let clamped = if low > HIDDEN_LIMIT {
+        HIDDEN_LIMIT
+    } else {
+        low
+    };
+    if value.is_nan() { 0.0 } else { clamped }
 }
 
 /// The motor command for an output activation by the output's sigmoid \[paper\]:
@@ -795,21 +807,29 @@ fn motor(activation: f64) -> i32 {
 }
 
 /// [`motor`] of each of `N` activations, by the steps `steps` (which must be
-/// [`MOTOR_STEPS`]): each step compared with all the activations at once.
+/// [`MOTOR_STEPS`]): each step compared with all the activations at once. The counts are
+/// 64-bit, as wide as the activations, so that a comparison's mask is counted as it is;
+/// with 32-bit counts the compiler took each activation against all the steps instead,
+/// and twice the instructions.
 #[inline(always)]
 fn motors<const N: usize>(
     activations: &[f64; N],
     steps: &[f64; 2 * MOTOR_MAX as usize],
 ) -> [i32; N] {
-    let mut reached = [0i32; N];
+    let mut reached = [0i64; N];
     for &t in steps {
         for (count, &a) in reached.iter_mut().zip(activations) {
-            *count += i32::from(a >= t);
+            *count += i64::from(a >= t);
         }
     }
     let mut commands = [0; N];
     for ((command, &count), &a) in commands.iter_mut().zip(&reached).zip(activations) {
-        *command = if a.is_nan() { 0 } else { count - MOTOR_MAX };
+        // At most 20 steps: the count fits.
+        *command = if a.is_nan() {
+            0
+        } else {
+            count as i32 - MOTOR_MAX
+        };
     }
     commands
 }
@@ -874,14 +894,14 @@ impl<const H: usize, const T: usize> Weights<H, T> {
     }
 
     /// Node `j` of the `T` feeding a sum, in every lane: this side's node for `j < H`, else
-    /// the other side's node `j - H` (each robot's left and right lanes swapped).
+    /// the other side's node `j - H` (the left and right halves of the lanes swapped).
     #[inline(always)]
     fn feeder<const L: usize>(state: &[Lanes<L>; H], j: usize) -> Lanes<L> {
         if j < H {
             state[j]
         } else {
             let other = state[j - H];
-            std::array::from_fn(|lane| other[lane ^ 1])
+            std::array::from_fn(|lane| other[(lane + L / 2) % L])
         }
     }
 
@@ -943,26 +963,30 @@ fn scale(sensors: &[u16; SENSORS]) -> [f64; SENSORS] {
     sensors.map(|s| SCALED[usize::from(s.min(SENSOR_MAX))])
 }
 
-/// The inputs of the copies of `L / 2` robots from their readings, robot by robot: each
-/// robot's left copy sees its readings as they are, its right copy through [`MIRROR`].
+/// The inputs of the copies of `L / 2` robots from their readings (see [`Lanes`]), into
+/// `inputs` (every value written): each robot's left copy sees its readings as they are,
+/// its right copy through [`MIRROR`]. The left halves are filled robot by robot; each
+/// sensor's right half is then its mirror sensor's left half, and the edge detectors are
+/// taken across all lanes at once. Written into the caller's array rather than returned,
+/// which the compiler copied whole (a fifth of the lanes' step's instructions).
 #[inline(always)]
-fn fill_inputs<const L: usize>(sensors: &[[u16; SENSORS]]) -> [Lanes<L>; MAX_INPUTS] {
-    debug_assert_eq!(2 * sensors.len(), L);
-    let mut inputs = [[0.0; L]; MAX_INPUTS];
+fn fill_inputs<const L: usize>(sensors: &[[u16; SENSORS]], inputs: &mut [Lanes<L>; MAX_INPUTS]) {
+    let robots = L / 2;
+    debug_assert_eq!(sensors.len(), robots);
     for (robot, readings) in sensors.iter().enumerate() {
-        let scaled = scale(readings);
-        let (left, right) = (2 * robot, 2 * robot + 1);
-        for k in 0..SENSORS {
-            inputs[k][left] = scaled[k];
-            inputs[k][right] = scaled[MIRROR[k]];
-        }
-        for (n, &(a, b)) in EDGE_PAIRS.iter().enumerate() {
-            for lane in [left, right] {
-                inputs[SENSORS + n][lane] = inputs[a][lane] - inputs[b][lane];
-            }
+        for (input, scaled) in inputs.iter_mut().zip(scale(readings)) {
+            input[robot] = scaled;
         }
     }
-    inputs
+    for k in 0..SENSORS {
+        let mirrored = inputs[MIRROR[k]];
+        inputs[k][robots..].copy_from_slice(&mirrored[..robots]);
+    }
+    for (n, &(a, b)) in EDGE_PAIRS.iter().enumerate() {
+        for lane in 0..L {
+            inputs[SENSORS + n][lane] = inputs[a][lane] - inputs[b][lane];
+        }
+    }
 }
 
 /// The two copies of a network with `H` hidden nodes and their recurrent states, left
@@ -983,7 +1007,9 @@ fn lane_step<const H: usize, const T: usize>(
     state: &mut [Lanes<COPIES>; H],
     steps: &[f64; 2 * MOTOR_MAX as usize],
 ) -> [(i32, i32); LANES] {
-    lane_motors(&weights.step(&fill_inputs(sensors), state), steps)
+    let mut inputs = [[0.0; COPIES]; MAX_INPUTS];
+    fill_inputs(sensors, &mut inputs);
+    lane_motors(&weights.step(&inputs, state), steps)
 }
 
 /// [`lane_step`] compiled for AVX2, whose 16 registers of four lanes hold the sums that
@@ -1012,7 +1038,7 @@ fn lane_motors(
     let commands = motors(activations, steps);
     let mut pairs = [(0, 0); LANES];
     for (robot, pair) in pairs.iter_mut().enumerate() {
-        *pair = (commands[2 * robot], commands[2 * robot + 1]);
+        *pair = (commands[robot], commands[LANES + robot]);
     }
     pairs
 }
@@ -1034,7 +1060,8 @@ impl<const H: usize, const T: usize> Copies for Mirrored<H, T> {
     }
 
     fn activations(&mut self, sensors: &[u16; SENSORS]) -> (f64, f64) {
-        let inputs = fill_inputs(std::slice::from_ref(sensors));
+        let mut inputs = [[0.0; 2]; MAX_INPUTS];
+        fill_inputs(std::slice::from_ref(sensors), &mut inputs);
         let [left, right] = self.weights.step(&inputs, &mut self.state);
         (left, right)
     }
@@ -1476,7 +1503,8 @@ mod tests {
     #[test]
     fn edge_detectors_are_differences_of_neighbours_and_readings_saturate() {
         let sensors = [1023, 0, 512, 100, 2000, 7, 300, 1];
-        let both: [Pair; MAX_INPUTS] = fill_inputs(&[sensors]);
+        let mut both: [Pair; MAX_INPUTS] = [[f64::NAN; 2]; MAX_INPUTS];
+        fill_inputs(&[sensors], &mut both);
         let (inputs, mirrored): (Vec<f64>, Vec<f64>) = both.iter().map(|&[l, r]| (l, r)).unzip();
         let s = |i: usize| f64::from(sensors[i].min(1023)) / 1023.0;
         assert_eq!(inputs[4], 1.0);
@@ -1785,10 +1813,7 @@ mod tests {
             a[..chunk.len()].copy_from_slice(chunk);
             let got = lane_motors(&a, steps);
             for (robot, &(left, right)) in got.iter().enumerate() {
-                assert_eq!(
-                    (left, right),
-                    (motor(a[2 * robot]), motor(a[2 * robot + 1]))
-                );
+                assert_eq!((left, right), (motor(a[robot]), motor(a[LANES + robot])));
             }
         }
     }
