@@ -409,33 +409,43 @@ fn vector_path() -> bool {
 /// The sum of the 3 rays' values from the set of a sensor's samples that hit (bit `5r + n`
 /// for ray `r`'s `n`th sample): each ray is worth its nearest sample that hits.
 ///
-/// Without a branch: a ray's samples and a sixth bit above them, worth 0, so that the lowest
-/// set bit is the ray's first hit or, if none, the sixth.
+/// By two lookups: the first two rays' sum for the low 10 bits, the last ray's value for
+/// the 5 above (see [`FIRST_HITS`]).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn first_hits(hits: u32) -> u32 {
-    let mut sum = 0;
-    for (r, values) in RAY_VALUES.iter().enumerate() {
-        let first = ((hits >> (5 * r)) | 1 << 5).trailing_zeros() as usize;
-        sum += u32::from(values[first.min(5)]);
-    }
-    sum
+    let (low, high) = &FIRST_HITS;
+    u32::from(low[(hits & 0x3ff) as usize]) + u32::from(high[(hits >> 10 & 0x1f) as usize])
 }
 
-/// Each ray's sample values, nearest first, and 0 after them (see [`first_hits`]).
+/// A ray's value from the set of its 5 samples that hit (bit `n` for the `n`th, nearest
+/// first): its nearest sample's value, or 0.
 #[cfg(target_arch = "x86_64")]
-const RAY_VALUES: [[u16; 6]; 3] = {
-    let mut t = [[0; 6]; 3];
-    let mut r = 0;
-    while r < 3 {
-        let mut n = 0;
-        while n < 5 {
-            t[r][n] = RAYS[r][n].2;
-            n += 1;
+const fn ray_value(ray: usize, hits: usize) -> u16 {
+    let mut n = 0;
+    while n < 5 {
+        if hits >> n & 1 == 1 {
+            return RAYS[ray][n].2;
         }
-        r += 1;
+        n += 1;
     }
-    t
+    0
+}
+
+/// [`first_hits`]'s tables, made at compile time: the sum of rays 0 and 1 for each set of
+/// their 10 samples, and ray 2's value for each set of its 5.
+#[cfg(target_arch = "x86_64")]
+const FIRST_HITS: ([u16; 1 << 10], [u16; 1 << 5]) = {
+    let (mut low, mut high) = ([0; 1 << 10], [0; 1 << 5]);
+    let mut hits = 0;
+    while hits < 1 << 10 {
+        low[hits] = ray_value(0, hits & 0x1f) + ray_value(1, hits >> 5);
+        if hits < 1 << 5 {
+            high[hits] = ray_value(2, hits);
+        }
+        hits += 1;
+    }
+    (low, high)
 };
 
 /// The sensors four at a time, with AVX2: the 8 sensors' pixels and shortcuts, and a
