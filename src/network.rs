@@ -983,8 +983,9 @@ fn fill_inputs<const L: usize>(sensors: &[[u16; SENSORS]], inputs: &mut [Lanes<L
         inputs[k][robots..].copy_from_slice(&mirrored[..robots]);
     }
     for (n, &(a, b)) in EDGE_PAIRS.iter().enumerate() {
-        for lane in 0..L {
-            inputs[SENSORS + n][lane] = inputs[a][lane] - inputs[b][lane];
+        let (x, y) = (inputs[a], inputs[b]);
+        for ((edge, x), y) in inputs[SENSORS + n].iter_mut().zip(x).zip(y) {
+            *edge = x - y;
         }
     }
 }
@@ -997,24 +998,28 @@ struct Mirrored<const H: usize, const T: usize> {
     state: [Pair; H],
     /// The states of [`LANES`] robots' copies, for [`MirroredController::step_lanes`].
     lanes: [Lanes<COPIES>; H],
+    /// Scratch for the lanes' inputs, every value written afresh each step (kept here so
+    /// that no step clears an array first).
+    inputs: [Lanes<COPIES>; MAX_INPUTS],
 }
 
-/// One step of [`LANES`] robots' networks ([`Weights::step`]), and their motor commands.
+/// One step of [`LANES`] robots' networks ([`Weights::step`]), and their motor commands;
+/// `inputs` is scratch.
 #[inline(always)]
 fn lane_step<const H: usize, const T: usize>(
     weights: &Weights<H, T>,
     sensors: &[[u16; SENSORS]; LANES],
     state: &mut [Lanes<COPIES>; H],
+    inputs: &mut [Lanes<COPIES>; MAX_INPUTS],
     steps: &[f64; 2 * MOTOR_MAX as usize],
 ) -> [(i32, i32); LANES] {
-    let mut inputs = [[0.0; COPIES]; MAX_INPUTS];
-    fill_inputs(sensors, &mut inputs);
-    lane_motors(&weights.step(&inputs, state), steps)
+    fill_inputs(sensors, inputs);
+    lane_motors(&weights.step(inputs, state), steps)
 }
 
 /// [`lane_step`] compiled for AVX2, whose 16 registers of four lanes hold the sums that
 /// SSE2's of two spill: the same IEEE operations in the same order (no fused multiply-add),
-/// so the same bits.
+/// so the same bits. Its inputs are filled by [`fill_inputs_avx2`].
 ///
 /// # Safety
 /// The machine must have AVX2.
@@ -1024,9 +1029,77 @@ unsafe fn lane_step_avx2<const H: usize, const T: usize>(
     weights: &Weights<H, T>,
     sensors: &[[u16; SENSORS]; LANES],
     state: &mut [Lanes<COPIES>; H],
+    inputs: &mut [Lanes<COPIES>; MAX_INPUTS],
     steps: &[f64; 2 * MOTOR_MAX as usize],
 ) -> [(i32, i32); LANES] {
-    lane_step(weights, sensors, state, steps)
+    // SAFETY: the machine has AVX2.
+    unsafe { fill_inputs_avx2(sensors, inputs) };
+    lane_motors(&weights.step(inputs, state), steps)
+}
+
+/// [`fill_inputs`] of [`LANES`] robots with AVX2: the same values, each the same table
+/// entry or the same IEEE difference, in whole vectors of four lanes. The compiler made
+/// [`fill_inputs`] one value at a time, each reading extracted, looked up and stored alone,
+/// and the network's first loads of four then waited on those single stores.
+///
+/// The readings are turned sensor by sensor (all four robots' readings of a sensor side by
+/// side), each sensor's four scaled readings gathered from [`SCALED`]: the left copies'
+/// inputs. A right copy's input is its mirror sensor's left one.
+///
+/// # Safety
+/// The machine must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+unsafe fn fill_inputs_avx2(
+    sensors: &[[u16; SENSORS]; LANES],
+    inputs: &mut [Lanes<COPIES>; MAX_INPUTS],
+) {
+    use std::arch::x86_64::*;
+    const _: () = assert!(LANES == 4 && SENSORS == 8);
+    let cap = _mm_set1_epi16(SENSOR_MAX as i16);
+    // SAFETY: each robot's 8 readings are 16 bytes.
+    let robot =
+        |r: usize| _mm_min_epu16(unsafe { _mm_loadu_si128(sensors[r].as_ptr().cast()) }, cap);
+    let (r0, r1, r2, r3) = (robot(0), robot(1), robot(2), robot(3));
+    // Sensors 0 to 3, then 4 to 7: each 32-bit unit holds one sensor of two robots.
+    let (a, b) = (_mm_unpacklo_epi16(r0, r1), _mm_unpacklo_epi16(r2, r3));
+    let (c, d) = (_mm_unpackhi_epi16(r0, r1), _mm_unpackhi_epi16(r2, r3));
+    // Each holds two sensors, the four robots' readings of each in 64 bits.
+    let pairs = [
+        _mm_unpacklo_epi32(a, b),
+        _mm_unpackhi_epi32(a, b),
+        _mm_unpacklo_epi32(c, d),
+        _mm_unpackhi_epi32(c, d),
+    ];
+    let mut left = [_mm256_setzero_pd(); SENSORS];
+    for (p, &pair) in pairs.iter().enumerate() {
+        let (low, high) = (
+            _mm_cvtepu16_epi32(pair),
+            _mm_cvtepu16_epi32(_mm_unpackhi_epi64(pair, pair)),
+        );
+        // SAFETY: every index is a reading capped at SENSOR_MAX, inside SCALED.
+        unsafe {
+            left[2 * p] = _mm256_i32gather_pd::<8>(SCALED.as_ptr(), low);
+            left[2 * p + 1] = _mm256_i32gather_pd::<8>(SCALED.as_ptr(), high);
+        }
+    }
+    let store = |input: &mut Lanes<COPIES>, l: __m256d, r: __m256d| {
+        // SAFETY: a lane array holds 8 doubles: 4 from its start and 4 from its middle.
+        unsafe {
+            _mm256_storeu_pd(input.as_mut_ptr(), l);
+            _mm256_storeu_pd(input.as_mut_ptr().add(LANES), r);
+        }
+    };
+    for (k, input) in inputs[..SENSORS].iter_mut().enumerate() {
+        store(input, left[k], left[MIRROR[k]]);
+    }
+    for (input, &(a, b)) in inputs[SENSORS..].iter_mut().zip(&EDGE_PAIRS) {
+        store(
+            input,
+            _mm256_sub_pd(left[a], left[b]),
+            _mm256_sub_pd(left[MIRROR[a]], left[MIRROR[b]]),
+        );
+    }
 }
 
 /// The motor commands of every lane ([`motors`]), robot by robot `(left, right)`.
@@ -1071,9 +1144,23 @@ impl<const H: usize, const T: usize> Copies for Mirrored<H, T> {
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the machine has AVX2.
-            return unsafe { lane_step_avx2(&self.weights, sensors, &mut self.lanes, steps) };
+            return unsafe {
+                lane_step_avx2(
+                    &self.weights,
+                    sensors,
+                    &mut self.lanes,
+                    &mut self.inputs,
+                    steps,
+                )
+            };
         }
-        lane_step(&self.weights, sensors, &mut self.lanes, steps)
+        lane_step(
+            &self.weights,
+            sensors,
+            &mut self.lanes,
+            &mut self.inputs,
+            steps,
+        )
     }
 
     #[cfg(test)]
@@ -1096,6 +1183,7 @@ fn mirrored(genome: &Genome) -> Box<dyn Copies> {
             weights: Weights::new(genome),
             state: [[0.0; 2]; H],
             lanes: [[0.0; COPIES]; H],
+            inputs: [[0.0; COPIES]; MAX_INPUTS],
         })
     }
     macro_rules! by_size {
@@ -1498,6 +1586,35 @@ mod tests {
             assert_eq!(SCALED[usize::from(s)].to_bits(), want.to_bits(), "{s}");
         }
         assert_eq!(scale(&[5000, 1023, 0, 1, 2, 3, 4, 65535])[0], 1.0);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn the_lanes_inputs_with_avx2_are_the_portable_ones() {
+        use rand::RngExt;
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut rng = crate::seed::Seed::new(9).rng();
+        for _ in 0..2_000 {
+            let sensors: [[u16; SENSORS]; LANES] = std::array::from_fn(|_| {
+                std::array::from_fn(|_| match rng.random_range(0..10) {
+                    0 => u16::MAX,
+                    1 => rng.random_range(SENSOR_MAX..u16::MAX),
+                    _ => rng.random_range(0..=SENSOR_MAX),
+                })
+            });
+            let (mut want, mut got) = (
+                [[f64::NAN; COPIES]; MAX_INPUTS],
+                [[0.0; COPIES]; MAX_INPUTS],
+            );
+            fill_inputs(&sensors, &mut want);
+            // SAFETY: the machine has AVX2.
+            unsafe { fill_inputs_avx2(&sensors, &mut got) };
+            let bits =
+                |inputs: &[Lanes<COPIES>; MAX_INPUTS]| inputs.map(|lanes| lanes.map(f64::to_bits));
+            assert_eq!(bits(&got), bits(&want), "{sensors:?}");
+        }
     }
 
     #[test]
