@@ -923,6 +923,61 @@ impl<const H: usize, const T: usize> Weights<H, T> {
                 }
             }
         }
+        self.step_from(next, state)
+    }
+
+    /// [`Weights::step`] of [`COPIES`] lanes with AVX2: the hidden nodes' input sums in
+    /// whole vectors of four lanes, each node's bias and then each input's product added in
+    /// input order, as [`Weights::step`] adds them; then the rest of its step. The compiler
+    /// had taken the portable loop's sums across nodes and lanes at once, with shuffles
+    /// between.
+    ///
+    /// # Safety
+    /// The machine must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn step_avx2(
+        &self,
+        inputs: &[Lanes<COPIES>; MAX_INPUTS],
+        state: &mut [Lanes<COPIES>; H],
+    ) -> Lanes<COPIES> {
+        use std::arch::x86_64::*;
+        const _: () = assert!(COPIES == 8);
+        let mut sums = self.bias.map(|b| [_mm256_set1_pd(b); 2]);
+        for (row, x) in self.input[..self.inputs].iter().zip(inputs) {
+            // SAFETY: a lane array holds 8 doubles: 4 from its start and 4 from its middle.
+            let x = unsafe {
+                [
+                    _mm256_loadu_pd(x.as_ptr()),
+                    _mm256_loadu_pd(x.as_ptr().add(4)),
+                ]
+            };
+            for (sum, &w) in sums.iter_mut().zip(row) {
+                let w = _mm256_set1_pd(w);
+                for (half, x) in sum.iter_mut().zip(x) {
+                    *half = _mm256_add_pd(*half, _mm256_mul_pd(w, x));
+                }
+            }
+        }
+        let mut next = [[0.0; COPIES]; H];
+        for (value, sum) in next.iter_mut().zip(sums) {
+            // SAFETY: a lane array holds 8 doubles: 4 from its start and 4 from its middle.
+            unsafe {
+                _mm256_storeu_pd(value.as_mut_ptr(), sum[0]);
+                _mm256_storeu_pd(value.as_mut_ptr().add(4), sum[1]);
+            }
+        }
+        self.step_from(next, state)
+    }
+
+    /// The rest of [`Weights::step`] from the hidden nodes' input sums `next` (bias and
+    /// inputs): their recurrent inputs, the state kept, and the output.
+    #[inline(always)]
+    fn step_from<const L: usize>(
+        &self,
+        mut next: [Lanes<L>; H],
+        state: &mut [Lanes<L>; H],
+    ) -> Lanes<L> {
         if self.recurrent {
             for (value, weights) in next.iter_mut().zip(&self.recurrent_weights) {
                 let mut terms: [Lanes<L>; T] =
@@ -1033,8 +1088,11 @@ unsafe fn lane_step_avx2<const H: usize, const T: usize>(
     steps: &[f64; 2 * MOTOR_MAX as usize],
 ) -> [(i32, i32); LANES] {
     // SAFETY: the machine has AVX2.
-    unsafe { fill_inputs_avx2(sensors, inputs) };
-    lane_motors(&weights.step(inputs, state), steps)
+    let activations = unsafe {
+        fill_inputs_avx2(sensors, inputs);
+        weights.step_avx2(inputs, state)
+    };
+    lane_motors(&activations, steps)
 }
 
 /// [`fill_inputs`] of [`LANES`] robots with AVX2: the same values, each the same table
