@@ -1012,7 +1012,7 @@ fn read_by(
     bitmap: &Bitmap,
     the_box: &Disc,
     heading: &mut Heading,
-    mut rng: Option<&mut Rng>,
+    rng: Option<&mut Rng>,
     vector: bool,
 ) -> [u16; SENSORS] {
     let pose = heading.pose;
@@ -1026,12 +1026,25 @@ fn read_by(
         [0; SENSORS]
     };
     // The noise in sensor order, as KSim draws it (no sum draws anything). A loop, not
-    // `array::map`, whose closure the compiler leaves out of line.
-    let mut readings = [0; SENSORS];
-    for (reading, sum) in readings.iter_mut().zip(sums) {
-        *reading = noisy(sum, rng.as_deref_mut());
+    // `array::map`, whose closure the compiler leaves out of line. The draws are from a
+    // copy of the generator, put back after: the copy's state stays in registers, where
+    // the episode's went to memory and back at every draw.
+    let noise = |mut rng: Option<&mut Rng>| {
+        let mut readings = [0; SENSORS];
+        for (reading, &sum) in readings.iter_mut().zip(&sums) {
+            *reading = noisy(sum, rng.as_deref_mut());
+        }
+        readings
+    };
+    match rng {
+        Some(rng) => {
+            let mut local = rng.clone();
+            let readings = noise(Some(&mut local));
+            *rng = local;
+            readings
+        }
+        None => noise(None),
     }
-    readings
 }
 
 #[cfg(test)]
