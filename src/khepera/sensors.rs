@@ -518,10 +518,9 @@ mod avx2 {
         let fan_reach = _mm256_set1_pd((box_reach + FAN.1).powi(2));
         let fan_out = _mm256_set1_pd(FAN.0);
         let blocks = bitmap.clearance_blocks();
-        let (mut pi, mut pj) = ([0i32; SENSORS], [0i32; SENSORS]);
-        // Bit k: the box within reach of sensor k's fan; walls within reach of the sensor
-        // and of its fan (as `raw_reading`'s rays).
-        let (mut near, mut walls) = (0u32, 0u32);
+        let (mut pi, mut pj, mut clear) = ([0i32; SENSORS], [0i32; SENSORS], [0i32; SENSORS]);
+        let mut fan_clear = [0i32; SENSORS];
+        let mut near = 0u32;
         for half in 0..2 {
             let at = |column: usize| {
                 // SAFETY: 4 half + 3 < SENSORS, each column's length.
@@ -591,39 +590,36 @@ mod avx2 {
                 _mm_add_epi32(i, _mm256_cvttpd_epi32(fu)),
                 _mm_add_epi32(j, _mm256_cvttpd_epi32(fv)),
             );
-            let sensor_walls =
-                _mm_cmplt_epi32(clearance(i, j), _mm_set1_epi32(i32::from(WALL_REACH) + 1));
-            let fan_walls = _mm256_cmp_pd::<_CMP_LT_OQ>(
-                _mm256_cvtepi32_pd(clearance(fi, fj)),
-                _mm256_set1_pd(FAN.1 + 2.0),
-            );
-            walls |= ((_mm_movemask_ps(_mm_castsi128_ps(sensor_walls))
-                & _mm256_movemask_pd(fan_walls)) as u32)
-                << (4 * half);
             // SAFETY: each array holds 8 i32s, and 4 half + 3 < 8.
             unsafe {
                 _mm_storeu_si128(pi.as_mut_ptr().add(4 * half).cast(), i);
                 _mm_storeu_si128(pj.as_mut_ptr().add(4 * half).cast(), j);
+                _mm_storeu_si128(clear.as_mut_ptr().add(4 * half).cast(), clearance(i, j));
+                _mm_storeu_si128(
+                    fan_clear.as_mut_ptr().add(4 * half).cast(),
+                    clearance(fi, fj),
+                );
             }
         }
-        // The sensors that may see something, in order.
-        let mut todo = near | walls;
-        while todo != 0 {
-            let k = todo.trailing_zeros() as usize;
-            todo &= todo - 1;
-            let (box_near, walls) = (near >> k & 1 == 1, walls >> k & 1 == 1);
+        for (k, sum) in sums.iter_mut().enumerate() {
+            let box_near = near >> k & 1 == 1;
+            // Walls within reach of the sensor, and of its fan (as `raw_reading`'s rays).
+            let walls = clear[k] <= i32::from(WALL_REACH) && f64::from(fan_clear[k]) < FAN.1 + 2.0;
+            if !box_near && !walls {
+                continue;
+            }
             let (px, py) = (pi[k], pj[k]);
-            sums[k] = if !bitmap.frames(px, py, i32::from(WALL_REACH)) {
-                raw_reading(bitmap, the_box, heading, k)
-            } else {
-                // SAFETY: the machine has AVX2.
-                match unsafe { placed(heading, k) } {
-                    // SAFETY: the machine has AVX2, and the sensor's samples lie in the frame.
-                    Some(p) => {
-                        first_hits(unsafe { hits(bitmap, the_box, (px, py), p, walls, box_near) })
-                    }
-                    None => plain_reading(bitmap, the_box, pose, k),
+            if !bitmap.frames(px, py, i32::from(WALL_REACH)) {
+                *sum = raw_reading(bitmap, the_box, heading, k);
+                continue;
+            }
+            // SAFETY: the machine has AVX2.
+            *sum = match unsafe { placed(heading, k) } {
+                // SAFETY: the machine has AVX2, and the sensor's samples lie in the frame.
+                Some(p) => {
+                    first_hits(unsafe { hits(bitmap, the_box, (px, py), p, walls, box_near) })
                 }
+                None => plain_reading(bitmap, the_box, pose, k),
             };
         }
     }
