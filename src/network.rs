@@ -905,7 +905,7 @@ impl<const H: usize, const T: usize> Weights<H, T> {
         }
     }
 
-    /// One step of `L` copies (each robot's left and right side by side): updates their
+    /// One step of `L` copies (laid out as [`Lanes`] says): updates their
     /// hidden `state` (the previous step's values) from their `inputs` and returns their
     /// output activations. Each lane computes what one copy alone would, operation for
     /// operation.
@@ -1023,7 +1023,7 @@ fn scale(sensors: &[u16; SENSORS]) -> [f64; SENSORS] {
 /// its right copy through [`MIRROR`]. The left halves are filled robot by robot; each
 /// sensor's right half is then its mirror sensor's left half, and the edge detectors are
 /// taken across all lanes at once. Written into the caller's array rather than returned,
-/// which the compiler copied whole (a fifth of the lanes' step's instructions).
+/// which the compiler copied whole (a tenth of the lanes' step's instructions).
 #[inline(always)]
 fn fill_inputs<const L: usize>(sensors: &[[u16; SENSORS]], inputs: &mut [Lanes<L>; MAX_INPUTS]) {
     let robots = L / 2;
