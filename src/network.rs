@@ -1072,9 +1072,11 @@ fn lane_step<const H: usize, const T: usize>(
     lane_motors(&weights.step(inputs, state), steps)
 }
 
-/// [`lane_step`] compiled for AVX2, whose 16 registers of four lanes hold the sums that
-/// SSE2's of two spill: the same IEEE operations in the same order (no fused multiply-add),
-/// so the same bits. Its inputs are filled by [`fill_inputs_avx2`].
+/// [`lane_step`]'s results with AVX2, whose 16 registers of four lanes hold the sums that
+/// SSE2's of two spill: its inputs filled by [`fill_inputs_avx2`] and its hidden nodes'
+/// input sums taken by [`Weights::step_avx2`], the rest of the step compiled for AVX2 from
+/// the portable code. The same IEEE operations in the same order (no fused multiply-add),
+/// so the same bits.
 ///
 /// # Safety
 /// The machine must have AVX2.
@@ -1181,6 +1183,9 @@ trait Copies: std::fmt::Debug + Send + Sync {
     fn lane_motors(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES];
     #[cfg(test)]
     fn state(&self) -> (Vec<f64>, Vec<f64>);
+    /// [`Copies::lane_motors`] by the portable step, whatever the machine.
+    #[cfg(test)]
+    fn portable_lane_motors(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES];
     fn boxed_clone(&self) -> Box<dyn Copies>;
 }
 
@@ -1212,6 +1217,18 @@ impl<const H: usize, const T: usize> Copies for Mirrored<H, T> {
                 )
             };
         }
+        lane_step(
+            &self.weights,
+            sensors,
+            &mut self.lanes,
+            &mut self.inputs,
+            steps,
+        )
+    }
+
+    #[cfg(test)]
+    fn portable_lane_motors(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES] {
+        let steps = &*MOTOR_STEPS;
         lane_step(
             &self.weights,
             sensors,
@@ -1310,6 +1327,12 @@ impl MirroredController {
     #[cfg(test)]
     fn state(&self) -> (Vec<f64>, Vec<f64>) {
         self.copies.state()
+    }
+
+    /// [`MirroredController::step_lanes`] by the portable step, whatever the machine.
+    #[cfg(test)]
+    fn step_lanes_portably(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES] {
+        self.copies.portable_lane_motors(sensors)
     }
 }
 
@@ -2008,11 +2031,13 @@ mod tests {
                     .collect();
                 let g = Genome::new(topology, genes).unwrap();
                 let mut side = MirroredController::new(&g);
+                let mut portable = MirroredController::new(&g);
                 let mut alone: Vec<_> = (0..LANES).map(|_| MirroredController::new(&g)).collect();
                 let mut single = MirroredController::new(&g);
                 for step in 0..60 {
                     if step == 40 {
                         side.reset();
+                        portable.reset();
                         alone.iter_mut().for_each(MirroredController::reset);
                         single.reset();
                     }
@@ -2028,6 +2053,12 @@ mod tests {
                     let want: [(i32, i32); LANES] =
                         std::array::from_fn(|i| alone[i].step(&sensors[i]));
                     assert_eq!(side.step_lanes(&sensors), want, "{topology:?}, step {step}");
+                    // The portable lanes' step too, which an AVX2 machine does not take.
+                    assert_eq!(
+                        portable.step_lanes_portably(&sensors),
+                        want,
+                        "{topology:?}, step {step}"
+                    );
                     // Its own single robot is apart from the lanes.
                     assert_eq!(side.step(&sensors[1]), single.step(&sensors[1]));
                     turned += want.iter().filter(|(l, r)| l != r).count();

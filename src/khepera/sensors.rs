@@ -1022,9 +1022,10 @@ fn read_by(
         [0; SENSORS]
     };
     // The noise in sensor order, as KSim draws it (no sum draws anything). A loop, not
-    // `array::map`, whose closure the compiler leaves out of line. The draws are from a
-    // copy of the generator, put back after: the copy's state stays in registers, where
-    // the episode's went to memory and back at every draw.
+    // `array::map`, whose closure the compiler left out of line (this closure, called
+    // once either way, is inlined). The draws are from a copy of the generator, put back
+    // after: the copy's state stays in registers, where the episode's went to memory and
+    // back at every draw.
     let noise = |mut rng: Option<&mut Rng>| {
         let mut readings = [0; SENSORS];
         for (reading, &sum) in readings.iter_mut().zip(&sums) {
