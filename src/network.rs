@@ -960,12 +960,8 @@ impl<const H: usize, const T: usize> Weights<H, T> {
             }
         }
         let mut next = [[0.0; COPIES]; H];
-        for (value, sum) in next.iter_mut().zip(sums) {
-            // SAFETY: a lane array holds 8 doubles: 4 from its start and 4 from its middle.
-            unsafe {
-                _mm256_storeu_pd(value.as_mut_ptr(), sum[0]);
-                _mm256_storeu_pd(value.as_mut_ptr().add(4), sum[1]);
-            }
+        for (value, [left, right]) in next.iter_mut().zip(sums) {
+            store_halves(value, left, right);
         }
         self.step_from(next, state)
     }
@@ -1143,22 +1139,34 @@ unsafe fn fill_inputs_avx2(
             left[2 * p + 1] = _mm256_i32gather_pd::<8>(SCALED.as_ptr(), high);
         }
     }
-    let store = |input: &mut Lanes<COPIES>, l: __m256d, r: __m256d| {
-        // SAFETY: a lane array holds 8 doubles: 4 from its start and 4 from its middle.
-        unsafe {
-            _mm256_storeu_pd(input.as_mut_ptr(), l);
-            _mm256_storeu_pd(input.as_mut_ptr().add(LANES), r);
-        }
-    };
     for (k, input) in inputs[..SENSORS].iter_mut().enumerate() {
-        store(input, left[k], left[MIRROR[k]]);
+        store_halves(input, left[k], left[MIRROR[k]]);
     }
     for (input, &(a, b)) in inputs[SENSORS..].iter_mut().zip(&EDGE_PAIRS) {
-        store(
+        store_halves(
             input,
             _mm256_sub_pd(left[a], left[b]),
             _mm256_sub_pd(left[MIRROR[a]], left[MIRROR[b]]),
         );
+    }
+}
+
+/// `left` into the first 4 lanes of `to` and `right` into the other 4: the left and the
+/// right copies (see [`Lanes`]).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+#[inline]
+fn store_halves(
+    to: &mut Lanes<COPIES>,
+    left: std::arch::x86_64::__m256d,
+    right: std::arch::x86_64::__m256d,
+) {
+    use std::arch::x86_64::_mm256_storeu_pd;
+    const _: () = assert!(COPIES == 2 * LANES && LANES == 4);
+    // SAFETY: a lane array holds 8 doubles: 4 from its start and 4 from its middle.
+    unsafe {
+        _mm256_storeu_pd(to.as_mut_ptr(), left);
+        _mm256_storeu_pd(to.as_mut_ptr().add(LANES), right);
     }
 }
 
@@ -1183,8 +1191,8 @@ trait Copies: std::fmt::Debug + Send + Sync {
     fn lane_motors(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES];
     #[cfg(test)]
     fn state(&self) -> (Vec<f64>, Vec<f64>);
-    /// [`Copies::lane_motors`] by the portable step, whatever the machine.
-    #[cfg(test)]
+    /// [`Copies::lane_motors`] by the portable step, whatever the machine: its path where
+    /// the machine lacks AVX2.
     fn portable_lane_motors(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES];
     fn boxed_clone(&self) -> Box<dyn Copies>;
 }
@@ -1203,7 +1211,6 @@ impl<const H: usize, const T: usize> Copies for Mirrored<H, T> {
     }
 
     fn lane_motors(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES] {
-        let steps = &*MOTOR_STEPS;
         #[cfg(target_arch = "x86_64")]
         if std::arch::is_x86_feature_detected!("avx2") {
             // SAFETY: the machine has AVX2.
@@ -1213,20 +1220,13 @@ impl<const H: usize, const T: usize> Copies for Mirrored<H, T> {
                     sensors,
                     &mut self.lanes,
                     &mut self.inputs,
-                    steps,
+                    &MOTOR_STEPS,
                 )
             };
         }
-        lane_step(
-            &self.weights,
-            sensors,
-            &mut self.lanes,
-            &mut self.inputs,
-            steps,
-        )
+        self.portable_lane_motors(sensors)
     }
 
-    #[cfg(test)]
     fn portable_lane_motors(&mut self, sensors: &[[u16; SENSORS]; LANES]) -> [(i32, i32); LANES] {
         let steps = &*MOTOR_STEPS;
         lane_step(
