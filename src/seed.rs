@@ -67,6 +67,235 @@ pub fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {
     })
 }
 
+/// Four generators drawn side by side with AVX2, each the very stream it is alone: the
+/// lanes of episodes run in lockstep draw their noise together.
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod lanes {
+    use super::Rng;
+    #[cfg(test)]
+    use rand::SeedableRng;
+    use std::arch::x86_64::*;
+
+    /// The states of 4 xoshiro256++ generators, word by word: `s[w]` holds word `w` of each
+    /// generator, generator `l` in 64-bit lane `l`.
+    #[derive(Clone, Copy, Debug)]
+    pub(crate) struct Lanes {
+        s: [__m256i; 4],
+    }
+
+    /// A 4 x 4 matrix of 64-bit words transposed: rows to columns.
+    #[inline(always)]
+    fn transpose([a, b, c, d]: [__m256i; 4]) -> [__m256i; 4] {
+        // SAFETY: only called from functions with AVX2 enabled, into which it is inlined.
+        unsafe {
+            let (ab_lo, ab_hi) = (_mm256_unpacklo_epi64(a, b), _mm256_unpackhi_epi64(a, b));
+            let (cd_lo, cd_hi) = (_mm256_unpacklo_epi64(c, d), _mm256_unpackhi_epi64(c, d));
+            [
+                _mm256_permute2x128_si256::<0x20>(ab_lo, cd_lo),
+                _mm256_permute2x128_si256::<0x20>(ab_hi, cd_hi),
+                _mm256_permute2x128_si256::<0x31>(ab_lo, cd_lo),
+                _mm256_permute2x128_si256::<0x31>(ab_hi, cd_hi),
+            ]
+        }
+    }
+
+    /// Each 64-bit lane rotated left by `K` bits (`K` and `R` = 64 - `K`).
+    #[inline(always)]
+    fn rotl<const K: i32, const R: i32>(x: __m256i) -> __m256i {
+        const { assert!(K + R == 64) };
+        // SAFETY: as `transpose`.
+        unsafe { _mm256_or_si256(_mm256_slli_epi64::<K>(x), _mm256_srli_epi64::<R>(x)) }
+    }
+
+    impl Lanes {
+        /// The 4 generators' states, side by side.
+        ///
+        /// # Safety
+        /// The machine must have AVX2.
+        #[target_feature(enable = "avx2")]
+        pub(crate) fn load(rngs: [&Rng; 4]) -> Self {
+            // `state` is the 4 words, little-endian, as `from_seed` takes them back.
+            let rows = rngs.map(|rng| {
+                let bytes = rng.state();
+                // SAFETY: `bytes` holds 32 bytes.
+                unsafe { _mm256_loadu_si256(bytes.as_ptr().cast()) }
+            });
+            Lanes { s: transpose(rows) }
+        }
+
+        /// The generators put back, each where it has got to (for the tests: the lanes'
+        /// users keep drawing from the lanes to the end).
+        ///
+        /// # Safety
+        /// The machine must have AVX2.
+        #[cfg(test)]
+        #[target_feature(enable = "avx2")]
+        pub(crate) fn store(self, rngs: [&mut Rng; 4]) {
+            for (rng, row) in rngs.into_iter().zip(transpose(self.s)) {
+                let mut bytes = [0; 32];
+                // SAFETY: `bytes` holds 32 bytes.
+                unsafe { _mm256_storeu_si256(bytes.as_mut_ptr().cast(), row) };
+                // A state read from a generator is never all zeros (xoshiro never reaches
+                // it), so `from_seed` takes it as it is.
+                *rng = Rng::from_seed(bytes);
+            }
+        }
+
+        /// Each lane's next output, as xoshiro256++'s `next_u64`, the lanes in `active`
+        /// (all ones in a lane) stepped on and the others left as they are.
+        #[target_feature(enable = "avx2")]
+        fn next_u64(&mut self, active: __m256i) -> __m256i {
+            let [s0, s1, s2, s3] = self.s;
+            let out = _mm256_add_epi64(rotl::<23, 41>(_mm256_add_epi64(s0, s3)), s0);
+            let t = _mm256_slli_epi64::<17>(s1);
+            let s2 = _mm256_xor_si256(s2, s0);
+            let s3 = _mm256_xor_si256(s3, s1);
+            let s1 = _mm256_xor_si256(s1, s2);
+            let s0 = _mm256_xor_si256(s0, s3);
+            let s2 = _mm256_xor_si256(s2, t);
+            let s3 = rotl::<45, 19>(s3);
+            for (word, new) in self.s.iter_mut().zip([s0, s1, s2, s3]) {
+                *word = _mm256_blendv_epi8(*word, new, active);
+            }
+            out
+        }
+
+        /// Each active lane's `rng.random_range(0..range)` for its range (a `u32` range, 1
+        /// or more, in each 64-bit lane), as `rand` draws it: the top 32 bits of an output
+        /// times the range, its top half the result; where the product's bottom half lies
+        /// above `range.wrapping_neg()`, one more output's product's top half is added to it
+        /// and its carry to the result (Canon's method, `rand`'s `sample_single_inclusive`).
+        /// The lanes not in `active` draw nothing and give 0.
+        #[target_feature(enable = "avx2")]
+        pub(crate) fn below(&mut self, range: __m256i, active: __m256i) -> __m256i {
+            let low32 = _mm256_set1_epi64x(0xffff_ffff);
+            let product = |lanes: &mut Self, active| {
+                let word = _mm256_srli_epi64::<32>(lanes.next_u64(active));
+                _mm256_mul_epu32(word, range)
+            };
+            let first = product(self, active);
+            let mut result = _mm256_and_si256(_mm256_srli_epi64::<32>(first), active);
+            let low = _mm256_and_si256(first, low32);
+            // low > 2^32 - range, that is low + range > 2^32 (both below 2^33 here).
+            let biased = _mm256_and_si256(
+                active,
+                _mm256_cmpgt_epi64(_mm256_add_epi64(low, range), _mm256_set1_epi64x(1 << 32)),
+            );
+            if _mm256_testz_si256(biased, biased) == 0 {
+                let high = _mm256_srli_epi64::<32>(product(self, biased));
+                let carry = _mm256_srli_epi64::<32>(_mm256_add_epi64(low, high));
+                result = _mm256_add_epi64(result, _mm256_and_si256(carry, biased));
+            }
+            result
+        }
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::super::Seed;
+        use super::*;
+        use rand::RngExt;
+
+        /// A generator whose next `next_u64` is `out`: xoshiro256++'s output is
+        /// rotl(s0 + s3, 23) + s0, so s3 follows from s0 and the output wanted.
+        fn about_to_give(out: u64, s0: u64) -> Rng {
+            let s3 = out.wrapping_sub(s0).rotate_right(23).wrapping_sub(s0);
+            let words = [s0, 0x0123_4567_89ab_cdef, 0xfedc_ba98_7654_3210, s3];
+            let mut bytes = [0; 32];
+            for (chunk, word) in bytes.chunks_exact_mut(8).zip(words) {
+                chunk.copy_from_slice(&word.to_le_bytes());
+            }
+            Rng::from_seed(bytes)
+        }
+
+        #[test]
+        fn lanes_draw_what_each_generator_draws_alone() {
+            if !std::arch::is_x86_feature_detected!("avx2") {
+                return;
+            }
+            let mut pick = Seed::new(11).rng();
+            let ranges = [1, 2, 7, 100, 200, 2000, 3_000_000_000, u32::MAX];
+            for round in 0..2_000u64 {
+                let mut alone: [Rng; 4] =
+                    std::array::from_fn(|l| Seed::new(round).child(l as u64).rng());
+                let mut side = alone.clone();
+                // SAFETY: the machine has AVX2.
+                let mut lanes = unsafe { Lanes::load(side.each_ref()) };
+                for _ in 0..12 {
+                    let range: [u32; 4] = std::array::from_fn(|_| ranges[pick.random_range(0..8)]);
+                    let active: [bool; 4] = std::array::from_fn(|_| pick.random_bool(0.7));
+                    let expected: [u64; 4] = std::array::from_fn(|l| {
+                        if active[l] {
+                            u64::from(alone[l].random_range(0..range[l]))
+                        } else {
+                            0
+                        }
+                    });
+                    let mut got = [0u64; 4];
+                    // SAFETY: the machine has AVX2.
+                    unsafe {
+                        let r = _mm256_loadu_si256(range.map(u64::from).as_ptr().cast());
+                        let a = _mm256_loadu_si256(
+                            active.map(|a| if a { -1i64 } else { 0 }).as_ptr().cast(),
+                        );
+                        _mm256_storeu_si256(got.as_mut_ptr().cast(), lanes.below(r, a));
+                    }
+                    assert_eq!(got, expected, "round {round}, ranges {range:?}");
+                }
+                // SAFETY: the machine has AVX2.
+                unsafe { lanes.store(side.each_mut()) };
+                assert_eq!(side, alone, "round {round}: the generators put back");
+            }
+        }
+
+        /// The second draw of Canon's method, which a range of 2000 takes once in about
+        /// 2 million draws: generators made to give a product's bottom half above the
+        /// bound, and just below it.
+        #[test]
+        fn lanes_take_the_second_draw_where_rand_does() {
+            if !std::arch::is_x86_feature_detected!("avx2") {
+                return;
+            }
+            let range = 2000u32;
+            // The top 32 bits x of an output give a bottom half x * range mod 2^32; the
+            // largest bottom halves come from x just below a multiple of 2^32 / range.
+            let near: Vec<u64> = (1..40u64)
+                .flat_map(|m| {
+                    let x = (m << 32) / u64::from(range);
+                    [x - 1, x, x + 1]
+                })
+                .filter(|&x| x < 1 << 32)
+                .collect();
+            let mut seen_biased = 0;
+            for (n, &x) in near.iter().enumerate() {
+                let low = (x * u64::from(range)) & 0xffff_ffff;
+                seen_biased += usize::from(low > u64::from(range.wrapping_neg()));
+                let mut alone: [Rng; 4] = std::array::from_fn(|l| {
+                    about_to_give(x << 32 | 77, n as u64 * 4 + l as u64 + 1)
+                });
+                let mut side = alone.clone();
+                // SAFETY: the machine has AVX2.
+                let mut lanes = unsafe { Lanes::load(side.each_ref()) };
+                let mut got = [0u64; 4];
+                // SAFETY: the machine has AVX2, and `got` holds 4 u64s.
+                unsafe {
+                    let drawn =
+                        lanes.below(_mm256_set1_epi64x(i64::from(range)), _mm256_set1_epi64x(-1));
+                    _mm256_storeu_si256(got.as_mut_ptr().cast(), drawn);
+                }
+                let expected = alone
+                    .each_mut()
+                    .map(|r| u64::from(r.random_range(0..range)));
+                assert_eq!(got, expected, "x = {x}");
+                // SAFETY: the machine has AVX2.
+                unsafe { lanes.store(side.each_mut()) };
+                assert_eq!(side, alone, "x = {x}: the generators put back");
+            }
+            assert!(seen_biased > 20, "only {seen_biased} biased first draws");
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

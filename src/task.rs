@@ -3,8 +3,7 @@
 
 use crate::evolve::Task;
 use crate::khepera::{
-    Controller, Episode, Motors, Outcome, SENSORS, StartPosition, World, advance_side_by_side,
-    trial,
+    Controller, Episode, Lockstep, Motors, Outcome, SENSORS, StartPosition, World, trial,
 };
 use crate::network::{Genome, LANES, MirroredController};
 use crate::seed::Seed;
@@ -68,19 +67,19 @@ fn side_by_side(
     controller: &mut MirroredController,
     jobs: &[(StartPosition, Seed); LANES],
 ) -> [Outcome; LANES] {
-    let mut episodes = jobs.map(|(position, seed)| Episode::new(world, position, seed));
+    let mut run = Lockstep::new(jobs.map(|(position, seed)| Episode::new(world, position, seed)));
     controller.reset();
-    while !episodes[0].done() {
+    while !run.episodes()[0].done() {
         let mut sensors = [[0; SENSORS]; LANES];
-        for (readings, episode) in sensors.iter_mut().zip(&episodes) {
+        for (readings, episode) in sensors.iter_mut().zip(run.episodes()) {
             *readings = *episode.sensors();
         }
         let motors = controller
             .step_lanes(&sensors)
             .map(|(left, right)| Motors::new(left, right));
-        advance_side_by_side(&mut episodes, motors);
+        run.advance(motors);
     }
-    episodes.each_ref().map(|e| e.outcome())
+    run.episodes().each_ref().map(|e| e.outcome())
 }
 
 /// Starting position `instance`.

@@ -20,7 +20,7 @@ pub use params::{ParamError, WallParams, WorldParams, rough_pattern};
 pub use pushing::OVERLAP_TOLERANCE;
 pub use robot::{Motors, PROBES, Pose, wrap as wrap_angle};
 pub use sensors::SENSORS;
-pub(crate) use trial::advance_side_by_side;
+pub(crate) use trial::Lockstep;
 pub use trial::{Constant, Controller, Episode, Outcome, STEPS, Trace, traced_trial, trial};
 pub use world::{Brick, StartPosition, World};
 

@@ -27,7 +27,7 @@ pub const OVERLAP_TOLERANCE: f64 = 1.0;
 /// box too, if the two would overlap). The robot's own wall collisions ignore the box.
 ///
 /// In three parts, [`aim`], [`slide`] and [`settle`], which episodes side by side take each
-/// across all of them (`trial::advance_side_by_side`).
+/// across all of them (`trial::Lockstep::advance`).
 pub(super) fn push<R: Rules>(
     world: &World,
     old: Pose,

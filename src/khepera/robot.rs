@@ -4,7 +4,11 @@
 use super::bitmap::{Bitmap, pixel_of};
 use crate::math::sin_cos;
 use crate::seed::Rng;
+#[cfg(target_arch = "x86_64")]
+use crate::seed::lanes::Lanes;
 use rand::RngExt;
+#[cfg(target_arch = "x86_64")]
+use std::arch::x86_64::*;
 use std::f64::consts::PI;
 
 /// The robot's centre (mm) and heading (radians, counter-clockwise on screen, in [-pi, pi]).
@@ -111,31 +115,88 @@ impl<const N: usize> Noise<N> {
     pub(super) fn draw(&self, rng: &mut Rng) -> f64 {
         self.values[rng.random_range(0..N as u32) as usize]
     }
+
+    /// The number of values, N.
+    #[cfg(target_arch = "x86_64")]
+    pub(super) const fn len(&self) -> usize {
+        N
+    }
+
+    /// The factors for 4 values of k side by side, one in each 64-bit lane.
+    ///
+    /// # Safety
+    /// The machine must have AVX2, and each k must be below N.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn at_lanes(&self, k: __m256i) -> __m256d {
+        // SAFETY: each k is below N, the table's length.
+        unsafe { _mm256_i64gather_pd::<8>(self.values.as_ptr(), k) }
+    }
+
+    /// A factor for each of 4 generators side by side, each drawn as [`draw`](Self::draw)
+    /// draws it, generator `l`'s in lane `l`.
+    ///
+    /// # Safety
+    /// The machine must have AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    pub(super) fn draw_lanes(&self, lanes: &mut Lanes) -> __m256d {
+        let k = lanes.below(_mm256_set1_epi64x(N as i64), _mm256_set1_epi64x(-1));
+        // SAFETY: each k is drawn from 0..N.
+        unsafe { self.at_lanes(k) }
+    }
 }
 
-/// The pose after one step of KSim's kinematics (`SolveEffectors`), before collisions;
-/// `rng` is `None` when noise is off (every factor 1).
+/// KSim's noise factors of a step's motion, n1 and n2 forward and n3 turning, drawn in that
+/// order; all 1 when noise is off (`rng` is `None`).
 #[inline(always)]
-pub fn kinematics(pose: Pose, m: Motors, rng: Option<&mut Rng>) -> Pose {
-    kinematics_by(pose, m, rng, sin_cos)
-}
-
-/// [`kinematics`], its sine and cosine by `trig` (which must give [`sin_cos`]'s bits).
-#[inline(always)]
-pub(super) fn kinematics_by(
-    pose: Pose,
-    m: Motors,
-    rng: Option<&mut Rng>,
-    trig: impl FnOnce(f64) -> (f64, f64),
-) -> Pose {
-    let (n1, n2, n3) = match rng {
+pub(super) fn motion_noise(rng: Option<&mut Rng>) -> (f64, f64, f64) {
+    match rng {
         Some(r) => (
             MOTION_NOISE.draw(r),
             MOTION_NOISE.draw(r),
             TURN_NOISE.draw(r),
         ),
         None => (1.0, 1.0, 1.0),
-    };
+    }
+}
+
+/// [`motion_noise`] of 4 generators side by side: each draws what it draws alone.
+///
+/// # Safety
+/// The machine must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(super) fn motion_noise_lanes(lanes: &mut Lanes) -> [(f64, f64, f64); 4] {
+    let mut factors = [[0.0; 4]; 3];
+    let drawn = [
+        MOTION_NOISE.draw_lanes(lanes),
+        MOTION_NOISE.draw_lanes(lanes),
+        TURN_NOISE.draw_lanes(lanes),
+    ];
+    for (factors, drawn) in factors.iter_mut().zip(drawn) {
+        // SAFETY: `factors` holds 4 f64s.
+        unsafe { _mm256_storeu_pd(factors.as_mut_ptr(), drawn) };
+    }
+    std::array::from_fn(|l| (factors[0][l], factors[1][l], factors[2][l]))
+}
+
+/// The pose after one step of KSim's kinematics (`SolveEffectors`), before collisions;
+/// `rng` is `None` when noise is off (every factor 1).
+#[inline(always)]
+pub fn kinematics(pose: Pose, m: Motors, rng: Option<&mut Rng>) -> Pose {
+    kinematics_by(pose, m, motion_noise(rng), sin_cos)
+}
+
+/// [`kinematics`] with the noise factors `(n1, n2, n3)` of [`motion_noise`], its sine and
+/// cosine by `trig` (which must give [`sin_cos`]'s bits).
+#[inline(always)]
+pub(super) fn kinematics_by(
+    pose: Pose,
+    m: Motors,
+    (n1, n2, n3): (f64, f64, f64),
+    trig: impl FnOnce(f64) -> (f64, f64),
+) -> Pose {
     let dtheta = f64::from(m.right - m.left) / TURN_DIVISOR * n3;
     let mut alpha = wrap(pose.alpha + dtheta);
     let forward = f64::from(m.right + m.left);

@@ -9,6 +9,8 @@ use super::robot::Pose;
 use super::robot::{Noise, wrap};
 use crate::math::sin_cos;
 use crate::seed::Rng;
+#[cfg(target_arch = "x86_64")]
+use crate::seed::lanes::Lanes;
 use rand::RngExt;
 use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, FRAC_PI_4, PI};
 
@@ -961,6 +963,93 @@ pub(super) fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
     }
 }
 
+/// [`noisy`] of the sums of 4 robots (`sums[l]`, robot `l`'s), each with its generator in
+/// `lanes`, sensor by sensor as [`read`] draws them: each robot's readings and draws are
+/// those it gets alone. A sensor's 4 sums are taken side by side: the ones below
+/// [`NOISE_FLOOR`] draw their background noise, those below the cap a factor, and the rest
+/// draw nothing and read the cap.
+///
+/// # Safety
+/// The machine must have AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+pub(super) fn noisy_lanes(sums: &[[u32; SENSORS]; 4], lanes: &mut Lanes) -> [[u16; SENSORS]; 4] {
+    use std::arch::x86_64::*;
+    const _: () = assert!(SENSORS == 8);
+    // SAFETY: each row of `sums` holds 8 u32s.
+    let rows = sums
+        .each_ref()
+        .map(|row| unsafe { _mm256_loadu_si256(row.as_ptr().cast()) });
+    // The rows transposed in pairs of sensors: `pairs[k]` holds sensor k's 4 sums in its
+    // low half and sensor k + 4's in its high half, robot by robot.
+    let (a_lo, a_hi) = (
+        _mm256_unpacklo_epi32(rows[0], rows[1]),
+        _mm256_unpackhi_epi32(rows[0], rows[1]),
+    );
+    let (b_lo, b_hi) = (
+        _mm256_unpacklo_epi32(rows[2], rows[3]),
+        _mm256_unpackhi_epi32(rows[2], rows[3]),
+    );
+    let pairs = [
+        _mm256_unpacklo_epi64(a_lo, b_lo),
+        _mm256_unpackhi_epi64(a_lo, b_lo),
+        _mm256_unpacklo_epi64(a_hi, b_hi),
+        _mm256_unpackhi_epi64(a_hi, b_hi),
+    ];
+    let cap = i32::from(MAX_READING);
+    // Each sensor's 4 readings, one a 64-bit lane, packed 4 sensors to a lane's word: word
+    // 0 holds sensors 0 to 3 of each robot, word 1 sensors 4 to 7, 16 bits each.
+    let mut words = [_mm256_setzero_si256(); 2];
+    for k in 0..SENSORS {
+        let pair = pairs[k % 4];
+        let sum = if k < 4 {
+            _mm256_castsi256_si128(pair)
+        } else {
+            _mm256_extracti128_si256::<1>(pair)
+        };
+        let wide = _mm256_cvtepu32_epi64(sum);
+        let background = _mm256_cmpgt_epi64(_mm256_set1_epi64x(i64::from(NOISE_FLOOR)), wide);
+        let capped = _mm256_cmpgt_epi64(wide, _mm256_set1_epi64x(i64::from(cap) - 1));
+        let range = _mm256_blendv_epi8(
+            _mm256_set1_epi64x(READING_NOISE.len() as i64),
+            _mm256_set1_epi64x(i64::from(NOISE_FLOOR)),
+            background,
+        );
+        let drawn = lanes.below(range, _mm256_xor_si256(capped, _mm256_set1_epi64x(-1)));
+        // (sum * factor) truncated and capped; every drawn index is below the table's
+        // length (a capped lane's is 0), so every lane gathers from inside it.
+        // SAFETY: every index in `drawn` is below the table's length.
+        let factor = unsafe { READING_NOISE.at_lanes(drawn) };
+        let scaled = _mm_min_epi32(
+            _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_cvtepi32_pd(sum), factor)),
+            _mm_set1_epi32(cap),
+        );
+        let reading = _mm256_blendv_epi8(
+            _mm256_blendv_epi8(_mm256_cvtepi32_epi64(scaled), drawn, background),
+            _mm256_set1_epi64x(i64::from(cap)),
+            capped,
+        );
+        let shift = _mm_cvtsi32_si128(16 * (k as i32 % 4));
+        words[k / 4] = _mm256_or_si256(words[k / 4], _mm256_sll_epi64(reading, shift));
+    }
+    // Robot l's readings are word 0 then word 1 of lane l.
+    let (even, odd) = (
+        _mm256_unpacklo_epi64(words[0], words[1]),
+        _mm256_unpackhi_epi64(words[0], words[1]),
+    );
+    let mut readings = [[0; SENSORS]; 4];
+    for (robot, half) in readings.iter_mut().zip([
+        _mm256_castsi256_si128(even),
+        _mm256_castsi256_si128(odd),
+        _mm256_extracti128_si256::<1>(even),
+        _mm256_extracti128_si256::<1>(odd),
+    ]) {
+        // SAFETY: a robot's readings are 8 u16s, 16 bytes.
+        unsafe { _mm_storeu_si128(robot.as_mut_ptr().cast(), half) };
+    }
+    readings
+}
+
 /// No sample of any sensor can land farther from the robot's pixel than this many pixels
 /// along either axis: sensors sit within 25.2 mm of the centre, samples within 58 mm of
 /// their sensor, and truncation adds 2.5 pixels.
@@ -1002,6 +1091,31 @@ pub fn read_scalar(
     read_by(bitmap, the_box, &mut Heading::new(pose), rng, false)
 }
 
+/// The noiseless sums of all 8 sensors for a robot at `heading`'s pose, on the vector
+/// path (see [`vector_path`]) or not. When no wall is within reach of the robot and the
+/// box is far from it, all are 0 without a ray cast.
+#[inline(always)]
+fn sums_by(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, vector: bool) -> [u32; SENSORS] {
+    let pose = heading.pose;
+    let (ri, rj) = pixel_of(pose.x, pose.y);
+    let walls = bitmap.clearance(ri, rj) <= ROBOT_SENSE_REACH;
+    let (dx, dy) = (the_box.x - pose.x, the_box.y - pose.y);
+    let sees_box = dx * dx + dy * dy < (ROBOT_SENSE_RADIUS + the_box.r).powi(2);
+    if walls || sees_box {
+        raw_readings(bitmap, the_box, heading, vector)
+    } else {
+        [0; SENSORS]
+    }
+}
+
+/// The noiseless sums of [`read_at`]'s readings, for episodes that draw their noise
+/// together ([`noisy_lanes`]).
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+pub(super) fn sums_at(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading) -> [u32; SENSORS] {
+    sums_by(bitmap, the_box, heading, vector_path())
+}
+
 /// [`read`] for a robot at `heading`'s pose, on the vector path (see [`vector_path`]) or not.
 #[inline(always)]
 fn read_by(
@@ -1011,16 +1125,7 @@ fn read_by(
     rng: Option<&mut Rng>,
     vector: bool,
 ) -> [u16; SENSORS] {
-    let pose = heading.pose;
-    let (ri, rj) = pixel_of(pose.x, pose.y);
-    let walls = bitmap.clearance(ri, rj) <= ROBOT_SENSE_REACH;
-    let (dx, dy) = (the_box.x - pose.x, the_box.y - pose.y);
-    let sees_box = dx * dx + dy * dy < (ROBOT_SENSE_RADIUS + the_box.r).powi(2);
-    let sums = if walls || sees_box {
-        raw_readings(bitmap, the_box, heading, vector)
-    } else {
-        [0; SENSORS]
-    };
+    let sums = sums_by(bitmap, the_box, heading, vector);
     // The noise in sensor order, as KSim draws it (no sum draws anything). A loop, not
     // `array::map`, whose closure the compiler left out of line (this closure, called
     // once either way, is inlined). The draws are from a copy of the generator, put back
@@ -1305,5 +1410,44 @@ mod tests {
         }
         assert_eq!(noisy(3, None), 3);
         assert_eq!(noisy(2046, None), 1023);
+    }
+
+    /// The noise of 4 robots' readings drawn side by side is each robot's alone: the same
+    /// readings, and each generator left where its own draws leave it. The sums include
+    /// every edge of the rule (0, the noise floor, the cap) and the largest a sensor gives.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn noise_drawn_side_by_side_is_each_robots_alone() {
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let edges = [0, 1, 6, 7, 8, 500, 1021, 1022, 1023, 1024, 1900, 2946, 3069];
+        let mut pick = crate::seed::Seed::new(21).rng();
+        for round in 0..3000u64 {
+            let sums: [[u32; SENSORS]; 4] = std::array::from_fn(|_| {
+                std::array::from_fn(|_| {
+                    if pick.random_bool(0.5) {
+                        edges[pick.random_range(0..edges.len())]
+                    } else {
+                        pick.random_range(0..3070)
+                    }
+                })
+            });
+            let mut alone: [Rng; 4] =
+                std::array::from_fn(|l| crate::seed::Seed::new(round).child(l as u64).rng());
+            let mut side = alone.clone();
+            let expected: [[u16; SENSORS]; 4] = std::array::from_fn(|l| {
+                std::array::from_fn(|k| noisy(sums[l][k], Some(&mut alone[l])))
+            });
+            // SAFETY: the machine has AVX2.
+            let got = unsafe {
+                let mut lanes = Lanes::load(side.each_ref());
+                let got = noisy_lanes(&sums, &mut lanes);
+                lanes.store(side.each_mut());
+                got
+            };
+            assert_eq!(got, expected, "round {round}, sums {sums:?}");
+            assert_eq!(side, alone, "round {round}: the generators");
+        }
     }
 }

@@ -1,11 +1,17 @@
 //! One trial: a controller drives the robot for 100 steps from a starting position.
 
 use super::pushing::{aim, push, settle, slide};
-use super::robot::{Motors, Pose, collide, kinematics_by};
+#[cfg(target_arch = "x86_64")]
+use super::robot::motion_noise_lanes;
+use super::robot::{Motors, Pose, collide, kinematics_by, motion_noise};
 use super::rules::{Fast, Rules};
+#[cfg(target_arch = "x86_64")]
+use super::sensors;
 use super::sensors::{Disc, Heading, SENSORS};
 use super::world::{StartPosition, World};
 use crate::math::hypot;
+#[cfg(target_arch = "x86_64")]
+use crate::seed::lanes::Lanes;
 use crate::seed::{Rng, Seed};
 use std::ops::Deref;
 
@@ -205,16 +211,32 @@ impl<W: Deref<Target = World>> Episode<W> {
         true
     }
 
-    /// The readings for the pose now, noisy when the world is and `noisy` asks.
-    fn sense<R: Rules>(&mut self, noisy: bool) {
-        let disc = Disc {
+    /// The box as the sensors see it.
+    fn disc(&self) -> Disc {
+        Disc {
             x: self.the_box.0,
             y: self.the_box.1,
             r: self.world.box_radius(),
-        };
+        }
+    }
+
+    /// The readings for the pose now, noisy when the world is and `noisy` asks.
+    fn sense<R: Rules>(&mut self, noisy: bool) {
+        let disc = self.disc();
         let rng = (noisy && self.world.noise()).then_some(&mut self.rng);
         self.heading.at(self.robot);
         self.sensors = R::read(self.world.bitmap(), &disc, &mut self.heading, rng);
+    }
+
+    /// The noiseless sums of the readings for the pose now (by the fast rules), for
+    /// episodes side by side that draw their noise together: the first half of
+    /// [`sense`](Self::sense).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    fn sums(&mut self) -> [u32; SENSORS] {
+        let disc = self.disc();
+        self.heading.at(self.robot);
+        sensors::sums_at(self.world.bitmap(), &disc, &mut self.heading)
     }
 
     /// A step by the rules `R`: motion, collisions and the box, then (unless it was the last)
@@ -230,8 +252,15 @@ impl<W: Deref<Target = World>> Episode<W> {
     /// collisions take it (the motor noise drawn).
     #[inline(always)]
     fn moved<R: Rules>(&mut self, motors: Motors) -> Pose {
+        let noise = motion_noise(self.world.noise().then_some(&mut self.rng));
+        self.moved_by::<R>(motors, noise)
+    }
+
+    /// [`moved`](Self::moved) with the motor noise's factors drawn already
+    /// ([`motion_noise`]).
+    #[inline(always)]
+    fn moved_by<R: Rules>(&self, motors: Motors, noise: (f64, f64, f64)) -> Pose {
         let world = &*self.world;
-        let noise = world.noise().then_some(&mut self.rng);
         let heading = &self.heading;
         let moved = kinematics_by(self.robot, motors.clamped(), noise, |a| {
             R::sin_cos(heading, a)
@@ -267,24 +296,128 @@ impl<W: Deref<Target = World>> Episode<W> {
     }
 }
 
-/// A step of every episode with its motors, part by part across them: every episode's
-/// motion and collisions, then every one's push (its aim, then its slide, then the robot
-/// settled against the box: `pushing::push`'s parts), then every one's readings.
-/// Each episode takes the very operations and draws (from its own generator, in its own
-/// order) it would take alone; only their interleaving across episodes differs, so that the
-/// episodes' independent chains of operations (square roots, divisions) overlap in the
-/// machine. No episode may be over.
+/// Episodes stepped side by side, in lockstep ([`Lockstep::advance`]): each the very episode
+/// it is alone (the same draws from its own generator, in its own order; the same
+/// outcome), only the interleaving of their work differs.
+///
+/// Four episodes with noise, started together, on a machine with AVX2, draw their noise
+/// together: their generators are taken side by side at the start ([`Lanes`]) and drawn
+/// from there, so that each episode's own generator is left where it started. Nothing
+/// reads it again: the episodes are only stepped here, and their outcomes do not draw.
+pub(crate) struct Lockstep<W: Deref<Target = World>, const N: usize> {
+    episodes: [Episode<W>; N],
+    /// The 4 episodes' generators side by side, when they draw together.
+    #[cfg(target_arch = "x86_64")]
+    lanes: Option<Lanes>,
+}
+
+impl<W: Deref<Target = World>, const N: usize> Lockstep<W, N> {
+    /// The episodes, before their first step, to be stepped together.
+    pub(crate) fn new(episodes: [Episode<W>; N]) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        let lanes = <&[Episode<W>; 4]>::try_from(&episodes[..])
+            .ok()
+            .filter(|four| draw_together(four))
+            // SAFETY: `draw_together` holds, so the machine has AVX2.
+            .map(|four| unsafe { Lanes::load(four.each_ref().map(|e| &e.rng)) });
+        Lockstep {
+            episodes,
+            #[cfg(target_arch = "x86_64")]
+            lanes,
+        }
+    }
+
+    /// The episodes as they stand (their readings, their steps, their outcomes).
+    pub(crate) fn episodes(&self) -> &[Episode<W>; N] {
+        &self.episodes
+    }
+
+    /// A step of every episode with its motors, part by part across them: every episode's
+    /// motion and collisions, then every one's push (its aim, then its slide, then the
+    /// robot settled against the box: `pushing::push`'s parts), then every one's readings.
+    /// So the episodes' independent chains of operations (square roots, divisions) overlap
+    /// in the machine. No episode may be over.
+    #[inline(always)]
+    pub(crate) fn advance(&mut self, motors: [Motors; N]) {
+        let episodes = &mut self.episodes;
+        debug_assert!(episodes.iter().all(|e| !e.done()));
+        #[cfg(target_arch = "x86_64")]
+        if let (Some(lanes), Ok(four), Ok(motors)) = (
+            self.lanes.as_mut(),
+            <&mut [Episode<W>; 4]>::try_from(&mut episodes[..]),
+            <[Motors; 4]>::try_from(&motors[..]),
+        ) {
+            // SAFETY: the lanes are taken only where `draw_together` holds.
+            unsafe { advance_four(four, motors, lanes) };
+            return;
+        }
+        let mut noise = [(1.0, 1.0, 1.0); N];
+        for (factors, e) in noise.iter_mut().zip(episodes.iter_mut()) {
+            *factors = motion_noise(e.world.noise().then_some(&mut e.rng));
+        }
+        move_and_push(episodes, motors, noise);
+        for episode in episodes.iter_mut() {
+            episode.sense_next::<Fast>();
+        }
+    }
+}
+
+/// Whether 4 episodes draw their noise together: the machine has AVX2, their worlds have
+/// noise, and all are at the same step (so that all read their sensors after each step, or
+/// none).
+#[cfg(target_arch = "x86_64")]
+fn draw_together<W: Deref<Target = World>>(episodes: &[Episode<W>; 4]) -> bool {
+    std::arch::is_x86_feature_detected!("avx2")
+        && episodes
+            .iter()
+            .all(|e| e.world.noise() && e.steps == episodes[0].steps)
+}
+
+/// [`Lockstep::advance`] of 4 episodes drawing their noise together from `lanes`: the
+/// motor noise of all 4 ([`motion_noise_lanes`]), their steps, and, unless the step was
+/// the last, the readings' noise of all 4 ([`sensors::noisy_lanes`]).
+///
+/// # Safety
+/// [`draw_together`] must hold.
+#[cfg(target_arch = "x86_64")]
 #[inline(always)]
-pub(crate) fn advance_side_by_side<W: Deref<Target = World>, const N: usize>(
+unsafe fn advance_four<W: Deref<Target = World>>(
+    episodes: &mut [Episode<W>; 4],
+    motors: [Motors; 4],
+    lanes: &mut Lanes,
+) {
+    // SAFETY: the machine has AVX2.
+    let noise = unsafe { motion_noise_lanes(lanes) };
+    move_and_push(episodes, motors, noise);
+    // All 4 are at the same step.
+    if !episodes[0].done() {
+        let mut sums = [[0; SENSORS]; 4];
+        for (sums, episode) in sums.iter_mut().zip(episodes.iter_mut()) {
+            *sums = episode.sums();
+        }
+        // SAFETY: the machine has AVX2.
+        let readings = unsafe { sensors::noisy_lanes(&sums, lanes) };
+        for (episode, readings) in episodes.iter_mut().zip(readings) {
+            episode.sensors = readings;
+        }
+    }
+}
+
+/// The parts of a step of every episode before its readings: every episode's motion with
+/// its motor noise's factors `noise`, and its collisions, then every one's push.
+#[inline(always)]
+fn move_and_push<W: Deref<Target = World>, const N: usize>(
     episodes: &mut [Episode<W>; N],
     motors: [Motors; N],
+    noise: [(f64, f64, f64); N],
 ) {
-    debug_assert!(episodes.iter().all(|e| !e.done()));
     // Loops, not `array::from_fn`, whose closures the compiler leaves out of line: their
     // results then go through memory, and `perf` found the step waiting on those loads.
     let mut moved = [Pose::default(); N];
-    for ((pose, episode), motors) in moved.iter_mut().zip(episodes.iter_mut()).zip(motors) {
-        *pose = episode.moved::<Fast>(motors);
+    for (((pose, episode), motors), noise) in
+        moved.iter_mut().zip(episodes.iter()).zip(motors).zip(noise)
+    {
+        *pose = episode.moved_by::<Fast>(motors, noise);
     }
     let mut aims = [None; N];
     for ((target, e), &pose) in aims.iter_mut().zip(episodes.iter()).zip(&moved) {
@@ -297,9 +430,6 @@ pub(crate) fn advance_side_by_side<W: Deref<Target = World>, const N: usize>(
     for ((episode, moved), slid) in episodes.iter_mut().zip(moved).zip(slid) {
         let settled = settle(&episode.world, episode.robot, episode.the_box, moved, slid);
         episode.settled(settled);
-    }
-    for episode in episodes.iter_mut() {
-        episode.sense_next::<Fast>();
     }
 }
 
