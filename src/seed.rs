@@ -72,7 +72,6 @@ pub fn fnv1a(bytes: impl IntoIterator<Item = u8>) -> u64 {
 #[cfg(target_arch = "x86_64")]
 pub(crate) mod lanes {
     use super::Rng;
-    #[cfg(test)]
     use rand::SeedableRng;
     use std::arch::x86_64::*;
 
@@ -123,12 +122,10 @@ pub(crate) mod lanes {
             Lanes { s: transpose(rows) }
         }
 
-        /// The generators put back, each where it has got to (for the tests: the lanes'
-        /// users keep drawing from the lanes to the end).
+        /// The generators put back, each where it has got to.
         ///
         /// # Safety
         /// The machine must have AVX2.
-        #[cfg(test)]
         #[target_feature(enable = "avx2")]
         pub(crate) fn store(self, rngs: [&mut Rng; 4]) {
             for (rng, row) in rngs.into_iter().zip(transpose(self.s)) {

@@ -67,7 +67,8 @@ fn side_by_side(
     controller: &mut MirroredController,
     jobs: &[(StartPosition, Seed); LANES],
 ) -> [Outcome; LANES] {
-    let mut run = Lockstep::new(jobs.map(|(position, seed)| Episode::new(world, position, seed)));
+    let mut episodes = jobs.map(|(position, seed)| Episode::new(world, position, seed));
+    let mut run = Lockstep::new(&mut episodes);
     controller.reset();
     while !run.episodes()[0].done() {
         let mut sensors = [[0; SENSORS]; LANES];
@@ -79,7 +80,8 @@ fn side_by_side(
             .map(|(left, right)| Motors::new(left, right));
         run.advance(motors);
     }
-    run.episodes().each_ref().map(|e| e.outcome())
+    run.finish();
+    episodes.each_ref().map(|e| e.outcome())
 }
 
 /// Starting position `instance`.

@@ -300,20 +300,20 @@ impl<W: Deref<Target = World>> Episode<W> {
 /// it is alone (the same draws from its own generator, in its own order; the same
 /// outcome), only the interleaving of their work differs.
 ///
-/// Four episodes with noise, started together, on a machine with AVX2, draw their noise
-/// together: their generators are taken side by side at the start ([`Lanes`]) and drawn
-/// from there, so that each episode's own generator is left where it started. Nothing
-/// reads it again: the episodes are only stepped here, and their outcomes do not draw.
-pub(crate) struct Lockstep<W: Deref<Target = World>, const N: usize> {
-    episodes: [Episode<W>; N],
-    /// The 4 episodes' generators side by side, when they draw together.
+/// Four episodes with noise, at the same step, on a machine with AVX2, draw their noise
+/// together: their generators are taken side by side when the lockstep begins ([`Lanes`]),
+/// drawn from there, and put back into the episodes when it ends (on drop).
+pub(crate) struct Lockstep<'a, W: Deref<Target = World>, const N: usize> {
+    episodes: &'a mut [Episode<W>; N],
+    /// The 4 episodes' generators side by side, when they draw together; the episodes' own
+    /// are behind them until the drop puts them back.
     #[cfg(target_arch = "x86_64")]
     lanes: Option<Lanes>,
 }
 
-impl<W: Deref<Target = World>, const N: usize> Lockstep<W, N> {
-    /// The episodes, before their first step, to be stepped together.
-    pub(crate) fn new(episodes: [Episode<W>; N]) -> Self {
+impl<'a, W: Deref<Target = World>, const N: usize> Lockstep<'a, W, N> {
+    /// The episodes, to be stepped together.
+    pub(crate) fn new(episodes: &'a mut [Episode<W>; N]) -> Self {
         #[cfg(target_arch = "x86_64")]
         let lanes = <&[Episode<W>; 4]>::try_from(&episodes[..])
             .ok()
@@ -329,7 +329,7 @@ impl<W: Deref<Target = World>, const N: usize> Lockstep<W, N> {
 
     /// The episodes as they stand (their readings, their steps, their outcomes).
     pub(crate) fn episodes(&self) -> &[Episode<W>; N] {
-        &self.episodes
+        self.episodes
     }
 
     /// A step of every episode with its motors, part by part across them: every episode's
@@ -339,7 +339,7 @@ impl<W: Deref<Target = World>, const N: usize> Lockstep<W, N> {
     /// in the machine. No episode may be over.
     #[inline(always)]
     pub(crate) fn advance(&mut self, motors: [Motors; N]) {
-        let episodes = &mut self.episodes;
+        let episodes = &mut *self.episodes;
         debug_assert!(episodes.iter().all(|e| !e.done()));
         #[cfg(target_arch = "x86_64")]
         if let (Some(lanes), Ok(four), Ok(motors)) = (
@@ -358,6 +358,21 @@ impl<W: Deref<Target = World>, const N: usize> Lockstep<W, N> {
         move_and_push(episodes, motors, noise);
         for episode in episodes.iter_mut() {
             episode.sense_next::<Fast>();
+        }
+    }
+}
+
+impl<W: Deref<Target = World>, const N: usize> Lockstep<'_, W, N> {
+    /// The end of the lockstep: the generators drawn side by side put back into their
+    /// episodes.
+    pub(crate) fn finish(self) {
+        #[cfg(target_arch = "x86_64")]
+        if let (Some(lanes), Ok(four)) = (
+            self.lanes,
+            <&mut [Episode<W>; 4]>::try_from(&mut self.episodes[..]),
+        ) {
+            // SAFETY: the lanes are taken only where the machine has AVX2.
+            unsafe { lanes.store(four.each_mut().map(|e| &mut e.rng)) };
         }
     }
 }
@@ -448,6 +463,55 @@ mod tests {
             let right = i32::from(s[3]) + i32::from(s[4]) + i32::from(s[5]);
             let turn = ((left - right) / 300).clamp(-5, 5);
             Motors::new(10 - turn.max(0), 10 + turn.min(0))
+        }
+    }
+
+    /// Four episodes stepped in lockstep for part of a trial, then each alone to its end,
+    /// are the episodes stepped alone all the way: the same readings and poses at every
+    /// step, and the generators put back where their own draws leave them.
+    #[test]
+    fn episodes_in_lockstep_are_each_the_episode_alone() {
+        let world = World::new(&WorldParams::default()).unwrap();
+        for (run, positions) in [[0, 3, 6, 8], [2, 2, 5, 7], [1, 4, 4, 0]]
+            .iter()
+            .enumerate()
+        {
+            let start = |l: usize| {
+                let position = StartPosition::new(positions[l]).unwrap();
+                Episode::new(&world, position, Seed::new(70 + run as u64).child(l as u64))
+            };
+            let mut alone: [Episode<&World>; 4] = std::array::from_fn(start);
+            let mut together: [Episode<&World>; 4] = std::array::from_fn(start);
+            let same = |a: &Episode<&World>, b: &Episode<&World>, step: usize| {
+                assert_eq!(a.sensors, b.sensors, "run {run}, step {step}");
+                assert_eq!(
+                    (a.robot, a.the_box),
+                    (b.robot, b.the_box),
+                    "run {run}, step {step}"
+                );
+            };
+            let mut lockstep = Lockstep::new(&mut together);
+            for step in 0..STEPS / 2 {
+                let motors = lockstep
+                    .episodes()
+                    .each_ref()
+                    .map(|e| Steering.act(e.sensors()));
+                lockstep.advance(motors);
+                for (a, b) in alone.iter_mut().zip(lockstep.episodes()) {
+                    a.step(Steering.act(&a.sensors.clone()));
+                    same(a, b, step);
+                }
+            }
+            lockstep.finish();
+            for (a, b) in alone.iter_mut().zip(together.iter_mut()) {
+                assert_eq!(a.rng, b.rng, "run {run}: the generators put back");
+                while !a.done() {
+                    a.step(Steering.act(&a.sensors.clone()));
+                    b.step(Steering.act(&b.sensors.clone()));
+                    same(a, b, a.steps);
+                }
+                assert_eq!(a.outcome(), b.outcome());
+            }
         }
     }
 
