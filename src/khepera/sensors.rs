@@ -976,37 +976,20 @@ pub(super) fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
 pub(super) fn noisy_lanes(sums: &[[u32; SENSORS]; 4], lanes: &mut Lanes) -> [[u16; SENSORS]; 4] {
     use std::arch::x86_64::*;
     const _: () = assert!(SENSORS == 8);
-    // SAFETY: each row of `sums` holds 8 u32s.
-    let rows = sums
-        .each_ref()
-        .map(|row| unsafe { _mm256_loadu_si256(row.as_ptr().cast()) });
-    // The rows transposed in pairs of sensors: `pairs[k]` holds sensor k's 4 sums in its
-    // low half and sensor k + 4's in its high half, robot by robot.
-    let (a_lo, a_hi) = (
-        _mm256_unpacklo_epi32(rows[0], rows[1]),
-        _mm256_unpackhi_epi32(rows[0], rows[1]),
-    );
-    let (b_lo, b_hi) = (
-        _mm256_unpacklo_epi32(rows[2], rows[3]),
-        _mm256_unpackhi_epi32(rows[2], rows[3]),
-    );
-    let pairs = [
-        _mm256_unpacklo_epi64(a_lo, b_lo),
-        _mm256_unpackhi_epi64(a_lo, b_lo),
-        _mm256_unpacklo_epi64(a_hi, b_hi),
-        _mm256_unpackhi_epi64(a_hi, b_hi),
-    ];
     let cap = i32::from(MAX_READING);
     // Each sensor's 4 readings, one a 64-bit lane, packed 4 sensors to a lane's word: word
     // 0 holds sensors 0 to 3 of each robot, word 1 sensors 4 to 7, 16 bits each.
     let mut words = [_mm256_setzero_si256(); 2];
+    let ones = _mm256_set1_epi64x(-1);
     for k in 0..SENSORS {
-        let pair = pairs[k % 4];
-        let sum = if k < 4 {
-            _mm256_castsi256_si128(pair)
-        } else {
-            _mm256_extracti128_si256::<1>(pair)
-        };
+        // Taken value by value: the sums were just stored one by one, and a wider load
+        // would wait for them all to reach the cache.
+        let sum = _mm_set_epi32(
+            sums[3][k] as i32,
+            sums[2][k] as i32,
+            sums[1][k] as i32,
+            sums[0][k] as i32,
+        );
         let wide = _mm256_cvtepu32_epi64(sum);
         let background = _mm256_cmpgt_epi64(_mm256_set1_epi64x(i64::from(NOISE_FLOOR)), wide);
         let capped = _mm256_cmpgt_epi64(wide, _mm256_set1_epi64x(i64::from(cap) - 1));
@@ -1015,20 +998,21 @@ pub(super) fn noisy_lanes(sums: &[[u32; SENSORS]; 4], lanes: &mut Lanes) -> [[u1
             _mm256_set1_epi64x(i64::from(NOISE_FLOOR)),
             background,
         );
-        let drawn = lanes.below(range, _mm256_xor_si256(capped, _mm256_set1_epi64x(-1)));
-        // (sum * factor) truncated and capped; every drawn index is below the table's
-        // length (a capped lane's is 0), so every lane gathers from inside it.
-        // SAFETY: every index in `drawn` is below the table's length.
-        let factor = unsafe { READING_NOISE.at_lanes(drawn) };
-        let scaled = _mm_min_epi32(
-            _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_cvtepi32_pd(sum), factor)),
-            _mm_set1_epi32(cap),
-        );
-        let reading = _mm256_blendv_epi8(
-            _mm256_blendv_epi8(_mm256_cvtepi32_epi64(scaled), drawn, background),
-            _mm256_set1_epi64x(i64::from(cap)),
-            capped,
-        );
+        let drawn = lanes.below(range, _mm256_xor_si256(capped, ones));
+        let mut reading = _mm256_blendv_epi8(drawn, _mm256_set1_epi64x(i64::from(cap)), capped);
+        // Between the floor and the cap: (sum * factor) truncated and capped, where any lane
+        // is (in about a third of the sensors' sets of 4).
+        let middle = _mm256_andnot_si256(_mm256_or_si256(background, capped), ones);
+        if _mm256_testz_si256(middle, middle) == 0 {
+            // SAFETY: every index in `drawn` is below the table's length (a capped lane's
+            // is 0).
+            let factor = unsafe { READING_NOISE.at_lanes(drawn) };
+            let scaled = _mm_min_epi32(
+                _mm256_cvttpd_epi32(_mm256_mul_pd(_mm256_cvtepi32_pd(sum), factor)),
+                _mm_set1_epi32(cap),
+            );
+            reading = _mm256_blendv_epi8(reading, _mm256_cvtepi32_epi64(scaled), middle);
+        }
         let shift = _mm_cvtsi32_si128(16 * (k as i32 % 4));
         words[k / 4] = _mm256_or_si256(words[k / 4], _mm256_sll_epi64(reading, shift));
     }
