@@ -83,27 +83,25 @@ pub(crate) mod lanes {
     }
 
     /// A 4 x 4 matrix of 64-bit words transposed: rows to columns.
-    #[inline(always)]
+    #[target_feature(enable = "avx2")]
+    #[inline]
     fn transpose([a, b, c, d]: [__m256i; 4]) -> [__m256i; 4] {
-        // SAFETY: only called from functions with AVX2 enabled, into which it is inlined.
-        unsafe {
-            let (ab_lo, ab_hi) = (_mm256_unpacklo_epi64(a, b), _mm256_unpackhi_epi64(a, b));
-            let (cd_lo, cd_hi) = (_mm256_unpacklo_epi64(c, d), _mm256_unpackhi_epi64(c, d));
-            [
-                _mm256_permute2x128_si256::<0x20>(ab_lo, cd_lo),
-                _mm256_permute2x128_si256::<0x20>(ab_hi, cd_hi),
-                _mm256_permute2x128_si256::<0x31>(ab_lo, cd_lo),
-                _mm256_permute2x128_si256::<0x31>(ab_hi, cd_hi),
-            ]
-        }
+        let (ab_lo, ab_hi) = (_mm256_unpacklo_epi64(a, b), _mm256_unpackhi_epi64(a, b));
+        let (cd_lo, cd_hi) = (_mm256_unpacklo_epi64(c, d), _mm256_unpackhi_epi64(c, d));
+        [
+            _mm256_permute2x128_si256::<0x20>(ab_lo, cd_lo),
+            _mm256_permute2x128_si256::<0x20>(ab_hi, cd_hi),
+            _mm256_permute2x128_si256::<0x31>(ab_lo, cd_lo),
+            _mm256_permute2x128_si256::<0x31>(ab_hi, cd_hi),
+        ]
     }
 
     /// Each 64-bit lane rotated left by `K` bits (`K` and `R` = 64 - `K`).
-    #[inline(always)]
+    #[target_feature(enable = "avx2")]
+    #[inline]
     fn rotl<const K: i32, const R: i32>(x: __m256i) -> __m256i {
         const { assert!(K + R == 64) };
-        // SAFETY: as `transpose`.
-        unsafe { _mm256_or_si256(_mm256_slli_epi64::<K>(x), _mm256_srli_epi64::<R>(x)) }
+        _mm256_or_si256(_mm256_slli_epi64::<K>(x), _mm256_srli_epi64::<R>(x))
     }
 
     impl Lanes {
@@ -161,8 +159,11 @@ pub(crate) mod lanes {
         /// or more, in each 64-bit lane), as `rand` draws it: the top 32 bits of an output
         /// times the range, its top half the result; where the product's bottom half lies
         /// above `range.wrapping_neg()`, one more output's product's top half is added to it
-        /// and its carry to the result (Canon's method, `rand`'s `sample_single_inclusive`).
-        /// The lanes not in `active` draw nothing and give 0.
+        /// and its carry to the result (Canon's method, `rand`'s `sample_single_inclusive`:
+        /// its default, biased variant; `rand`'s `unbiased` feature, which this crate does
+        /// not enable, would draw again where that sum is `u32::MAX`). The lanes not in
+        /// `active` draw nothing and give 0; every result lies below its range (a top half
+        /// of range - 1 leaves a bottom half of at most 2^32 - range, so no second draw).
         #[target_feature(enable = "avx2")]
         pub(crate) fn below(&mut self, range: __m256i, active: __m256i) -> __m256i {
             let low32 = _mm256_set1_epi64x(0xffff_ffff);
@@ -255,12 +256,14 @@ pub(crate) mod lanes {
             }
             let range = 2000u32;
             // The top 32 bits x of an output give a bottom half x * range mod 2^32; the
-            // largest bottom halves come from x just below a multiple of 2^32 / range.
+            // largest bottom halves come from x just below a multiple of 2^32 / range, and
+            // x = m 2^28 - 1 gives exactly the bound, 2^32 - 2000 (not above it: one draw).
             let near: Vec<u64> = (1..40u64)
                 .flat_map(|m| {
                     let x = (m << 32) / u64::from(range);
                     [x - 1, x, x + 1]
                 })
+                .chain((1..16u64).map(|m| (m << 28) - 1))
                 .filter(|&x| x < 1 << 32)
                 .collect();
             let mut seen_biased = 0;
@@ -289,6 +292,12 @@ pub(crate) mod lanes {
                 assert_eq!(side, alone, "x = {x}: the generators put back");
             }
             assert!(seen_biased > 20, "only {seen_biased} biased first draws");
+            assert!(
+                near.iter()
+                    .any(|&x| (x * u64::from(range)) & 0xffff_ffff
+                        == u64::from(range.wrapping_neg())),
+                "no first draw on the bound itself"
+            );
         }
     }
 }

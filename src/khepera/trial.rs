@@ -252,8 +252,14 @@ impl<W: Deref<Target = World>> Episode<W> {
     /// collisions take it (the motor noise drawn).
     #[inline(always)]
     fn moved<R: Rules>(&mut self, motors: Motors) -> Pose {
-        let noise = motion_noise(self.world.noise().then_some(&mut self.rng));
+        let noise = self.motion_noise();
         self.moved_by::<R>(motors, noise)
+    }
+
+    /// A step's motor noise ([`motion_noise`]), drawn when the world has noise.
+    #[inline(always)]
+    fn motion_noise(&mut self) -> (f64, f64, f64) {
+        motion_noise(self.world.noise().then_some(&mut self.rng))
     }
 
     /// [`moved`](Self::moved) with the motor noise's factors drawn already
@@ -302,11 +308,11 @@ impl<W: Deref<Target = World>> Episode<W> {
 ///
 /// Four episodes with noise, at the same step, on a machine with AVX2, draw their noise
 /// together: their generators are taken side by side when the lockstep begins ([`Lanes`]),
-/// drawn from there, and put back into the episodes when it ends (on drop).
+/// drawn from there, and put back into the episodes by [`Lockstep::finish`].
 pub(crate) struct Lockstep<'a, W: Deref<Target = World>, const N: usize> {
     episodes: &'a mut [Episode<W>; N],
     /// The 4 episodes' generators side by side, when they draw together; the episodes' own
-    /// are behind them until the drop puts them back.
+    /// are behind them until `finish` puts them back.
     #[cfg(target_arch = "x86_64")]
     lanes: Option<Lanes>,
 }
@@ -327,7 +333,9 @@ impl<'a, W: Deref<Target = World>, const N: usize> Lockstep<'a, W, N> {
         }
     }
 
-    /// The episodes as they stand (their readings, their steps, their outcomes).
+    /// The episodes as they stand: their readings, their steps, their outcomes. Not their
+    /// generators, which stay behind until [`finish`](Self::finish) while the episodes draw
+    /// together (so an episode cloned from here must not be stepped).
     pub(crate) fn episodes(&self) -> &[Episode<W>; N] {
         self.episodes
     }
@@ -353,16 +361,14 @@ impl<'a, W: Deref<Target = World>, const N: usize> Lockstep<'a, W, N> {
         }
         let mut noise = [(1.0, 1.0, 1.0); N];
         for (factors, e) in noise.iter_mut().zip(episodes.iter_mut()) {
-            *factors = motion_noise(e.world.noise().then_some(&mut e.rng));
+            *factors = e.motion_noise();
         }
         move_and_push(episodes, motors, noise);
         for episode in episodes.iter_mut() {
             episode.sense_next::<Fast>();
         }
     }
-}
 
-impl<W: Deref<Target = World>, const N: usize> Lockstep<'_, W, N> {
     /// The end of the lockstep: the generators drawn side by side put back into their
     /// episodes.
     pub(crate) fn finish(self) {
@@ -466,53 +472,97 @@ mod tests {
         }
     }
 
-    /// Four episodes stepped in lockstep for part of a trial, then each alone to its end,
-    /// are the episodes stepped alone all the way: the same readings and poses at every
-    /// step, and the generators put back where their own draws leave them.
-    #[test]
-    fn episodes_in_lockstep_are_each_the_episode_alone() {
-        let world = World::new(&WorldParams::default()).unwrap();
-        for (run, positions) in [[0, 3, 6, 8], [2, 2, 5, 7], [1, 4, 4, 0]]
-            .iter()
-            .enumerate()
-        {
-            let start = |l: usize| {
-                let position = StartPosition::new(positions[l]).unwrap();
-                Episode::new(&world, position, Seed::new(70 + run as u64).child(l as u64))
-            };
-            let mut alone: [Episode<&World>; 4] = std::array::from_fn(start);
-            let mut together: [Episode<&World>; 4] = std::array::from_fn(start);
-            let same = |a: &Episode<&World>, b: &Episode<&World>, step: usize| {
-                assert_eq!(a.sensors, b.sensors, "run {run}, step {step}");
-                assert_eq!(
-                    (a.robot, a.the_box),
-                    (b.robot, b.the_box),
-                    "run {run}, step {step}"
-                );
-            };
-            let mut lockstep = Lockstep::new(&mut together);
-            for step in 0..STEPS / 2 {
-                let motors = lockstep
-                    .episodes()
-                    .each_ref()
-                    .map(|e| Steering.act(e.sensors()));
-                lockstep.advance(motors);
-                for (a, b) in alone.iter_mut().zip(lockstep.episodes()) {
-                    a.step(Steering.act(&a.sensors.clone()));
-                    same(a, b, step);
-                }
+    /// Episodes made by `start` (each twice alike), `ahead` of them stepped once alone
+    /// first, then stepped in lockstep for `together` steps and each alone to its end, are
+    /// the same episodes stepped alone all the way: the same readings and poses at every
+    /// step, the generators put back where their own draws leave them, the same outcomes.
+    /// (After the last step no step reads the sensors: a trial leaves the last readings,
+    /// [`Episode::step`] the final pose's without noise.)
+    fn lockstep_is_each_alone<const N: usize>(
+        start: impl Fn(usize) -> Episode<&'static World>,
+        ahead: usize,
+        together: usize,
+    ) {
+        let mut alone: [Episode<&World>; N] = std::array::from_fn(&start);
+        let mut paired: [Episode<&World>; N] = std::array::from_fn(&start);
+        let same = |a: &Episode<&World>, b: &Episode<&World>| {
+            if !a.done() {
+                assert_eq!(a.sensors, b.sensors, "step {}", a.steps);
             }
-            lockstep.finish();
-            for (a, b) in alone.iter_mut().zip(together.iter_mut()) {
-                assert_eq!(a.rng, b.rng, "run {run}: the generators put back");
-                while !a.done() {
-                    a.step(Steering.act(&a.sensors.clone()));
-                    b.step(Steering.act(&b.sensors.clone()));
-                    same(a, b, a.steps);
-                }
-                assert_eq!(a.outcome(), b.outcome());
+            assert_eq!((a.robot, a.the_box, a.steps), (b.robot, b.the_box, b.steps));
+        };
+        for (a, b) in alone.iter_mut().zip(paired.iter_mut()).take(ahead) {
+            a.step(Steering.act(&a.sensors.clone()));
+            b.step(Steering.act(&b.sensors.clone()));
+        }
+        let mut lockstep = Lockstep::new(&mut paired);
+        for _ in 0..together {
+            let motors = lockstep
+                .episodes()
+                .each_ref()
+                .map(|e| Steering.act(e.sensors()));
+            lockstep.advance(motors);
+            for (a, b) in alone.iter_mut().zip(lockstep.episodes()) {
+                a.step(Steering.act(&a.sensors.clone()));
+                same(a, b);
             }
         }
+        lockstep.finish();
+        for (a, b) in alone.iter_mut().zip(paired.iter_mut()) {
+            assert_eq!(a.rng, b.rng, "the generators put back at step {}", a.steps);
+            while !a.done() {
+                a.step(Steering.act(&a.sensors.clone()));
+                b.step(Steering.act(&b.sensors.clone()));
+                same(a, b);
+            }
+            assert_eq!(a.outcome(), b.outcome());
+        }
+    }
+
+    /// A world that lives as long as the tests.
+    fn leaked(params: WorldParams) -> &'static World {
+        Box::leak(Box::new(World::new(&params).unwrap()))
+    }
+
+    /// The episode from `positions[l]` with seed `run`'s `l`-th child.
+    fn starting<const N: usize>(
+        world: &'static World,
+        positions: [usize; N],
+        run: u64,
+    ) -> impl Fn(usize) -> Episode<&'static World> {
+        move |l| {
+            let position = StartPosition::new(positions[l]).unwrap();
+            Episode::new(world, position, Seed::new(run).child(l as u64))
+        }
+    }
+
+    /// Four episodes with noise at the same step draw it together (on AVX2): for half a
+    /// trial and for a whole one (whose last step reads no sensors and draws nothing).
+    #[test]
+    fn episodes_in_lockstep_are_each_the_episode_alone() {
+        let world = leaked(WorldParams::default());
+        for (run, positions) in [[0, 3, 6, 8], [2, 2, 5, 7], [1, 4, 4, 0]]
+            .into_iter()
+            .enumerate()
+        {
+            lockstep_is_each_alone::<4>(starting(world, positions, 70 + run as u64), 0, STEPS / 2);
+            lockstep_is_each_alone::<4>(starting(world, positions, 80 + run as u64), 0, STEPS);
+        }
+    }
+
+    /// Where the episodes do not draw together (not all at the same step, no noise, other
+    /// than 4 of them), the lockstep steps each by its own generator, as alone.
+    #[test]
+    fn episodes_in_lockstep_that_draw_apart_are_each_the_episode_alone() {
+        let noisy = leaked(WorldParams::default());
+        let quiet = leaked(WorldParams {
+            noise: false,
+            ..WorldParams::default()
+        });
+        // The first one step ahead, to its last step.
+        lockstep_is_each_alone::<4>(starting(noisy, [0, 3, 6, 8], 90), 1, STEPS - 1);
+        lockstep_is_each_alone::<4>(starting(quiet, [0, 3, 6, 8], 91), 0, STEPS / 2);
+        lockstep_is_each_alone::<3>(starting(noisy, [2, 5, 7], 92), 0, STEPS / 2);
     }
 
     #[test]
