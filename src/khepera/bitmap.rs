@@ -6,6 +6,7 @@
 //! x in [2i, 2i + 2) and y in [2j, 2j + 2). Everything outside the world counts as wall.
 
 use crate::math::hypot;
+use std::sync::OnceLock;
 
 /// The world is a square of this side, mm. \[ksim\]
 pub const WORLD_SIZE: f64 = 1000.0;
@@ -43,6 +44,11 @@ pub struct Bitmap {
     /// without testing where they lie: row j + FRAME, bit i + FRAME for pixel (i, j).
     #[cfg(target_arch = "x86_64")]
     framed: Vec<u64>,
+    /// The radius of the discs that [`DiscWalls`] serves (the box's), if any.
+    disc_radius: Option<f64>,
+    /// Each pixel's wall pixels for discs of `disc_radius` centred in it, made at the first
+    /// disc that asks.
+    disc_walls: OnceLock<DiscWalls>,
 }
 
 /// The frame of [`Bitmap::framed`], pixels: a word's width.
@@ -63,7 +69,35 @@ impl Bitmap {
             clearance: vec![0; (BLOCKS * BLOCKS) as usize + CLEARANCE_PAD],
             #[cfg(target_arch = "x86_64")]
             framed: Vec::new(),
+            disc_radius: None,
+            disc_walls: OnceLock::new(),
         }
+    }
+
+    /// Let [`DiscWalls`] serve the wall tests of discs of radius `r` (the box's): once every
+    /// wall pixel is set.
+    pub(super) fn serve_discs(&mut self, r: f64) {
+        self.disc_radius = (r > 0.0 && DiscWalls::rows(r).is_some()).then_some(r);
+        self.disc_walls = OnceLock::new();
+    }
+
+    /// The wall pixels' centres (mm) that a disc of radius `r` centred at (x, y) may hold, a
+    /// superset of those it holds, where [`DiscWalls`] serves it (`r` its radius, and the
+    /// disc's pixel one it keeps candidates for).
+    #[inline(always)]
+    fn disc_candidates(&self, x: f64, y: f64, r: f64) -> Option<&[Run]> {
+        if self.disc_radius?.to_bits() != r.to_bits() {
+            return None;
+        }
+        let walls = self.disc_walls.get_or_init(|| DiscWalls::new(r));
+        walls.at(self, r, disc_pixel(x, y))
+    }
+
+    /// Whether a disc of radius `r` centred at (x, y) would be tested by its pixel's
+    /// candidates ([`DiscWalls`]), where it is not provably clear.
+    #[cfg(test)]
+    pub(super) fn serves_disc(&self, x: f64, y: f64, r: f64) -> bool {
+        self.disc_candidates(x, y, r).is_some()
     }
 
     /// Whether every pixel within `reach` pixels of pixel (i, j) along either axis lies in
@@ -315,15 +349,22 @@ impl Bitmap {
 
     /// Whether a disc overlaps wall: some wall pixel's centre lies strictly inside it.
     pub fn disc_hits_wall(&self, x: f64, y: f64, r: f64) -> bool {
-        !self.clear_of(x, y, r) && self.visit_disc_walls((x, y, r), |_, _| true)
+        if self.clear_of(x, y, r) {
+            return false;
+        }
+        match self.disc_candidates(x, y, r) {
+            Some(walls) => walls_inside(walls, (x, y, r)).0 > 0,
+            None => self.visit_disc_walls((x, y, r), |_, _| true),
+        }
     }
 
     /// Whether a disc is provably clear of wall: every pixel it can touch lies within
     /// r / 2 + 1 pixels of its centre's pixel along either axis, nearer than the nearest
     /// wall. (Truncation finds the centre's pixel wherever this can pass: inside the world,
     /// x and y > 0.)
-    fn clear_of(&self, x: f64, y: f64, r: f64) -> bool {
-        let (ci, cj) = ((x / PIXEL) as i32, (y / PIXEL) as i32);
+    #[inline(always)]
+    pub(super) fn clear_of(&self, x: f64, y: f64, r: f64) -> bool {
+        let (ci, cj) = disc_pixel(x, y);
         f64::from(self.clearance(ci, cj)) > r / PIXEL + 1.0
     }
 
@@ -333,23 +374,230 @@ impl Bitmap {
         if self.clear_of(x, y, r) {
             return None;
         }
-        let (mut n, mut sum_i, mut sum_j) = (0i64, 0i64, 0i64);
-        self.visit_disc_walls((x, y, r), |i, j| {
-            n += 1;
-            sum_i += i64::from(i);
-            sum_j += i64::from(j);
-            false
-        });
+        // Pixel centres are at 2i + 1 and 2j + 1 mm: their sums are exact in integers.
+        let (n, sum_x, sum_y) = match self.disc_candidates(x, y, r) {
+            Some(walls) => walls_inside(walls, (x, y, r)),
+            None => {
+                let (mut n, mut sum_x, mut sum_y) = (0i64, 0i64, 0i64);
+                self.visit_disc_walls((x, y, r), |i, j| {
+                    n += 1;
+                    sum_x += 2 * i64::from(i) + 1;
+                    sum_y += 2 * i64::from(j) + 1;
+                    false
+                });
+                (n, sum_x, sum_y)
+            }
+        };
         if n == 0 {
             return None;
         }
-        // Pixel centres are at 2i + 1 and 2j + 1 mm: their sums are exact in integers.
         let n = n as f64;
-        let (sx, sy) = ((2 * sum_i) as f64 + n, (2 * sum_j) as f64 + n);
-        let (dx, dy) = (x - sx / n, y - sy / n);
+        let (dx, dy) = (x - sum_x as f64 / n, y - sum_y as f64 / n);
         let len = hypot(dx, dy);
         (len > NORMAL_UNDEFINED).then(|| (dx / len, dy / len))
     }
+}
+
+/// The pixel whose candidates serve a disc centred at (x, y), and whose clearance
+/// [`Bitmap::clear_of`] consults: (x, y) truncated to whole pixels.
+#[inline(always)]
+fn disc_pixel(x: f64, y: f64) -> (i32, i32) {
+    ((x / PIXEL) as i32, (y / PIXEL) as i32)
+}
+
+/// The most wall pixels a block of [`DiscWalls`] gathers for its pixels. A block with more
+/// (one deep in a wall) leaves its discs to the row walk (`Bitmap::visit_disc_walls`).
+/// \[default\]
+const BLOCK_CANDIDATES: usize = 255;
+
+/// Each pixel's candidates are tested this many at a time: its list is padded to a
+/// multiple of it with [`FAR`].
+const CANDIDATE_RUN: usize = 4;
+
+/// A run of candidates' centres (see [`DiscWalls`]), mm.
+type Run = [(i16, i16); CANDIDATE_RUN];
+
+/// The padding of a pixel's candidates: a centre no disc of the world reaches.
+const FAR: (i16, i16) = (i16::MIN, i16::MIN);
+
+/// How far, mm, from a pixel's centre a wall pixel's centre may lie and still be inside a
+/// disc of radius `r` centred anywhere in the pixel: `r` and the pixel's half-diagonal (a
+/// centre at x, y >= 0 truncates to its pixel, so lies within it; the blocks that keep
+/// candidates lie away from the world's edges), and half a millimetre more, far beyond the
+/// rounding of the plain rule's test.
+fn pixel_reach(r: f64) -> f64 {
+    r + std::f64::consts::SQRT_2 * PIXEL / 2.0 + 0.5
+}
+
+/// How far, mm, from a block's centre a wall pixel's centre may lie and be within
+/// [`pixel_reach`] of one of the block's pixels' centres: that reach and the farthest
+/// pixel centre's distance from the block's, and half a millimetre more.
+fn block_reach(r: f64) -> f64 {
+    pixel_reach(r) + std::f64::consts::SQRT_2 * f64::from(BLOCK - 1) * PIXEL / 2.0 + 0.5
+}
+
+/// For discs of one radius (the box's): each pixel's candidates, the wall pixels whose
+/// centres lie within [`pixel_reach`] of the pixel's centre. Every wall pixel inside a disc
+/// centred in the pixel is among them, so the plain rule's test of each finds the same set
+/// as the row walk does.
+///
+/// Made a block of the clearance map at a time (its 16 pixels from the wall pixels within
+/// [`block_reach`] of the block's centre), when a disc centred in it first asks. A block
+/// near the world's edge (outside it everything is wall) or with more than
+/// [`BLOCK_CANDIDATES`] leaves its discs to the row walk.
+#[derive(Clone, Debug)]
+struct DiscWalls {
+    /// Per block, at `bj * BLOCKS + bi`.
+    blocks: Vec<OnceLock<Option<Box<BlockWalls>>>>,
+    /// Row `dj` (from a block's first, `-rows..BLOCK + rows`) of the pixels within
+    /// [`block_reach`] of the block's centre: from `spans[dj + rows].0` to `.1` pixels
+    /// right of the block's first (none where the first is greater).
+    spans: Vec<(i32, i32)>,
+    rows: i32,
+}
+
+/// A block's pixels' candidates: pixel `(u, v)` of the block (`p = v * BLOCK + u`) has the
+/// runs `runs[starts[p]..starts[p + 1]]`.
+#[derive(Clone, Debug)]
+struct BlockWalls {
+    starts: [u16; (BLOCK * BLOCK) as usize + 1],
+    runs: Vec<Run>,
+}
+
+impl DiscWalls {
+    /// The rows a block's candidates span either side of it, for discs of radius `r`; `None`
+    /// where they would not fit a window of 64 pixels.
+    fn rows(r: f64) -> Option<i32> {
+        let rows = (block_reach(r) / PIXEL).ceil();
+        (2.0 * rows + f64::from(BLOCK) <= 64.0).then_some(rows as i32)
+    }
+
+    fn new(r: f64) -> Self {
+        let rows = Self::rows(r).expect("served only for radii whose rows fit");
+        let reach = block_reach(r);
+        let offsets = -rows..BLOCK + rows;
+        // The block's centre lies 4 mm right of and below its first pixel's corner: pixel
+        // dk's centre lies 2 dk + 1 - 4 mm from it along either axis.
+        let spans = offsets
+            .clone()
+            .map(|dj| {
+                let within = |di: i32| {
+                    let (dx, dy) = (f64::from(2 * di - 3), f64::from(2 * dj - 3));
+                    dx * dx + dy * dy <= reach * reach
+                };
+                let row: Vec<i32> = offsets.clone().filter(|&di| within(di)).collect();
+                match (row.first(), row.last()) {
+                    (Some(&first), Some(&last)) => (first, last),
+                    _ => (1, 0),
+                }
+            })
+            .collect();
+        DiscWalls {
+            blocks: (0..BLOCKS * BLOCKS).map(|_| OnceLock::new()).collect(),
+            spans,
+            rows,
+        }
+    }
+
+    /// The candidates of pixel (i, j), if its block keeps them (made now if it is the
+    /// block's first disc).
+    #[inline(always)]
+    fn at(&self, bitmap: &Bitmap, r: f64, (i, j): (i32, i32)) -> Option<&[Run]> {
+        if !((0..PIXELS).contains(&i) && (0..PIXELS).contains(&j)) {
+            return None;
+        }
+        let (bi, bj) = (i / BLOCK, j / BLOCK);
+        let block = self.blocks[(bj * BLOCKS + bi) as usize]
+            .get_or_init(|| self.block(bitmap, r, bi, bj))
+            .as_ref()?;
+        let p = ((j % BLOCK) * BLOCK + i % BLOCK) as usize;
+        let (start, end) = (block.starts[p], block.starts[p + 1]);
+        Some(&block.runs[usize::from(start)..usize::from(end)])
+    }
+
+    /// Block (bi, bj)'s pixels' candidates, for discs of radius `r`.
+    fn block(&self, bitmap: &Bitmap, r: f64, bi: i32, bj: i32) -> Option<Box<BlockWalls>> {
+        let (i0, j0) = (bi * BLOCK, bj * BLOCK);
+        let rows = self.rows;
+        if i0 < rows || j0 < rows || i0 + BLOCK + rows > PIXELS || j0 + BLOCK + rows > PIXELS {
+            return None;
+        }
+        let mut near = Vec::new();
+        for (dj, &(lo, hi)) in (-rows..).zip(&self.spans) {
+            if lo > hi {
+                continue;
+            }
+            let mut bits = bitmap.window(j0 + dj, i0 + lo, (hi - lo + 1) as u32);
+            while bits != 0 {
+                let i = i0 + lo + bits.trailing_zeros() as i32;
+                bits &= bits - 1;
+                near.push((2 * i + 1, 2 * (j0 + dj) + 1));
+            }
+            if near.len() > BLOCK_CANDIDATES {
+                return None;
+            }
+        }
+        let reach = pixel_reach(r);
+        let mut starts = [0; (BLOCK * BLOCK) as usize + 1];
+        let mut runs: Vec<Run> = Vec::new();
+        for p in 0..BLOCK * BLOCK {
+            let (cx, cy) = (2 * (i0 + p % BLOCK) + 1, 2 * (j0 + p / BLOCK) + 1);
+            let mine: Vec<(i16, i16)> = near
+                .iter()
+                .filter(|&&(x, y)| {
+                    let (dx, dy) = (f64::from(x - cx), f64::from(y - cy));
+                    dx * dx + dy * dy <= reach * reach
+                })
+                // Centres inside the world are below 2 PIXELS mm, far inside i16.
+                .map(|&(x, y)| (x as i16, y as i16))
+                .collect();
+            for chunk in mine.chunks(CANDIDATE_RUN) {
+                let mut run = [FAR; CANDIDATE_RUN];
+                run[..chunk.len()].copy_from_slice(chunk);
+                runs.push(run);
+            }
+            // At most 16 x 32 runs (BLOCK_CANDIDATES / CANDIDATE_RUN rounded up, a pixel).
+            starts[p as usize + 1] = runs.len() as u16;
+        }
+        Some(Box::new(BlockWalls { starts, runs }))
+    }
+}
+
+/// Of the wall pixels' centres `walls` (mm, [`FAR`] for none), those strictly inside the
+/// disc, each tested as the plain rule tests it: their count and the sums of their
+/// coordinates. Without a branch on the test (the candidates inside are few, and where they
+/// lie is hard to predict), a run at a time, which the compiler makes vector operations.
+#[inline(always)]
+fn walls_inside(walls: &[Run], disc: (f64, f64, f64)) -> (i64, i64, i64) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the machine has AVX2.
+        return unsafe { walls_inside_avx2(walls, disc) };
+    }
+    walls_inside_portably(walls, disc)
+}
+
+/// [`walls_inside`] compiled for AVX2: the same operations, four candidates to a register.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn walls_inside_avx2(walls: &[Run], disc: (f64, f64, f64)) -> (i64, i64, i64) {
+    walls_inside_portably(walls, disc)
+}
+
+#[inline(always)]
+fn walls_inside_portably(walls: &[Run], (x, y, r): (f64, f64, f64)) -> (i64, i64, i64) {
+    let r2 = r * r;
+    let (mut n, mut sum_x, mut sum_y) = (0i64, 0i64, 0i64);
+    for run in walls {
+        for &(cx, cy) in run {
+            let (dx, dy) = (f64::from(cx) - x, f64::from(cy) - y);
+            let inside = i64::from(dx * dx + dy * dy < r2);
+            n += inside;
+            sum_x += inside * i64::from(cx);
+            sum_y += inside * i64::from(cy);
+        }
+    }
+    (n, sum_x, sum_y)
 }
 
 /// The 64 bits from bit `shift` of `words[0]` on: the word holding a window's first pixel and
@@ -411,4 +659,38 @@ pub fn pixel_centre(i: i32, j: i32) -> (f64, f64) {
 #[inline(always)]
 pub fn pixel_of(x: f64, y: f64) -> (i32, i32) {
     ((x as i32) / 2, (y as i32) / 2)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The candidates' test compiled for AVX2 counts and sums as the portable one does.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn candidates_are_counted_alike_with_and_without_avx2() {
+        use rand::RngExt;
+        if !std::arch::is_x86_feature_detected!("avx2") {
+            return;
+        }
+        let mut rng = crate::seed::Seed::new(12).rng();
+        for _ in 0..2_000 {
+            let runs: Vec<Run> = (0..rng.random_range(0..6))
+                .map(|_| {
+                    std::array::from_fn(|_| match rng.random_range(0..5) {
+                        0 => FAR,
+                        _ => (rng.random_range(-50..1050), rng.random_range(-50..1050)),
+                    })
+                })
+                .collect();
+            let disc = (
+                rng.random_range(0.0..1000.0),
+                rng.random_range(0.0..1000.0),
+                rng.random_range(2.0..400.0),
+            );
+            // SAFETY: the machine has AVX2.
+            let fast = unsafe { walls_inside_avx2(&runs, disc) };
+            assert_eq!(fast, walls_inside_portably(&runs, disc), "{disc:?}");
+        }
+    }
 }

@@ -123,6 +123,7 @@ impl World {
             draw(&mut bitmap, b);
         }
         bitmap.measure_clearance();
+        bitmap.serve_discs(params.box_radius);
         let world = World {
             params: params.clone(),
             bricks,
@@ -487,6 +488,82 @@ mod tests {
         }
         assert!(overlaps > 10_000 && overlaps < 25_000, "{overlaps}");
         assert!(hits > 2_000 && hits < 18_000, "{hits}");
+    }
+
+    /// Discs tested by their pixels' candidates (the box's radius) find what the plain rule
+    /// finds, at centres all along both walls and the corridor's ends, in the rough world and
+    /// the smooth one, at random and on pixel edges and centres; a radius too large to serve
+    /// takes the row walk.
+    #[test]
+    fn discs_tested_by_their_candidates_agree_with_the_pixel_by_pixel_rule() {
+        use rand::RngExt;
+        let worlds = [
+            (WorldParams::default(), true),
+            (WorldParams::default().with_smooth_walls(), true),
+            (
+                WorldParams {
+                    box_radius: 40.0,
+                    ..WorldParams::default()
+                },
+                true,
+            ),
+            (
+                WorldParams {
+                    box_radius: 60.0,
+                    ..WorldParams::default()
+                },
+                false,
+            ),
+        ];
+        let mut rng = crate::seed::Seed::new(5).rng();
+        for (params, served) in worlds {
+            let w = World::new(&params).unwrap();
+            let (b, r) = (w.bitmap(), w.box_radius());
+            let (mut asked, mut by_candidates, mut hits) = (0, 0, 0);
+            for k in 0..15_000 {
+                // Within reach of a wall: either side wall, or an end of the corridor.
+                let (mut x, mut y): (f64, f64) = match k % 4 {
+                    0 => (
+                        rng.random_range(340.0..440.0),
+                        rng.random_range(20.0..980.0),
+                    ),
+                    1 => (
+                        rng.random_range(560.0..660.0),
+                        rng.random_range(20.0..980.0),
+                    ),
+                    2 => (
+                        rng.random_range(340.0..660.0),
+                        rng.random_range(20.0..120.0),
+                    ),
+                    _ => (
+                        rng.random_range(340.0..660.0),
+                        rng.random_range(880.0..980.0),
+                    ),
+                };
+                // A third on pixel edges and centres.
+                if k % 3 == 0 {
+                    (x, y) = ((x * 2.0).round() / 2.0, (y * 2.0).round() / 2.0);
+                }
+                let hit = reference::disc_hits_wall(b, x, y, r);
+                assert_eq!(b.disc_hits_wall(x, y, r), hit, "({x}, {y}), r = {r}");
+                let normal = reference::wall_normal(b, x, y, r);
+                assert_eq!(b.wall_normal(x, y, r), normal, "({x}, {y}), r = {r}");
+                if !b.clear_of(x, y, r) {
+                    asked += 1;
+                    by_candidates += usize::from(b.serves_disc(x, y, r));
+                }
+                hits += usize::from(hit);
+            }
+            assert!(hits > 2_500, "r = {r}: {hits} hits");
+            // Both ways, where the radius is served: the candidates, and the row walk for
+            // discs deep in a wall (their blocks hold more than a block keeps).
+            if served {
+                assert!(by_candidates > 1_500, "{by_candidates} of {asked}");
+                assert!(asked - by_candidates > 1_000, "{by_candidates} of {asked}");
+            } else {
+                assert_eq!(by_candidates, 0);
+            }
+        }
     }
 
     #[test]
