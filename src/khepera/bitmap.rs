@@ -348,10 +348,16 @@ impl Bitmap {
     }
 
     /// Whether a disc overlaps wall: some wall pixel's centre lies strictly inside it.
+    ///
+    /// Inlined as far as the clearance test, as [`Bitmap::wall_normal`] is.
+    #[inline(always)]
     pub fn disc_hits_wall(&self, x: f64, y: f64, r: f64) -> bool {
-        if self.clear_of(x, y, r) {
-            return false;
-        }
+        !self.clear_of(x, y, r) && self.disc_near_hits_wall(x, y, r)
+    }
+
+    /// [`Bitmap::disc_hits_wall`] of a disc that the clearance does not prove clear.
+    #[inline(never)]
+    fn disc_near_hits_wall(&self, x: f64, y: f64, r: f64) -> bool {
         match self.disc_candidates(x, y, r) {
             Some(walls) => walls_inside(walls, (x, y, r)).0 > 0,
             None => self.visit_disc_walls((x, y, r), |_, _| true),
@@ -370,10 +376,20 @@ impl Bitmap {
 
     /// The unit normal pointing from the wall pixels inside a disc to its centre (the
     /// direction away from the wall), or `None` if the disc is clear or the normal is undefined.
+    ///
+    /// Inlined as far as the clearance test, which turns most discs away; the rest is
+    /// [`Bitmap::wall_normal_near`].
+    #[inline(always)]
     pub(crate) fn wall_normal(&self, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
         if self.clear_of(x, y, r) {
             return None;
         }
+        self.wall_normal_near(x, y, r)
+    }
+
+    /// [`Bitmap::wall_normal`] of a disc that the clearance does not prove clear.
+    #[inline(never)]
+    fn wall_normal_near(&self, x: f64, y: f64, r: f64) -> Option<(f64, f64)> {
         // Pixel centres are at 2i + 1 and 2j + 1 mm: their sums are exact in integers.
         let (n, sum_x, sum_y) = match self.disc_candidates(x, y, r) {
             Some(walls) => walls_inside(walls, (x, y, r)),
