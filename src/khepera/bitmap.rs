@@ -253,7 +253,8 @@ impl Bitmap {
     /// each is tested against the disc as the plain rule tests it; open pixels cost nothing.
     /// (Near a wall only a few of a row's pixels are wall, so this is cheaper than working
     /// out each row's chord, which takes a square root: measured, docs/SPEED.md.) A disc
-    /// inside the world and at most 64 pixels wide, the box's case, takes each row's pixels
+    /// inside the world and at most 64 pixels wide (as the box's are, where its candidates
+    /// do not serve it: see [`DiscWalls`]), takes each row's pixels
     /// by the same two words and shift, without a bounds test, and tests on each side of the
     /// centre only the wall pixels inside and the first outside (see [`centre_split`]).
     #[inline(always)]
@@ -437,10 +438,12 @@ type Run = [(i16, i16); CANDIDATE_RUN];
 const FAR: (i16, i16) = (i16::MIN, i16::MIN);
 
 /// How far, mm, from a pixel's centre a wall pixel's centre may lie and still be inside a
-/// disc of radius `r` centred anywhere in the pixel: `r` and the pixel's half-diagonal (a
-/// centre at x, y >= 0 truncates to its pixel, so lies within it; the blocks that keep
-/// candidates lie away from the world's edges), and half a millimetre more, far beyond the
-/// rounding of the plain rule's test.
+/// disc of radius `r` centred anywhere in the pixel: `r` and the pixel's half-diagonal, and
+/// half a millimetre more, far beyond the rounding of the plain rule's test.
+///
+/// A centre at x, y >= 0 truncates to its pixel, so lies within it. A centre with x or y
+/// in (-2, 0), or NaN, truncates to column or row 0 without lying in that pixel: it is safe
+/// only because no block at the world's edge keeps candidates (see [`DiscWalls::block`]).
 fn pixel_reach(r: f64) -> f64 {
     r + std::f64::consts::SQRT_2 * PIXEL / 2.0 + 0.5
 }
@@ -460,8 +463,9 @@ fn block_reach(r: f64) -> f64 {
 /// Made a block of the clearance map at a time (its 16 pixels from the wall pixels within
 /// [`block_reach`] of the block's centre), when a disc centred in it first asks. A block
 /// near the world's edge (outside it everything is wall) or with more than
-/// [`BLOCK_CANDIDATES`] leaves its discs to the row walk.
-#[derive(Clone, Debug)]
+/// [`BLOCK_CANDIDATES`] leaves its discs to the row walk, and so do discs of radii above
+/// about 53 mm, whose blocks' rows would not fit a window ([`DiscWalls::rows`]).
+#[derive(Clone)]
 struct DiscWalls {
     /// Per block, at `bj * BLOCKS + bi`.
     blocks: Vec<OnceLock<Option<Box<BlockWalls>>>>,
@@ -478,6 +482,17 @@ struct DiscWalls {
 struct BlockWalls {
     starts: [u16; (BLOCK * BLOCK) as usize + 1],
     runs: Vec<Run>,
+}
+
+/// The blocks made so far, rather than all 15,625 of them.
+impl std::fmt::Debug for DiscWalls {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let made = self.blocks.iter().filter(|b| b.get().is_some()).count();
+        f.debug_struct("DiscWalls")
+            .field("blocks_made", &made)
+            .field("rows", &self.rows)
+            .finish_non_exhaustive()
+    }
 }
 
 impl DiscWalls {
@@ -572,7 +587,7 @@ impl DiscWalls {
                 run[..chunk.len()].copy_from_slice(chunk);
                 runs.push(run);
             }
-            // At most 16 x 32 runs (BLOCK_CANDIDATES / CANDIDATE_RUN rounded up, a pixel).
+            // At most 16 x 64 runs (BLOCK_CANDIDATES / CANDIDATE_RUN rounded up, a pixel).
             starts[p as usize + 1] = runs.len() as u16;
         }
         Some(Box::new(BlockWalls { starts, runs }))

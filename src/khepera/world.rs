@@ -490,6 +490,17 @@ mod tests {
         assert!(hits > 2_000 && hits < 18_000, "{hits}");
     }
 
+    /// `Bitmap::wall_normal` of the disc is the plain rule's, bit for bit.
+    fn assert_same_normal(b: &crate::khepera::bitmap::Bitmap, x: f64, y: f64, r: f64) {
+        let bits = |n: Option<(f64, f64)>| n.map(|(nx, ny)| (nx.to_bits(), ny.to_bits()));
+        let normal = reference::wall_normal(b, x, y, r);
+        assert_eq!(
+            bits(b.wall_normal(x, y, r)),
+            bits(normal),
+            "({x}, {y}), r = {r}"
+        );
+    }
+
     /// Discs tested by their pixels' candidates (the box's radius) find what the plain rule
     /// finds, at centres all along both walls and the corridor's ends, in the rough world and
     /// the smooth one, at random and on pixel edges and centres; a radius too large to serve
@@ -546,8 +557,7 @@ mod tests {
                 }
                 let hit = reference::disc_hits_wall(b, x, y, r);
                 assert_eq!(b.disc_hits_wall(x, y, r), hit, "({x}, {y}), r = {r}");
-                let normal = reference::wall_normal(b, x, y, r);
-                assert_eq!(b.wall_normal(x, y, r), normal, "({x}, {y}), r = {r}");
+                assert_same_normal(b, x, y, r);
                 if !b.clear_of(x, y, r) {
                     asked += 1;
                     by_candidates += usize::from(b.serves_disc(x, y, r));
@@ -562,6 +572,24 @@ mod tests {
                 assert!(asked - by_candidates > 1_000, "{by_candidates} of {asked}");
             } else {
                 assert_eq!(by_candidates, 0);
+            }
+            // Centres off the world's edge, or NaN, which truncate to its first column or row.
+            for v in [
+                -1.9,
+                -1e-300,
+                -0.0,
+                0.0,
+                999.999,
+                1000.0,
+                1001.9,
+                f64::NAN,
+                1e300,
+            ] {
+                for (x, y) in [(v, 500.0), (400.0, v), (v, v)] {
+                    let hit = reference::disc_hits_wall(b, x, y, r);
+                    assert_eq!(b.disc_hits_wall(x, y, r), hit, "({x}, {y}), r = {r}");
+                    assert_same_normal(b, x, y, r);
+                }
             }
         }
     }
