@@ -46,8 +46,8 @@ pub struct Bitmap {
     framed: Vec<u64>,
     /// The radius of the discs that [`DiscWalls`] serves (the box's), if any.
     disc_radius: Option<f64>,
-    /// Each pixel's wall pixels for discs of `disc_radius` centred in it, made at the first
-    /// disc that asks.
+    /// Each pixel's wall pixels for discs of `disc_radius` centred in it, made a block at a
+    /// time, at the first disc centred there.
     disc_walls: OnceLock<DiscWalls>,
 }
 

@@ -436,8 +436,7 @@ mod tests {
             };
             let hit = reference::disc_hits_wall(b, x, y, r);
             assert_eq!(b.disc_hits_wall(x, y, r), hit, "({x}, {y}), r = {r}");
-            let normal = reference::wall_normal(b, x, y, r);
-            assert_eq!(b.wall_normal(x, y, r), normal, "({x}, {y}), r = {r}");
+            assert_same_normal(b, x, y, r);
             hits += usize::from(hit);
         }
         // Discs far off the world, where the spans saturate, are refused as the plain rule
@@ -451,10 +450,7 @@ mod tests {
                 b.disc_hits_wall(500.0, x, 20.0),
                 reference::disc_hits_wall(b, 500.0, x, 20.0)
             );
-            assert_eq!(
-                b.wall_normal(x, x, 20.0),
-                reference::wall_normal(b, x, x, 20.0)
-            );
+            assert_same_normal(b, x, x, 20.0);
         }
         // Exact cases on pixel boundaries too, and centres on a pixel's edge or centre across
         // the rough walls, where a row's pixels split into those left and right of the centre.
@@ -464,10 +460,7 @@ mod tests {
                     b.disc_hits_wall(x, y, 20.0),
                     reference::disc_hits_wall(b, x, y, 20.0)
                 );
-                assert_eq!(
-                    b.wall_normal(x, y, 20.0),
-                    reference::wall_normal(b, x, y, 20.0)
-                );
+                assert_same_normal(b, x, y, 20.0);
             }
         }
         let mut overlaps = 0;
@@ -477,8 +470,7 @@ mod tests {
                 for r in [20.0, 25.0, 25.5] {
                     let (left, right) = (x, 1000.0 - x);
                     for x in [left, right] {
-                        let normal = reference::wall_normal(b, x, y, r);
-                        assert_eq!(b.wall_normal(x, y, r), normal, "({x}, {y}), r = {r}");
+                        assert_same_normal(b, x, y, r);
                         let hit = reference::disc_hits_wall(b, x, y, r);
                         assert_eq!(b.disc_hits_wall(x, y, r), hit, "({x}, {y}), r = {r}");
                         overlaps += usize::from(hit);
