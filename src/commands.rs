@@ -9,7 +9,7 @@ use crate::files::{FileError, read_text, toml_problem};
 use crate::khepera::{
     Constant, Controller, Motors, Outcome, SENSORS, StartPosition, World, WorldParams,
 };
-use crate::network::{MirroredController, Topology};
+use crate::network::{Genome, MirroredController, Topology};
 use crate::report::ReportError;
 use crate::seed::Seed;
 use crate::stats::Running;
@@ -201,11 +201,7 @@ pub fn simulate(
     (trials, seed): (u64, u64),
     progress: &(dyn Fn() + Sync),
 ) -> Result<Simulation, CommandError> {
-    if !(1..=MAX_SIMULATED_TRIALS).contains(&trials) {
-        return Err(CommandError::Invalid(format!(
-            "trials {trials}: must be 1 to {MAX_SIMULATED_TRIALS}"
-        )));
-    }
+    check_trials(trials)?;
     let root = Seed::new(seed);
     let (mut fitness, mut boxes) = (Running::default(), Running::default());
     let tasks = trials.div_ceil(TRIALS_PER_TASK);
@@ -251,6 +247,42 @@ pub fn simulate(
     })
 }
 
+/// Refuses a number of trials outside 1 to [`MAX_SIMULATED_TRIALS`].
+fn check_trials(trials: u64) -> Result<(), CommandError> {
+    if !(1..=MAX_SIMULATED_TRIALS).contains(&trials) {
+        return Err(CommandError::Invalid(format!(
+            "trials {trials}: must be 1 to {MAX_SIMULATED_TRIALS}"
+        )));
+    }
+    Ok(())
+}
+
+/// The fitness of each genome on each position: row g, column p is the mean of [`simulate`]
+/// of genome g's network from `positions[p]` with the same `(trials, seed)`, that is what
+/// `islands simulate` gives for the genome saved to a controller file. The pairs run in
+/// parallel on the current rayon pool, and the figures do not depend on its threads.
+/// `progress` is [`simulate`]'s, called from the worker threads.
+pub fn evaluate(
+    world: &World,
+    genomes: &[Genome],
+    positions: &[StartPosition],
+    (trials, seed): (u64, u64),
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<f64>, CommandError> {
+    check_trials(trials)?;
+    let pairs: Vec<(&Genome, StartPosition)> = genomes
+        .iter()
+        .flat_map(|g| positions.iter().map(move |&p| (g, p)))
+        .collect();
+    pairs
+        .into_par_iter()
+        .map(|(genome, position)| {
+            let driver = Driver::Network(Box::new(MirroredController::new(genome)));
+            simulate(world, &driver, position, (trials, seed), progress).map(|s| s.mean)
+        })
+        .collect()
+}
+
 /// Refuses, before any work, a file to write whose directory does not exist.
 pub fn check_writable_dir_of(path: &Path) -> Result<(), CommandError> {
     let dir = match path.parent() {
@@ -273,19 +305,21 @@ pub fn on_threads<R: Send>(
 ) -> Result<R, CommandError> {
     match threads {
         None => Ok(f()),
-        Some(0) => Err(CommandError::Invalid(
-            "threads 0: must be at least 1".into(),
-        )),
-        Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(usize::from(n))
-                .build()
-                .map_err(|e| {
-                    CommandError::Invalid(format!("cannot start the worker threads: {e}"))
-                })?;
-            Ok(pool.install(f))
-        }
+        Some(n) => Ok(thread_pool(n)?.install(f)),
     }
+}
+
+/// A pool of `threads` workers (at least 1).
+pub fn thread_pool(threads: u16) -> Result<rayon::ThreadPool, CommandError> {
+    if threads == 0 {
+        return Err(CommandError::Invalid(
+            "threads 0: must be at least 1".into(),
+        ));
+    }
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(usize::from(threads))
+        .build()
+        .map_err(|e| CommandError::Invalid(format!("cannot start the worker threads: {e}")))
 }
 
 /// One population evolved on starting positions with the paper's algorithm.
@@ -423,5 +457,41 @@ mod tests {
                 assert_eq!(got, want, "position {k}");
             }
         }
+    }
+
+    #[test]
+    fn evaluate_gives_simulates_means_on_any_number_of_threads() {
+        let world = World::new(&WorldParams::default()).unwrap();
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/fixtures/evolved.json");
+        let evolved = ControllerFile::load(Path::new(path)).unwrap().genome;
+        let mut other = evolved.clone();
+        other.genes_mut()[3].weight += 0.5;
+        let genomes = [evolved, other];
+        let positions: Vec<StartPosition> =
+            [7, 0, 4].map(|k| StartPosition::new(k).unwrap()).into();
+        let (trials, seed) = (6, 11);
+        let one = on_threads(Some(1), || {
+            evaluate(&world, &genomes, &positions, (trials, seed), &|| {})
+        });
+        let two = on_threads(Some(2), || {
+            evaluate(&world, &genomes, &positions, (trials, seed), &|| {})
+        });
+        let (one, two) = (one.unwrap().unwrap(), two.unwrap().unwrap());
+        assert_eq!(one.len(), 6);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&one), bits(&two));
+        for (g, genome) in genomes.iter().enumerate() {
+            let driver = Driver::Network(Box::new(MirroredController::new(genome)));
+            for (p, &position) in positions.iter().enumerate() {
+                let s = simulate(&world, &driver, position, (trials, seed), &|| {}).unwrap();
+                assert_eq!(
+                    one[g * 3 + p].to_bits(),
+                    s.mean.to_bits(),
+                    "genome {g}, position {p}"
+                );
+            }
+        }
+        assert_ne!(one[0], one[3], "the changed weight changed the fitness");
+        assert!(evaluate(&world, &genomes, &positions, (0, seed), &|| {}).is_err());
     }
 }

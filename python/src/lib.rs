@@ -7,14 +7,20 @@
 //! Results are written atomically by the library, so an interrupted run leaves only whole
 //! files, and resumes.
 
+mod arrays;
+mod vector;
+
+use arrays::Numbers;
 use islands::commands::{self, CommandError, Driver, EvolveOptions};
-use islands::controller::ControllerFile;
+use islands::controller::{ControllerFile, Origin};
 use islands::experiment::{self, Experiment, Local};
 use islands::khepera::{Episode as Steps, Motors, SENSORS, StartPosition, World};
-use islands::network::MirroredController;
+use islands::network::{Connection, Gene, Genome, MirroredController, Topology};
 use islands::seed::Seed;
-use pyo3::exceptions::{PyOSError, PyValueError};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
+use pyo3::types::PyDict;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Condvar, Mutex};
@@ -28,7 +34,7 @@ struct Cancelled;
 
 /// A command's error as the Python exception of its kind, with the command line's message:
 /// `OSError` when the operating system refused a file or directory, else `ValueError`.
-fn py_error(e: CommandError) -> PyErr {
+pub(crate) fn py_error(e: CommandError) -> PyErr {
     let message = commands::message(&e);
     if e.is_io() {
         PyOSError::new_err(message)
@@ -37,15 +43,53 @@ fn py_error(e: CommandError) -> PyErr {
     }
 }
 
-fn invalid(message: String) -> PyErr {
+pub(crate) fn invalid(message: String) -> PyErr {
     PyValueError::new_err(message)
 }
 
-fn position(k: i64) -> PyResult<StartPosition> {
+pub(crate) fn position(k: i64) -> PyResult<StartPosition> {
     usize::try_from(k)
         .ok()
         .and_then(StartPosition::new)
         .ok_or_else(|| invalid(format!("'{k}' is not a starting position (0 to 8)")))
+}
+
+/// A list of starting positions, at least one, its argument `name` and the bad entry named
+/// in its errors.
+pub(crate) fn positions(name: &str, list: &[i64]) -> PyResult<Vec<StartPosition>> {
+    if list.is_empty() {
+        return Err(invalid(format!(
+            "{name} []: must hold at least one position"
+        )));
+    }
+    list.iter()
+        .enumerate()
+        .map(|(i, &k)| {
+            position(k).map_err(|_| {
+                invalid(format!(
+                    "{name}[{i}] = {k}: must be a starting position (0 to 8)"
+                ))
+            })
+        })
+        .collect()
+}
+
+/// The motor commands of an action, each -10 to 10, else an error naming it as `name`.
+pub(crate) fn motors(name: &str, left: i64, right: i64) -> PyResult<Motors> {
+    // Beyond i32, as far out as i32 goes: refused all the same.
+    let narrow = |v: i64| i32::try_from(v).unwrap_or(if v < 0 { i32::MIN } else { i32::MAX });
+    Motors::checked(narrow(left), narrow(right))
+        .map_err(|e| invalid(format!("{name} ({left}, {right}): {e}")))
+}
+
+/// The trial that `simulate(position, ..., trials=1, seed=seed)` runs, before its first step:
+/// trial i of `simulate` draws from the seed's child i, and this is its trial 0.
+pub(crate) fn new_steps(
+    world: Arc<World>,
+    position: StartPosition,
+    seed: u64,
+) -> Steps<Arc<World>> {
+    Steps::new(world, position, Seed::new(seed).child(0))
 }
 
 fn world(path: Option<&Path>) -> PyResult<World> {
@@ -258,8 +302,8 @@ fn results(py: Python<'_>, dir: PathBuf) -> PyResult<Vec<Row>> {
 
 /// A world, built once (its bitmap and clearance map take milliseconds) for many episodes.
 #[pyclass(module = "islands._islands", name = "World", frozen)]
-struct PyWorld {
-    world: Arc<World>,
+pub(crate) struct PyWorld {
+    pub(crate) world: Arc<World>,
 }
 
 #[pymethods]
@@ -286,9 +330,9 @@ impl Episode {
     #[new]
     fn new(world: &PyWorld, position: i64, seed: u64) -> PyResult<Self> {
         let position = self::position(position)?;
-        // Trial i of `simulate` draws from the seed's child i; this is its trial 0.
-        let steps = Steps::new(world.world.clone(), position, Seed::new(seed).child(0));
-        Ok(Episode { steps })
+        Ok(Episode {
+            steps: new_steps(world.world.clone(), position, seed),
+        })
     }
 
     /// The 8 readings the next step answers (after the last: the final pose's, noiseless).
@@ -296,10 +340,10 @@ impl Episode {
         *self.steps.sensors()
     }
 
-    /// One step with two motor commands, left then right, each held to -10..10; false, and
-    /// nothing done, once the trial is over.
-    fn step(&mut self, left: i32, right: i32) -> bool {
-        self.steps.step(Motors::new(left, right))
+    /// One step with two motor commands, left then right, each -10 to 10 (else
+    /// `ValueError`, and nothing done); false, and nothing done, once the trial is over.
+    fn step(&mut self, left: i64, right: i64) -> PyResult<bool> {
+        Ok(self.steps.step(motors("action", left, right)?))
     }
 
     #[getter]
@@ -331,10 +375,75 @@ impl Episode {
     }
 }
 
-/// An evolved network, to drive the robot from Python.
+/// A network of the paper's kind, to drive the robot from Python: from a controller file,
+/// or from arrays of its genes.
 #[pyclass(module = "islands._islands")]
 struct Controller {
+    genome: Genome,
     network: MirroredController,
+}
+
+impl Controller {
+    fn new(genome: Genome) -> Self {
+        Controller {
+            network: MirroredController::new(&genome),
+            genome,
+        }
+    }
+}
+
+/// A topology from a dict of any of its fields (`hidden`, `recurrent`, `edge_inputs`,
+/// `split_hidden`), the rest the paper's; the paper's for `None`.
+fn topology(topology: Option<&Bound<'_, PyDict>>) -> PyResult<Topology> {
+    let Some(dict) = topology else {
+        return Ok(Topology::default());
+    };
+    let bad = |why: String| invalid(format!("topology {}: {why}", arrays::short_repr(dict)));
+    let mut fields = serde_json::to_value(Topology::default()).expect("a topology serialises");
+    for (key, value) in dict.iter() {
+        let key: String = key
+            .extract()
+            .map_err(|_| bad("its keys are names".into()))?;
+        let value = if let Ok(flag) = value.cast::<pyo3::types::PyBool>() {
+            serde_json::Value::Bool(flag.is_true())
+        } else if let Ok(n) = value.extract::<usize>() {
+            serde_json::Value::from(n)
+        } else {
+            return Err(bad(format!("{key}: must be a number or a bool")));
+        };
+        fields[key] = value;
+    }
+    let topology: Topology = serde_json::from_value(fields).map_err(|e| bad(e.to_string()))?;
+    topology.validate().map_err(|e| bad(e.to_string()))?;
+    Ok(topology)
+}
+
+/// A gene's name: the connection it weighs, as `from -> to`. Inputs 0 to 7 are the scaled
+/// sensors in KSim's order, 8 to 13 the edge detectors; `(t-1)` marks a hidden node's value
+/// at the previous step, `other` the other wheel's copy (split hidden nodes only).
+fn gene_name(connection: Connection) -> String {
+    match connection {
+        Connection::HiddenBias(k) => format!("bias -> hidden {k}"),
+        Connection::InputToHidden { input, hidden } => format!("input {input} -> hidden {hidden}"),
+        Connection::Recurrent { from, to } => format!("hidden {from} (t-1) -> hidden {to}"),
+        Connection::CrossRecurrent { from, to } => {
+            format!("other hidden {from} (t-1) -> hidden {to}")
+        }
+        Connection::OutputBias => "bias -> output".to_owned(),
+        Connection::HiddenToOutput(k) => format!("hidden {k} -> output"),
+        Connection::CrossToOutput(k) => format!("other hidden {k} -> output"),
+    }
+}
+
+/// Refuses a weight that is NaN or infinite, naming it as `name[index]`.
+fn finite(name: &str, weights: &[f64]) -> PyResult<()> {
+    match weights.iter().position(|w| !w.is_finite()) {
+        Some(i) => Err(invalid(format!(
+            "{name}[{i}] = {}: must be finite",
+            weights[i]
+        ))),
+        None => Ok(()),
+    }
 }
 
 #[pymethods]
@@ -343,9 +452,101 @@ impl Controller {
     #[staticmethod]
     fn load(path: PathBuf) -> PyResult<Self> {
         let file = ControllerFile::load(&path).map_err(|e| py_error(e.into()))?;
-        Ok(Controller {
-            network: MirroredController::new(&file.genome),
-        })
+        Ok(Controller::new(file.genome))
+    }
+
+    /// The network of genes in the topology's order (`gene_names`): `weights`, one a gene
+    /// (finite), and `present`, whether each gene is switched on (default: all).
+    #[staticmethod]
+    #[pyo3(signature = (weights, present=None, topology=None))]
+    fn from_arrays(
+        weights: &Bound<'_, PyAny>,
+        present: Option<&Bound<'_, PyAny>>,
+        topology: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let topology = self::topology(topology)?;
+        let n = topology.gene_count();
+        let want = format!("({n},): one a gene of the topology");
+        let weights = arrays::array::<f64>("weights", weights, Numbers::Real, 1)?;
+        let weights = weights.as_slice()?;
+        if weights.len() != n {
+            return Err(arrays::wrong_shape("weights", &[weights.len()], &want));
+        }
+        finite("weights", weights)?;
+        let present = match present {
+            None => vec![true; n],
+            Some(p) => {
+                let p = arrays::array::<bool>("present", p, Numbers::Truth, 1)?;
+                if p.len()? != n {
+                    return Err(arrays::wrong_shape("present", &[p.len()?], &want));
+                }
+                p.as_slice()?.to_vec()
+            }
+        };
+        let genes = weights
+            .iter()
+            .zip(present)
+            .map(|(&weight, present)| Gene { present, weight })
+            .collect();
+        let genome = Genome::new(topology, genes).map_err(|e| invalid(e.to_string()))?;
+        Ok(Controller::new(genome))
+    }
+
+    /// The names of a topology's genes (the paper's by default), in the order of `weights`
+    /// and `present`: each hidden node's bias, each hidden node's input weights (inputs 0 to
+    /// 7 the sensors, 8 to 13 the edge detectors), each hidden node's recurrent weights,
+    /// then the output's bias and its weights from the hidden nodes. One network drives
+    /// both wheels: the right wheel's copy is fed the mirrored sensors.
+    #[staticmethod]
+    #[pyo3(signature = (topology=None))]
+    fn gene_names(topology: Option<&Bound<'_, PyDict>>) -> PyResult<Vec<String>> {
+        let topology = self::topology(topology)?;
+        Ok((0..topology.gene_count())
+            .map(|g| gene_name(topology.connection(g).expect("a gene of the topology")))
+            .collect())
+    }
+
+    /// Every gene's weight, in the order of `gene_names` (an absent gene keeps its weight).
+    #[getter]
+    fn weights<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        let weights: Vec<f64> = self.genome.genes().iter().map(|g| g.weight).collect();
+        weights.into_pyarray(py)
+    }
+
+    /// Whether each gene is present, in the order of `gene_names`.
+    #[getter]
+    fn present<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<bool>> {
+        let present: Vec<bool> = self.genome.genes().iter().map(|g| g.present).collect();
+        present.into_pyarray(py)
+    }
+
+    /// The topology's fields (`hidden`, `recurrent`, `edge_inputs`, `split_hidden`).
+    #[getter]
+    fn topology<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let t = self.genome.topology();
+        let dict = PyDict::new(py);
+        dict.set_item("hidden", t.hidden)?;
+        dict.set_item("recurrent", t.recurrent)?;
+        dict.set_item("edge_inputs", t.edge_inputs)?;
+        dict.set_item("split_hidden", t.split_hidden)?;
+        Ok(dict)
+    }
+
+    /// Saves the network to a controller file (atomically), for `simulate`, `islands
+    /// simulate` and `load`. Its origin says it was made in Python, with no run behind it.
+    fn save(&self, path: PathBuf) -> PyResult<()> {
+        commands::check_writable_dir_of(&path).map_err(py_error)?;
+        let origin = Origin {
+            source: PYTHON_SOURCE.to_owned(),
+            seed: 0,
+            positions: Vec::new(),
+            births: 0,
+            fitness: 0.0,
+            per_instance: Vec::new(),
+        };
+        ControllerFile::new(origin, self.genome.clone())
+            .save(&path)
+            .map_err(|e| py_error(CommandError::SaveController(e)))
     }
 
     /// Forget the recurrent state, before a new trial.
@@ -366,6 +567,83 @@ impl Controller {
     }
 }
 
+/// The `source` of a controller file saved from Python. \[default\]
+const PYTHON_SOURCE: &str = "python";
+
+/// The genomes of `evaluate`: Controllers, or the rows of a 2-D array of the paper's
+/// network's weights, every gene present.
+fn genomes(genomes: &Bound<'_, PyAny>) -> PyResult<Vec<Genome>> {
+    if let Ok(controllers) = genomes.extract::<Vec<PyRef<'_, Controller>>>() {
+        return Ok(controllers.iter().map(|c| c.genome.clone()).collect());
+    }
+    let topology = Topology::default();
+    let n = topology.gene_count();
+    let weights = arrays::array::<f64>("genomes", genomes, Numbers::Real, 2).map_err(|e| {
+        if e.is_instance_of::<PyTypeError>(genomes.py()) {
+            PyTypeError::new_err(format!(
+                "genomes {}: must be Controllers or an array of weights (genomes x {n})",
+                arrays::short_repr(genomes)
+            ))
+        } else {
+            e
+        }
+    })?;
+    let weights = weights.as_array();
+    if weights.shape()[1] != n {
+        return Err(arrays::wrong_shape(
+            "genomes",
+            weights.shape(),
+            &format!("(genomes, {n}): a row of weights a genome"),
+        ));
+    }
+    weights
+        .rows()
+        .into_iter()
+        .enumerate()
+        .map(|(g, row)| {
+            let row = row.to_vec();
+            finite(&format!("genomes[{g}]"), &row)?;
+            let genes = row
+                .into_iter()
+                .map(|weight| Gene {
+                    present: true,
+                    weight,
+                })
+                .collect();
+            Genome::new(topology, genes).map_err(|e| invalid(e.to_string()))
+        })
+        .collect()
+}
+
+/// The fitness of every genome on every position (genomes x positions): each the mean of
+/// `simulate` of the genome saved to a controller file, with the same trials and seed.
+#[pyfunction]
+#[pyo3(signature = (genomes, positions, trials, seed, world, threads))]
+fn evaluate<'py>(
+    py: Python<'py>,
+    genomes: &Bound<'py, PyAny>,
+    positions: Vec<i64>,
+    trials: u64,
+    seed: u64,
+    world: Option<PathBuf>,
+    threads: Option<u16>,
+) -> PyResult<Bound<'py, PyArray2<f64>>> {
+    let genomes = self::genomes(genomes)?;
+    let positions = self::positions("positions", &positions)?;
+    let world = self::world(world.as_deref())?;
+    let fitness = interruptible(py, |check| {
+        commands::on_threads(threads, || {
+            commands::evaluate(&world, &genomes, &positions, (trials, seed), check)
+        })
+    })?
+    .and_then(|f| f)
+    .map_err(py_error)?;
+    let shape = (genomes.len(), positions.len());
+    Ok(numpy::ndarray::Array2::from_shape_vec(shape, fitness)
+        .expect("a fitness a pair")
+        .into_pyarray(py))
+}
+
 #[pymodule]
 fn _islands(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simulate_json, m)?)?;
@@ -373,8 +651,10 @@ fn _islands(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(report, m)?)?;
     m.add_function(wrap_pyfunction!(results, m)?)?;
+    m.add_function(wrap_pyfunction!(evaluate, m)?)?;
     m.add_class::<PyWorld>()?;
     m.add_class::<Episode>()?;
     m.add_class::<Controller>()?;
+    m.add_class::<vector::Episodes>()?;
     Ok(())
 }

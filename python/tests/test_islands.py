@@ -81,8 +81,8 @@ def test_an_episode_is_the_trial_simulate_runs(position):
     assert total == pytest.approx(trial["mean"], abs=1e-9)
     assert len(path) == 101 and info["steps"] == 100
     # The robot moved, and the same seed gives the same episode.
-    assert path[0] != path[-1]
-    assert returned(env, 11, lambda _: np.array([10, 7]))[2] == path
+    assert (path[0] != path[-1]).any()
+    assert np.array_equal(returned(env, 11, lambda _: np.array([10, 7]))[2], path)
 
 
 def test_an_evolved_controller_drives_the_environment(evolved):

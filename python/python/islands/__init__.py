@@ -6,7 +6,11 @@ tool, from Python:
 - :func:`simulate`, :func:`evolve`, :func:`run` and :func:`report` do what the commands of
   the same names do, with the same results for the same arguments;
 - :class:`BoxPushingEnv`, a Gymnasium environment of the paper's task (registered as
-  ``islands/BoxPushing-v0``), and :class:`Controller`, an evolved network to drive it;
+  ``islands/BoxPushing-v0``), and :class:`BoxPushingVectorEnv`, many of them stepped
+  together in Rust (``gymnasium.make_vec``);
+- :class:`Controller`, a network to drive the robot: evolved, or made from numpy arrays of
+  its genes; :func:`evaluate`, the fitness of many of them at once, for an outside
+  optimiser;
 - :func:`load`, a results directory's final fitnesses as a pandas DataFrame.
 
 Errors raise ``ValueError`` (bad input) or ``OSError`` (a file or directory the system
@@ -16,23 +20,37 @@ Ctrl-C with ``KeyboardInterrupt``; results are written atomically, and a rerun r
 
 from __future__ import annotations
 
-import json
-import operator
-import os
-from typing import Iterable, Optional, Tuple
+import json as _json
+import operator as _operator
+import os as _os
+from importlib.metadata import version as _version
+from typing import Any as _Any
+from typing import Iterable as _Iterable
+from typing import Optional as _Optional
+from typing import Tuple as _Tuple
 
-import gymnasium
+import gymnasium as _gymnasium
+import numpy as _np
 
 from . import _islands
+from ._args import U64 as _U64
+from ._args import path as _path
+from ._args import positions as _positions
+from ._args import whole as _whole
 from ._islands import Controller, Episode, World
 from .env import BoxPushingEnv
 from .results import load
+from .vector import BoxPushingVectorEnv
+
+__version__: str = _version("islands")
 
 __all__ = [
     "BoxPushingEnv",
+    "BoxPushingVectorEnv",
     "Controller",
     "Episode",
     "World",
+    "evaluate",
     "evolve",
     "load",
     "report",
@@ -41,27 +59,13 @@ __all__ = [
 ]
 
 
-
-def _path(p):
-    return None if p is None else os.fspath(p)
-
-
-def _whole(name, value, lo, hi):
-    """`value` as an int in lo..=hi, else ValueError naming it (as the library's checks do)."""
-    if value is None:
-        return None
-    value = operator.index(value)
-    if not lo <= value <= hi:
-        raise ValueError(f"{name} {value}: must be {lo} to {hi}")
-    return value
-
-
-U64 = 2**64 - 1
+def __dir__() -> list[str]:
+    return sorted([*__all__, "__version__"])
 
 
 def simulate(
     position: int,
-    constant: Optional[Tuple[int, int]] = None,
+    constant: _Optional[_Tuple[int, int]] = None,
     controller=None,
     trials: int = 100,
     seed: int = 1,
@@ -73,13 +77,13 @@ def simulate(
     ``box_displacement_mean``). Trial i draws its noise from the seed's child i."""
     if constant is not None:
         constant = tuple(_whole("speed", c, -(2**31), 2**31 - 1) for c in constant)
-    return json.loads(
+    return _json.loads(
         _islands.simulate_json(
             _whole("position", position, -(2**63), 2**63 - 1),
             constant,
             _path(controller),
-            _whole("trials", trials, 0, U64),
-            _whole("seed", seed, 0, U64),
+            _whole("trials", trials, 0, _U64),
+            _whole("seed", seed, 0, _U64),
             _path(world),
         )
     )
@@ -87,12 +91,12 @@ def simulate(
 
 def evolve(
     out,
-    positions: Iterable[int] = range(9),
+    positions: _Iterable[int] = range(9),
     population: int = 90,
     births: int = 4410,
     target: float = 325.0,
     seed: int = 1,
-    threads: Optional[int] = None,
+    threads: _Optional[int] = None,
     world=None,
     quiet: bool = True,
 ) -> dict:
@@ -100,14 +104,14 @@ def evolve(
     the paper's), save the best to ``out`` (a controller file) and return what
     ``islands evolve`` prints: ``births``, ``episodes``, ``overall`` and ``per_instance`` (for
     each position: ``instance``, ``fitness`` and ``trials``)."""
-    return json.loads(
+    return _json.loads(
         _islands.evolve_json(
             _path(out),
             [_whole("position", p, -(2**63), 2**63 - 1) for p in positions],
-            _whole("population", population, 0, U64),
-            _whole("births", births, 0, U64),
+            _whole("population", population, 0, _U64),
+            _whole("births", births, 0, _U64),
             float(target),
-            _whole("seed", seed, 0, U64),
+            _whole("seed", seed, 0, _U64),
             _whole("threads", threads, 1, 2**16 - 1),
             _path(world),
             quiet,
@@ -118,9 +122,9 @@ def evolve(
 def run(
     experiment=None,
     out=None,
-    runs: Optional[int] = None,
-    seed: Optional[int] = None,
-    threads: Optional[int] = None,
+    runs: _Optional[int] = None,
+    seed: _Optional[int] = None,
+    threads: _Optional[int] = None,
     quiet: bool = False,
 ) -> str:
     """Run every run of an experiment file (the paper's Table 1 if ``None``, as
@@ -128,15 +132,40 @@ def run(
     ``results/table1``), keeping finished runs, then report it; returns the report's
     Markdown. Results do not depend on ``threads``."""
     if out is None:
-        stem = "table1" if experiment is None else os.path.splitext(os.path.basename(os.fspath(experiment)))[0]
-        out = os.path.join("results", stem)
+        stem = "table1" if experiment is None else _os.path.splitext(_os.path.basename(_os.fspath(experiment)))[0]
+        out = _os.path.join("results", stem)
     return _islands.run(
         _path(experiment),
         _path(out),
         _whole("runs", runs, 1, 2**32 - 1),
-        _whole("seed", seed, 0, U64),
+        _whole("seed", seed, 0, _U64),
         _whole("threads", threads, 1, 2**16 - 1),
         quiet,
+    )
+
+
+def evaluate(
+    genomes: _Any,
+    positions: _Iterable[int] = range(9),
+    trials: int = 1,
+    seed: int = 1,
+    world=None,
+    threads: _Optional[int] = None,
+) -> _np.ndarray:
+    """The fitness of many controllers at once, for an optimiser of one's own: an array of
+    genomes x positions, each the mean fitness of ``trials`` trials from that position,
+    which is ``simulate(position, controller=PATH, trials=trials, seed=seed)["mean"]`` for
+    the controller saved to ``PATH`` (:meth:`Controller.save`). ``genomes`` are
+    :class:`Controller` objects, or a 2-D array of the paper's network's weights (genomes x
+    81, in the order of :meth:`Controller.gene_names`, every gene present). The pairs run in
+    parallel in Rust, and the figures do not depend on ``threads``."""
+    return _islands.evaluate(
+        genomes,
+        _positions("positions", positions),
+        _whole("trials", trials, 0, _U64),
+        _whole("seed", seed, 0, _U64),
+        _path(world),
+        _whole("threads", threads, 1, 2**16 - 1),
     )
 
 
@@ -146,4 +175,8 @@ def report(dir) -> str:
     return _islands.report(_path(dir))
 
 
-gymnasium.register(id="islands/BoxPushing-v0", entry_point="islands.env:BoxPushingEnv")
+_gymnasium.register(
+    id="islands/BoxPushing-v0",
+    entry_point="islands.env:BoxPushingEnv",
+    vector_entry_point="islands.vector:BoxPushingVectorEnv",
+)

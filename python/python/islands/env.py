@@ -15,6 +15,37 @@ from . import _islands
 MAX_READING = 1023
 MAX_MOTOR = 10
 
+#: The seeds an episode started without one draws from: 0 to 2**63 - 1. [default]
+SEEDS = 2**63
+
+
+def observation_space() -> spaces.Box:
+    """One robot's observation: its 8 readings, 0 to 1023 each."""
+    return spaces.Box(0, MAX_READING, (8,))
+
+
+def action_space() -> spaces.MultiDiscrete:
+    """One robot's action: its two motor commands, left then right, -10 to 10 each."""
+    return spaces.MultiDiscrete([2 * MAX_MOTOR + 1] * 2, start=[-MAX_MOTOR, -MAX_MOTOR])
+
+
+def episode_seed(generator: np.random.Generator) -> int:
+    """The seed of an episode started without one, drawn from the environment's generator."""
+    return int(generator.integers(0, SEEDS))
+
+
+def _action(action: Any) -> tuple[int, int]:
+    """An action as (left, right), else TypeError or ValueError naming it (the range is the
+    simulator's check)."""
+    a = np.asarray(action)
+    if a.dtype.kind not in "biuf":
+        raise TypeError(f"action {action!r}: must be two integers (left, right)")
+    if a.dtype.kind not in "iu":
+        raise ValueError(f"action of dtype {a.dtype}: must be integers")
+    if a.shape != (2,):
+        raise ValueError(f"action of shape {a.shape}: must be (2,): left, right")
+    return int(a[0]), int(a[1])
+
 
 class BoxPushingEnv(gymnasium.Env):
     """The Khepera robot pushing the box, from one of the nine starting positions.
@@ -22,7 +53,10 @@ class BoxPushingEnv(gymnasium.Env):
     - Observations: the 8 infrared readings, 0 to 1023 each (noise included), in KSim's
       sensor order; the last one, after the 100th step, is the final pose's without noise
       (no step follows that would draw it).
-    - Actions: the two motor commands, left then right, each -10 to 10.
+    - Actions: the two motor commands, left then right, each -10 to 10 (integers; anything
+      else raises ``ValueError``, or ``TypeError`` for no numbers, and is no step).
+    - Infos: ``fitness``, ``box_displacement`` and ``robot_to_box`` (mm), ``robot`` (x, y,
+      heading: an array), ``box`` (its centre: an array) and ``steps``.
     - An episode is the paper's trial of 100 steps. Each step's reward is the change of the
       paper's fitness (box displacement minus half the robot-to-box distance, mm), counted
       from 0 before the first step, so an episode's return is the trial's fitness (up to the
@@ -43,10 +77,8 @@ class BoxPushingEnv(gymnasium.Env):
         # Built once, for every episode; a bad world or position is refused now.
         self._world = _islands.World(self.world)
         _islands.Episode(self._world, self.position, 0)
-        self.observation_space = spaces.Box(0, MAX_READING, (8,))
-        self.action_space = spaces.MultiDiscrete(
-            [2 * MAX_MOTOR + 1] * 2, start=[-MAX_MOTOR, -MAX_MOTOR]
-        )
+        self.observation_space = observation_space()
+        self.action_space = action_space()
         self._episode = None
         self._fitness = 0.0
 
@@ -59,15 +91,15 @@ class BoxPushingEnv(gymnasium.Env):
             "fitness": fitness,
             "box_displacement": box_displacement,
             "robot_to_box": distance,
-            "robot": self._episode.robot(),
-            "box": self._episode.box_centre(),
+            "robot": np.array(self._episode.robot()),
+            "box": np.array(self._episode.box_centre()),
             "steps": self._episode.steps,
         }
 
     def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
         super().reset(seed=seed)
         if seed is None:
-            seed = int(self.np_random.integers(0, 2**63))
+            seed = episode_seed(self.np_random)
         self._episode = _islands.Episode(self._world, self.position, int(seed))
         self._fitness = 0.0
         return self._observation(), self._info()
@@ -77,8 +109,7 @@ class BoxPushingEnv(gymnasium.Env):
             raise RuntimeError("call reset() before step()")
         if self._episode.done:
             raise RuntimeError("the episode is over: call reset()")
-        left, right = (int(a) for a in np.asarray(action).reshape(2))
-        self._episode.step(left, right)
+        self._episode.step(*_action(action))
         info = self._info()
         reward = info["fitness"] - self._fitness
         self._fitness = info["fitness"]
