@@ -9,6 +9,7 @@ use islands::evolve::PAPER_TARGET_FITNESS;
 use islands::experiment::{self, Experiment, Workers};
 use islands::files::write_atomic;
 use islands::khepera::{Motors, StartPosition, World};
+use islands::report::frame::animation;
 use islands::report::trajectories::{Panel, trajectories_svg};
 use islands::report::write_report;
 use islands::seed::Seed;
@@ -56,7 +57,8 @@ pub struct Cli {
 enum Command {
     /// Run trials of a controller from one starting position and summarise their fitness.
     Simulate(SimulateArgs),
-    /// Draw the corridor and a controller's trajectories from starting positions, as SVG.
+    /// Draw the corridor and a controller's trajectories from starting positions, as SVG, or
+    /// their trials a step a frame, as an animated GIF.
     Draw(DrawArgs),
     /// Evolve a controller on starting positions with the paper's algorithm.
     Evolve(EvolveArgs),
@@ -176,10 +178,14 @@ struct SimulateArgs {
 }
 
 #[derive(Args)]
+#[group(id = "drawn", required = true, multiple = true, args = ["out", "gif"])]
 struct DrawArgs {
     /// The SVG file to write.
     #[arg(long, value_name = "FILE.svg")]
-    out: PathBuf,
+    out: Option<PathBuf>,
+    /// An animated GIF to write: each position's trial, one after another, a frame a step.
+    #[arg(long, value_name = "FILE.gif")]
+    gif: Option<PathBuf>,
     /// What drives the robot; constant 10,10 if neither is given.
     #[command(flatten)]
     driver: DriverArgs,
@@ -348,13 +354,31 @@ fn simulate(a: SimulateArgs) -> Result<()> {
 
 fn draw(a: DrawArgs) -> Result<()> {
     let world = a.world.load()?;
-    commands::check_writable_dir_of(&a.out)?;
+    if a.out.is_some() && a.out == a.gif {
+        bail!("--out and --gif name the same file");
+    }
+    for path in a.out.iter().chain(&a.gif) {
+        commands::check_writable_dir_of(path)?;
+    }
     let (mut driver, label) = a.driver.load(Some(Motors::new(10, 10)))?;
-    let panels = Panel::traced(&world, &mut driver, a.positions, Seed::new(a.seed));
-    let title = format!("{label}, seed {}", a.seed);
-    let svg = trajectories_svg(&world, &title, &panels);
-    write_atomic(&a.out, svg.as_bytes()).context("cannot write the drawing")?;
-    note(format_args!("wrote {}", a.out.display()));
+    let seed = Seed::new(a.seed);
+    // Both made before either is written.
+    let mut files = Vec::new();
+    if let Some(out) = &a.out {
+        let panels = Panel::traced(&world, &mut driver, a.positions.iter().copied(), seed);
+        let title = format!("{label}, seed {}", a.seed);
+        let svg = trajectories_svg(&world, &title, &panels);
+        files.push((out, svg.into_bytes(), "the drawing"));
+    }
+    if let Some(gif) = &a.gif {
+        let frames = animation(&world, &mut driver, a.positions.iter().copied(), seed)
+            .context("cannot encode the animation")?;
+        files.push((gif, frames, "the animation"));
+    }
+    for (path, bytes, what) in files {
+        write_atomic(path, &bytes).with_context(|| format!("cannot write {what}"))?;
+        note(format_args!("wrote {}", path.display()));
+    }
     Ok(())
 }
 

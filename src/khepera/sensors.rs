@@ -18,7 +18,7 @@ use std::f64::consts::{FRAC_1_SQRT_2, FRAC_PI_2, FRAC_PI_4, PI};
 pub const SENSORS: usize = 8;
 
 /// The largest reading. \[ksim\]
-const MAX_READING: u16 = 1023;
+pub const MAX_READING: u16 = 1023;
 
 /// Sensor poses in the robot frame (x forward, y to the robot's left), mm, and their
 /// directions: +90, +45, 0, 0, -45, -90, 180, 180 degrees, as KSim writes them (`M_PI/2.0`,
@@ -927,13 +927,8 @@ fn test_heading(rng: &mut Rng, n: usize) -> f64 {
 /// each ray worth the value of its first sample (nearest first) whose pixel is wall or has its
 /// centre inside the box, the sample's pixel being the sensor's plus the truncated offset.
 pub fn plain_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u32 {
-    let (xi, yi, turn) = POSES[k];
-    let (sin_a, cos_a) = sin_cos(pose.alpha);
-    let (px, py) = pixel_of(
-        pose.x - yi * sin_a + xi * cos_a,
-        pose.y - yi * cos_a - xi * sin_a,
-    );
-    let (s, c) = sin_cos(wrap(pose.alpha + turn));
+    let ((x, y), (s, c)) = placed(pose, k);
+    let (px, py) = pixel_of(x, y);
     RAYS.iter()
         .map(|ray| {
             ray.iter()
@@ -944,6 +939,32 @@ pub fn plain_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u
                 .map_or(0, |&(_, _, v)| u32::from(v))
         })
         .sum()
+}
+
+/// Sensor `k` of a robot at `pose` as KSim places it: its point in the world, mm (before
+/// it is truncated to a pixel), and the sine and cosine of its direction `alpha + a_k`,
+/// normalised. \[ksim\]
+fn placed(pose: Pose, k: usize) -> ((f64, f64), (f64, f64)) {
+    let (xi, yi, turn) = POSES[k];
+    let (sin_a, cos_a) = sin_cos(pose.alpha);
+    let point = (
+        pose.x - yi * sin_a + xi * cos_a,
+        pose.y - yi * cos_a - xi * sin_a,
+    );
+    (point, sin_cos(wrap(pose.alpha + turn)))
+}
+
+/// What sensor `k` of a robot at `pose` can see, for drawing it: its point and the
+/// farthest sample of each of its 3 rays, in the world, mm, before KSim truncates them to
+/// pixels. Its samples lie along the segments from the point to these.
+pub fn fan(pose: Pose, k: usize) -> ((f64, f64), [(f64, f64); 3]) {
+    let ((x, y), (s, c)) = placed(pose, k);
+    let ends = RAYS.map(|ray| {
+        let (sx, sy, _) = ray[ray.len() - 1];
+        let (sx, sy) = (f64::from(sx), f64::from(sy));
+        (x + PIXEL * (sy * c + sx * s), y + PIXEL * (sx * c - sy * s))
+    });
+    ((x, y), ends)
 }
 
 /// KSim's noise on a sum of rays: background noise below 7, saturation above 1022, a
@@ -1160,6 +1181,30 @@ mod tests {
                     .map_or(0, |&(_, _, v)| u32::from(v))
             })
             .sum()
+    }
+
+    #[test]
+    fn a_fan_reaches_as_far_as_its_rays_samples() {
+        // Facing east: sensor 2 sits 24.5 mm ahead and 5.5 mm left (up the page); its middle
+        // ray's last sample is 29 pixels ahead, its side rays' 20 ahead and 9 aside.
+        let pose = Pose {
+            x: 500.0,
+            y: 400.0,
+            alpha: 0.0,
+        };
+        let (point, ends) = fan(pose, 2);
+        assert_eq!(point, (524.5, 394.5));
+        assert_eq!(ends, [(564.5, 376.5), (582.5, 394.5), (564.5, 412.5)]);
+        // Sensors 0 and 5 are each other's mirror images across the heading.
+        let (p0, e0) = fan(pose, 0);
+        let (p5, e5) = fan(pose, 5);
+        let mirrors = |(x, y): (f64, f64), (mx, my): (f64, f64)| {
+            (x - mx).abs() < 1e-9 && (2.0 * pose.y - y - my).abs() < 1e-9
+        };
+        assert!(mirrors(p0, p5), "{p0:?} {p5:?}");
+        for (r, end) in e0.into_iter().enumerate() {
+            assert!(mirrors(end, e5[2 - r]), "ray {r}: {end:?} {e5:?}");
+        }
     }
 
     #[test]

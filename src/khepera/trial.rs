@@ -61,7 +61,8 @@ pub struct Trace {
 }
 
 impl Trace {
-    fn record(&mut self, robot: Pose, the_box: (f64, f64)) {
+    /// The robot's pose and the box's centre after one more step.
+    pub(crate) fn record(&mut self, robot: Pose, the_box: (f64, f64)) {
         self.robot.push(robot);
         self.boxes.push(the_box);
     }
@@ -156,6 +157,11 @@ impl<W: Deref<Target = World>> Episode<W> {
         };
         episode.sense::<R>(true);
         episode
+    }
+
+    /// The world the trial is in.
+    pub fn world(&self) -> &World {
+        &self.world
     }
 
     /// The readings, 0 to 1023 each, that the next step's motor commands answer (noise

@@ -3,6 +3,8 @@
 
 pub(crate) mod chart;
 pub mod figures;
+#[cfg(feature = "render")]
+pub mod frame;
 pub mod table;
 pub mod trajectories;
 

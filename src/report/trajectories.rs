@@ -3,7 +3,7 @@
 
 use super::escape;
 use crate::khepera::{
-    Controller, Outcome, ROBOT_RADIUS, StartPosition, Trace, World, traced_trial,
+    Controller, Outcome, Pose, ROBOT_RADIUS, StartPosition, Trace, World, traced_trial,
 };
 use crate::seed::Seed;
 use std::fmt::Write;
@@ -27,12 +27,8 @@ impl Panel {
         positions
             .into_iter()
             .map(|position| {
-                let (outcome, trace) = traced_trial(
-                    world,
-                    controller,
-                    position,
-                    seed.child(position.index() as u64),
-                );
+                let (outcome, trace) =
+                    traced_trial(world, controller, position, trial_seed(seed, position));
                 Panel {
                     position,
                     outcome,
@@ -42,6 +38,35 @@ impl Panel {
             .collect()
     }
 }
+
+/// The seed of the trial drawn from `position`: `seed`'s child of the position's number.
+pub(super) fn trial_seed(seed: Seed, position: StartPosition) -> Seed {
+    seed.child(position.index() as u64)
+}
+
+/// A colour of the drawings: written `#rrggbb` in SVG, painted by the frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Colour(pub u8, pub u8, pub u8);
+
+impl std::fmt::Display for Colour {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "#{:02x}{:02x}{:02x}", self.0, self.1, self.2)
+    }
+}
+
+/// The robot and its path. \[default\]
+pub(super) const ROBOT_COLOUR: Colour = Colour(0x1f, 0x5f, 0xbf);
+/// The box and its path. \[default\]
+pub(super) const BOX_COLOUR: Colour = Colour(0xd2, 0x69, 0x1e);
+/// The bricks. \[default\]
+pub(super) const WALL_COLOUR: Colour = Colour(0x77, 0x77, 0x77);
+/// The floor around the corridor. \[default\]
+pub(super) const FLOOR_COLOUR: Colour = Colour(0xfa, 0xfa, 0xfa);
+/// The width of a path, mm. \[default\]
+pub(super) const PATH_WIDTH: f64 = 2.5;
+/// The width of the robot's and the box's outlines and of the robot's heading, mm.
+/// \[default\]
+pub(super) const OUTLINE_WIDTH: f64 = 3.0;
 
 /// Margin around the corridor inside a panel, mm.
 const MARGIN: f64 = 40.0;
@@ -54,15 +79,30 @@ const COLUMNS: usize = 3;
 /// Width of the whole drawing, in SVG user units of the viewer (pixels).
 const WIDTH_PX: f64 = 720.0;
 
+/// The region a panel shows: the corridor and a margin around it, as (left, top, width,
+/// height), mm.
+pub(super) fn region(world: &World) -> (f64, f64, f64, f64) {
+    let p = world.params();
+    (
+        p.corridor_left - MARGIN,
+        p.corridor_top - MARGIN,
+        p.corridor_right - p.corridor_left + 2.0 * MARGIN,
+        p.corridor_bottom - p.corridor_top + 2.0 * MARGIN,
+    )
+}
+
+/// Where the line of a robot's heading meets its rim, mm.
+pub(super) fn heading_tip(robot: Pose) -> (f64, f64) {
+    (
+        robot.x + ROBOT_RADIUS * robot.alpha.cos(),
+        robot.y - ROBOT_RADIUS * robot.alpha.sin(),
+    )
+}
+
 /// Draw the panels under a title. The drawing uses KSim's frame (y downwards) directly, so
 /// the box is pushed up the page as in the paper.
 pub fn trajectories_svg(world: &World, title: &str, panels: &[Panel]) -> String {
-    let p = world.params();
-    let (x0, y0) = (p.corridor_left - MARGIN, p.corridor_top - MARGIN);
-    let (w, h) = (
-        p.corridor_right - p.corridor_left + 2.0 * MARGIN,
-        p.corridor_bottom - p.corridor_top + 2.0 * MARGIN,
-    );
+    let (x0, y0, w, h) = region(world);
     let rows = panels.len().div_ceil(COLUMNS).max(1);
     let cols = panels.len().clamp(1, COLUMNS);
     let total_w = cols as f64 * (w + GAP) + GAP;
@@ -82,7 +122,7 @@ pub fn trajectories_svg(world: &World, title: &str, panels: &[Panel]) -> String 
     );
     let _ = writeln!(
         s,
-        r##"<defs><clipPath id="panel"><rect x="{x0}" y="{y0}" width="{w}" height="{h}"/></clipPath><g id="walls" fill="#777" stroke="none">"##
+        r#"<defs><clipPath id="panel"><rect x="{x0}" y="{y0}" width="{w}" height="{h}"/></clipPath><g id="walls" fill="{WALL_COLOUR}" stroke="none">"#
     );
     for b in world.bricks() {
         let pts: Vec<String> = b
@@ -109,17 +149,17 @@ pub fn trajectories_svg(world: &World, title: &str, panels: &[Panel]) -> String 
         );
         let _ = writeln!(
             s,
-            r##"<g transform="translate({:.1} {:.1})" clip-path="url(#panel)"><rect x="{x0}" y="{y0}" width="{w}" height="{h}" fill="#fafafa" stroke="#ccc"/><use href="#walls" xlink:href="#walls"/>"##,
+            r##"<g transform="translate({:.1} {:.1})" clip-path="url(#panel)"><rect x="{x0}" y="{y0}" width="{w}" height="{h}" fill="{FLOOR_COLOUR}" stroke="#ccc"/><use href="#walls" xlink:href="#walls"/>"##,
             -x0,
             LABEL - y0
         );
         let t = &panel.trace;
         let robot: Vec<(f64, f64)> = t.robot.iter().map(|p| (p.x, p.y)).collect();
-        polyline(&mut s, &robot, "#1f5fbf");
-        polyline(&mut s, &t.boxes, "#d2691e");
-        if let (Some(first), Some(last)) = (t.robot.first(), t.robot.last()) {
-            robot_circle(&mut s, first.x, first.y, first.alpha, true);
-            robot_circle(&mut s, last.x, last.y, last.alpha, false);
+        polyline(&mut s, &robot, ROBOT_COLOUR);
+        polyline(&mut s, &t.boxes, BOX_COLOUR);
+        if let (Some(&first), Some(&last)) = (t.robot.first(), t.robot.last()) {
+            robot_circle(&mut s, first, true);
+            robot_circle(&mut s, last, false);
         }
         if let (Some(first), Some(last)) = (t.boxes.first(), t.boxes.last()) {
             box_circle(&mut s, *first, r, true);
@@ -131,28 +171,26 @@ pub fn trajectories_svg(world: &World, title: &str, panels: &[Panel]) -> String 
     s
 }
 
-fn polyline(s: &mut String, pts: &[(f64, f64)], colour: &str) {
+fn polyline(s: &mut String, pts: &[(f64, f64)], colour: Colour) {
     let pts: Vec<String> = pts.iter().map(|(x, y)| format!("{x:.1},{y:.1}")).collect();
     let _ = writeln!(
         s,
-        r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="2.5"/>"#,
+        r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="{PATH_WIDTH}"/>"#,
         pts.join(" ")
     );
 }
 
-fn robot_circle(s: &mut String, x: f64, y: f64, alpha: f64, start: bool) {
+fn robot_circle(s: &mut String, robot: Pose, start: bool) {
     let dash = if start {
         r#" stroke-dasharray="6 4""#
     } else {
         ""
     };
-    let (hx, hy) = (
-        x + ROBOT_RADIUS * alpha.cos(),
-        y - ROBOT_RADIUS * alpha.sin(),
-    );
+    let (x, y) = (robot.x, robot.y);
+    let (hx, hy) = heading_tip(robot);
     let _ = writeln!(
         s,
-        r##"<circle cx="{x:.1}" cy="{y:.1}" r="{ROBOT_RADIUS}" fill="none" stroke="#1f5fbf" stroke-width="3"{dash}/><line x1="{x:.1}" y1="{y:.1}" x2="{hx:.1}" y2="{hy:.1}" stroke="#1f5fbf" stroke-width="3"/>"##
+        r#"<circle cx="{x:.1}" cy="{y:.1}" r="{ROBOT_RADIUS}" fill="none" stroke="{ROBOT_COLOUR}" stroke-width="{OUTLINE_WIDTH}"{dash}/><line x1="{x:.1}" y1="{y:.1}" x2="{hx:.1}" y2="{hy:.1}" stroke="{ROBOT_COLOUR}" stroke-width="{OUTLINE_WIDTH}"/>"#
     );
 }
 
@@ -164,7 +202,7 @@ fn box_circle(s: &mut String, (x, y): (f64, f64), r: f64, start: bool) {
     };
     let _ = writeln!(
         s,
-        r##"<circle cx="{x:.1}" cy="{y:.1}" r="{r}" fill="none" stroke="#d2691e" stroke-width="3"{dash}/>"##
+        r#"<circle cx="{x:.1}" cy="{y:.1}" r="{r}" fill="none" stroke="{BOX_COLOUR}" stroke-width="{OUTLINE_WIDTH}"{dash}/>"#
     );
 }
 

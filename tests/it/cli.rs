@@ -103,7 +103,7 @@ fn bad_arguments_get_one_line_and_exit_code_2() {
     std::fs::write(d.join("range.toml"), wall).unwrap();
     std::fs::write(d.join("broken.toml"), "box_radius = [\n").unwrap();
     std::fs::write(d.join("bad.json"), "{\"format\": \"islands-controller\"").unwrap();
-    let cases: [(&[&str], &str); 10] = [
+    let cases: [(&[&str], &str); 13] = [
         (&["simulate", "--position", "9", "--constant", "1,1"], "'9'"),
         (&["simulate", "--position", "4", "--constant", "11,0"], "11"),
         (&["simulate", "--position", "4", "--constant", "1"], "'1'"),
@@ -161,6 +161,16 @@ fn bad_arguments_get_one_line_and_exit_code_2() {
             "bad.json: not a controller file",
         ),
         (&["draw", "--out", "missing/f.svg"], "missing"),
+        // Neither file is written when one cannot be.
+        (
+            &["draw", "--out", "f.svg", "--gif", "missing/f.gif"],
+            "missing",
+        ),
+        (
+            &["draw", "--out", "f.gif", "--gif", "f.gif"],
+            "the same file",
+        ),
+        (&["draw", "--positions", "4"], "--gif"),
     ];
     for (args, what) in cases {
         assert_refused(&islands(args, d), what);
@@ -195,6 +205,30 @@ fn draw_writes_a_figure_of_the_chosen_positions() {
     assert!(o.status.success(), "{}", stderr(&o));
     let svg = std::fs::read_to_string(dir.path().join("f.svg")).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("position 8 ") && !svg.contains("position 5 "));
+}
+
+#[test]
+fn draw_writes_an_animation_of_a_frame_a_step_of_each_trial() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = [
+        "draw",
+        "--gif",
+        "f.gif",
+        "--positions",
+        "2,6",
+        "--constant",
+        "10,9",
+    ];
+    let o = islands(&args, dir.path());
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(!dir.path().join("f.svg").exists());
+    let bytes = std::fs::read(dir.path().join("f.gif")).unwrap();
+    let mut decoder = gif::DecodeOptions::new().read_info(&bytes[..]).unwrap();
+    let mut frames = 0;
+    while decoder.read_next_frame().unwrap().is_some() {
+        frames += 1;
+    }
+    assert_eq!(frames, 2 * (islands::khepera::STEPS + 1));
 }
 
 #[test]
