@@ -2,10 +2,23 @@
 package's modules for the documented interface)."""
 
 import os
-from typing import Any, Optional, Sequence, Union
+from typing import Any, Optional, Sequence, Union, final
 
 import numpy as np
 import numpy.typing as npt
+
+__all__ = [
+    "Controller",
+    "Episode",
+    "Episodes",
+    "World",
+    "evaluate",
+    "evolve_json",
+    "report",
+    "results",
+    "run",
+    "simulate_json",
+]
 
 _Path = Union[str, os.PathLike[str]]
 
@@ -62,9 +75,11 @@ def evaluate(
     threads: Optional[int],
 ) -> npt.NDArray[np.float64]: ...
 
+@final
 class World:
     def __new__(cls, path: Optional[_Path] = None) -> World: ...
 
+@final
 class Episode:
     def __new__(cls, world: World, position: int, seed: int) -> Episode: ...
     def sensors(self) -> list[int]: ...
@@ -77,6 +92,7 @@ class Episode:
     def robot(self) -> tuple[float, float, float]: ...
     def box_centre(self) -> tuple[float, float]: ...
 
+@final
 class Controller:
     @staticmethod
     def load(path: _Path) -> Controller: ...
@@ -98,6 +114,7 @@ class Controller:
     def reset(self) -> None: ...
     def act(self, observation: Sequence[float]) -> tuple[int, int]: ...
 
+@final
 class Episodes:
     def __new__(
         cls, world: World, positions: Sequence[int], threads: Optional[int] = None
