@@ -16,8 +16,9 @@ use islands::controller::{ControllerFile, Origin};
 use islands::experiment::{self, Experiment, Local};
 use islands::khepera::{Episode as Steps, Motors, SENSORS, StartPosition, World};
 use islands::network::{Connection, Gene, Genome, MirroredController, Topology};
+use islands::report::frame::{FRAMES_PER_SECOND, Filmed};
 use islands::seed::Seed;
-use numpy::{IntoPyArray, PyArray1, PyArray2};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::exceptions::{PyOSError, PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -322,7 +323,7 @@ impl PyWorld {
 /// seed=seed)` runs, driven from Python.
 #[pyclass(module = "islands._islands")]
 struct Episode {
-    steps: Steps<Arc<World>>,
+    filmed: Filmed<Arc<World>>,
 }
 
 #[pymethods]
@@ -331,47 +332,58 @@ impl Episode {
     fn new(world: &PyWorld, position: i64, seed: u64) -> PyResult<Self> {
         let position = self::position(position)?;
         Ok(Episode {
-            steps: new_steps(world.world.clone(), position, seed),
+            filmed: Filmed::new(new_steps(world.world.clone(), position, seed)),
         })
     }
 
     /// The 8 readings the next step answers (after the last: the final pose's, noiseless).
     fn sensors(&self) -> [u16; SENSORS] {
-        *self.steps.sensors()
+        *self.filmed.episode().sensors()
     }
 
     /// One step with two motor commands, left then right, each -10 to 10 (else
     /// `ValueError`, and nothing done); false, and nothing done, once the trial is over.
     fn step(&mut self, left: i64, right: i64) -> PyResult<bool> {
-        Ok(self.steps.step(motors("action", left, right)?))
+        Ok(self.filmed.step(motors("action", left, right)?))
     }
 
     #[getter]
     fn steps(&self) -> usize {
-        self.steps.steps()
+        self.filmed.episode().steps()
     }
 
     #[getter]
     fn done(&self) -> bool {
-        self.steps.done()
+        self.filmed.episode().done()
     }
 
     /// The paper's fitness as the trial stands: (fitness, box displacement, robot-to-box
     /// distance), mm.
     fn outcome(&self) -> (f64, f64, f64) {
-        let o = self.steps.outcome();
+        let o = self.filmed.episode().outcome();
         (o.fitness, o.box_displacement, o.final_distance)
     }
 
     /// The robot's pose: x and y (mm, y downwards) and heading (radians).
     fn robot(&self) -> (f64, f64, f64) {
-        let p = self.steps.robot();
+        let p = self.filmed.episode().robot();
         (p.x, p.y, p.alpha)
     }
 
     /// The box's centre, mm.
     fn box_centre(&self) -> (f64, f64) {
-        self.steps.box_centre()
+        self.filmed.episode().box_centre()
+    }
+
+    /// The frame of the trial as it stands: the corridor, the robot with its sensors shaded
+    /// by their readings, the box, and the paths of both so far; an array of height x width
+    /// x 3 bytes (RGB), of one size for every episode of a world.
+    fn frame<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray3<u8>> {
+        let frame = self.filmed.frame();
+        let shape = (frame.height() as usize, frame.width() as usize, 3);
+        numpy::ndarray::Array3::from_shape_vec(shape, frame.into_rgb())
+            .expect("3 bytes a pixel")
+            .into_pyarray(py)
     }
 }
 
@@ -646,6 +658,7 @@ fn evaluate<'py>(
 
 #[pymodule]
 fn _islands(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("FRAMES_PER_SECOND", FRAMES_PER_SECOND)?;
     m.add_function(wrap_pyfunction!(simulate_json, m)?)?;
     m.add_function(wrap_pyfunction!(evolve_json, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;

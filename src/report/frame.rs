@@ -24,8 +24,11 @@ const SCALE: f64 = 0.6;
 /// A frame's sides are whole multiples of this many pixels: the blocks that video encoders
 /// work in (which need even sides at least). The region is centred in the frame. \[default\]
 const SIDE_STEP: u32 = 16;
-/// Frames a second of an animation: a step shown for a tenth of a second. \[default\]
-pub const FRAMES_PER_SECOND: u16 = 10;
+/// Frames a second of an animation or a video: a trial in 4 s. \[default\] A common video
+/// rate, a whole number of a GIF's hundredths of a second a frame, and one at which moviepy
+/// (which writes Gymnasium's `RecordVideo`) keeps every frame of a trial's 101: it sums the
+/// frames' durations of 1/rate, which at 10 or 20 frames a second fall short of the last.
+pub const FRAMES_PER_SECOND: u16 = 25;
 /// The colour of a sensor's fan, shaded by its reading. \[default\]
 const FAN_COLOUR: Colour = Colour(0xd6, 0x27, 0x28);
 /// A fan's opacity at the largest reading (the box still shows through); at 0 it is clear
@@ -500,7 +503,7 @@ mod tests {
             assert_eq!(frame.delay, 100 / FRAMES_PER_SECOND);
             assert_eq!((frame.width, frame.height), (192, 576));
             if frames == STEPS + 1 {
-                // Quantised to a palette: each channel near the frame's, most exactly.
+                // Quantised to a palette: within a unit on average, mostly exact.
                 let got: Vec<u8> = frame
                     .buffer
                     .chunks_exact(4)
@@ -511,7 +514,8 @@ mod tests {
                     .zip(want.rgb())
                     .map(|(a, b)| a.abs_diff(*b))
                     .collect();
-                assert!(off.iter().all(|&d| d <= 48), "{:?}", off.iter().max());
+                let total: usize = off.iter().map(|&d| usize::from(d)).sum();
+                assert!(total < off.len(), "{} on average", total / off.len());
                 let exact = off.iter().filter(|&&d| d == 0).count();
                 assert!(exact > off.len() * 9 / 10, "{exact} of {}", off.len());
             }

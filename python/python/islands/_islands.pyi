@@ -8,6 +8,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
+    "FRAMES_PER_SECOND",
     "Controller",
     "Episode",
     "Episodes",
@@ -21,6 +22,9 @@ __all__ = [
 ]
 
 _Path = Union[str, os.PathLike[str]]
+
+#: Frames a second of a trial's frames, as a video or an animation shows them.
+FRAMES_PER_SECOND: int
 
 #: Every episode's state after a call of ``Episodes``: readings (N x 8), rewards, whether
 #: over, fitness, box displacement, robot-to-box distance, robot pose (N x 3), box centre
@@ -91,6 +95,7 @@ class Episode:
     def outcome(self) -> tuple[float, float, float]: ...
     def robot(self) -> tuple[float, float, float]: ...
     def box_centre(self) -> tuple[float, float]: ...
+    def frame(self) -> npt.NDArray[np.uint8]: ...
 
 @final
 class Controller:

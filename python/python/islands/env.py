@@ -64,14 +64,30 @@ class BoxPushingEnv(gymnasium.Env):
     - ``reset(seed=S)`` starts the very trial that ``islands.simulate(position, ...,
       trials=1, seed=S)`` runs; with no seed, one is drawn from the environment's generator.
 
+    - ``render_mode="rgb_array"``: ``render()`` returns the frame of the step now, an array
+      of height x width x 3 bytes (RGB), one size for every frame of a world: the corridor
+      with its bricks, the robot with its heading and its 8 sensors' fans shaded by their
+      readings, the box, and the paths of both so far. A frame is a pure function of the
+      episode's state, drawn as ``islands draw --gif`` draws its frames.
+
     ``position`` is the starting position (0 to 8), ``world`` a world file (TOML) in place of
     the default world.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array"], "render_fps": _islands.FRAMES_PER_SECOND}
 
-    def __init__(self, position: int = 4, world: Optional[str | os.PathLike[str]] = None):
+    def __init__(
+        self,
+        position: int = 4,
+        world: Optional[str | os.PathLike[str]] = None,
+        render_mode: Optional[str] = None,
+    ):
         super().__init__()
+        if render_mode is not None and not isinstance(render_mode, str):
+            raise TypeError(f"render_mode {render_mode!r}: must be a string or None")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode {render_mode!r}: must be 'rgb_array' or None")
+        self.render_mode = render_mode
         self.position = int(position)
         self.world = None if world is None else os.fspath(world)
         # Built once, for every episode; a bad world or position is refused now.
@@ -114,3 +130,13 @@ class BoxPushingEnv(gymnasium.Env):
         reward = info["fitness"] - self._fitness
         self._fitness = info["fitness"]
         return self._observation(), float(reward), self._episode.done, False, info
+
+    def render(self) -> Optional[np.ndarray]:
+        """The frame of the step now (``render_mode="rgb_array"``); None, with a warning,
+        without a render mode."""
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() needs render_mode='rgb_array'")
+            return None
+        if self._episode is None:
+            raise RuntimeError("call reset() before render()")
+        return self._episode.frame()
