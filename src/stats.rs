@@ -109,6 +109,37 @@ impl Running {
     }
 }
 
+/// Sarle's bimodality coefficient of a sample, (g^2 + 1) / (k + 3 (n - 1)^2 / ((n - 2)(n - 3))),
+/// with g the sample skewness and k the sample excess kurtosis, both corrected for bias
+/// (G1 and G2, as SAS and most packages compute them; Pfister et al. 2013, "Good things
+/// peak in pairs"). It is 1/3 for a normal sample's population, 5/9 ([`BIMODAL`]) for a
+/// uniform one, and tends to 1 for two separated peaks; above 5/9 suggests two modes (or
+/// one strongly skewed). `None` for fewer than four values or a constant sample.
+pub fn bimodality(values: &[f64]) -> Option<f64> {
+    let n = values.len();
+    if n < 4 {
+        return None;
+    }
+    let nf = n as f64;
+    let mean = values.iter().sum::<f64>() / nf;
+    let moment = |p: i32| values.iter().map(|v| (v - mean).powi(p)).sum::<f64>() / nf;
+    let (m2, m3, m4) = (moment(2), moment(3), moment(4));
+    if m2 <= 0.0 {
+        return None;
+    }
+    let g1 = m3 / m2.powf(1.5);
+    let skew = g1 * (nf * (nf - 1.0)).sqrt() / (nf - 2.0);
+    let g2 = m4 / (m2 * m2) - 3.0;
+    let kurtosis = (nf - 1.0) / ((nf - 2.0) * (nf - 3.0)) * ((nf + 1.0) * g2 + 6.0);
+    let bc =
+        (skew * skew + 1.0) / (kurtosis + 3.0 * (nf - 1.0).powi(2) / ((nf - 2.0) * (nf - 3.0)));
+    bc.is_finite().then_some(bc)
+}
+
+/// The bimodality coefficient of a uniform distribution: Sarle's threshold, above which a
+/// sample's shape suggests two modes. \[default: the usual reading of the coefficient\]
+pub const BIMODAL: f64 = 5.0 / 9.0;
+
 /// Holm's step-down correction of a family of p-values (Holm 1979): the adjusted p-values,
 /// in the order given. The k-th smallest of m is multiplied by m - k + 1 (k from 1), kept
 /// at least as large as the adjusted one before it, and capped at 1; rejecting where the
@@ -286,6 +317,30 @@ fn normal_upper_tail(z: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_bimodality_coefficient_tells_two_peaks_from_one() {
+        // Two tight clusters far apart, 8 runs each: well above the threshold (two points
+        // alone give 1 only in the limit; at 16 values the corrections leave 0.71).
+        let split: Vec<f64> = (0..16)
+            .map(|i| if i < 8 { 100.0 } else { 200.0 } + f64::from(i % 4) * 0.5)
+            .collect();
+        let two = bimodality(&split).unwrap();
+        assert!(two > 0.7, "{two}");
+        // An evenly spaced sample: about the uniform's 5/9 (exactly so only in the limit).
+        let even: Vec<f64> = (0..1000).map(f64::from).collect();
+        let uniform = bimodality(&even).unwrap();
+        assert!((uniform - BIMODAL).abs() < 0.005, "{uniform}");
+        // A normal-looking sample (normal quantiles): well below the threshold.
+        let normal = [-1.53, -0.89, -0.49, -0.16, 0.16, 0.49, 0.89, 1.53];
+        let one = bimodality(&normal).unwrap();
+        assert!((one - 0.2230).abs() < 1e-3, "{one}");
+        // By hand, for 1, 2, 3, 10: G1 = 1.7636, G2 = 3.228, so (G1^2 + 1) / (G2 + 13.5).
+        let hand = bimodality(&[1.0, 2.0, 3.0, 10.0]).unwrap();
+        assert!((hand - 0.24572).abs() < 1e-4, "{hand}");
+        assert_eq!(bimodality(&[1.0, 2.0, 3.0]), None);
+        assert_eq!(bimodality(&[4.0; 6]), None);
+    }
 
     #[test]
     fn holm_adjusts_step_down_and_keeps_the_order() {

@@ -246,30 +246,15 @@ pub fn strip_svg(title: &str, y_label: &str, arms: &[(String, Vec<f64>)]) -> Str
     scale.frame(&mut s, y_label, None);
     let column = PANEL_W / arms.len().max(1) as f64;
     for (k, (name, values)) in arms.iter().enumerate() {
-        let colour = COLOURS[k % COLOURS.len()];
         let cx = LEFT + column * (k as f64 + 0.5);
-        for (i, &v) in values.iter().enumerate().filter(|(_, v)| v.is_finite()) {
-            // Spread the dots a little across the column, in run order, to show each.
-            let jitter = ((i % 7) as f64 - 3.0) * column / 24.0;
-            let _ = writeln!(
-                s,
-                r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{colour}" fill-opacity="0.7"/>"#,
-                cx + jitter,
-                scale.sy(v)
-            );
-        }
-        let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
-        sorted.sort_by(f64::total_cmp);
-        if let Some(m) = quantile(&sorted, 0.5) {
-            let _ = writeln!(
-                s,
-                r##"<line x1="{:.1}" x2="{:.1}" y1="{:.1}" y2="{:.1}" stroke="#222" stroke-width="2"/>"##,
-                cx - column / 3.0,
-                cx + column / 3.0,
-                scale.sy(m),
-                scale.sy(m)
-            );
-        }
+        strip(
+            &mut s,
+            &scale,
+            cx,
+            column,
+            values,
+            COLOURS[k % COLOURS.len()],
+        );
         let _ = writeln!(
             s,
             r#"<text x="{cx:.1}" y="{:.1}" text-anchor="end" transform="rotate(-30 {cx:.1} {:.1})">{}</text>"#,
@@ -281,6 +266,89 @@ pub fn strip_svg(title: &str, y_label: &str, arms: &[(String, Vec<f64>)]) -> Str
     let _ = writeln!(s, "</g>");
     s.push_str("</svg>\n");
     s
+}
+
+/// A strip plot in groups: for each group (a position, say) a column of dots per series (an
+/// arm), side by side in series order and coloured by series, with a bar at each column's
+/// median and a legend of the series. `series[i].1[g]` are series i's values in group g.
+pub fn grouped_strip_svg(
+    title: &str,
+    y_label: &str,
+    groups: &[String],
+    series: &[(String, Vec<Vec<f64>>)],
+) -> String {
+    let values = || series.iter().flat_map(|a| a.1.iter().flatten().copied());
+    let scale = Scale::new(1.0, values());
+    let mut s = open(title, 1, 160.0);
+    let _ = writeln!(s, r#"<g transform="translate({GAP} 10)">"#);
+    scale.frame(&mut s, y_label, None);
+    let group = PANEL_W / groups.len().max(1) as f64;
+    // Columns fill 0.8 of their group, so that groups stand apart.
+    let column = 0.8 * group / series.len().max(1) as f64;
+    for (g, name) in groups.iter().enumerate() {
+        let left = LEFT + group * g as f64 + 0.1 * group;
+        for (i, (_, per_group)) in series.iter().enumerate() {
+            let cx = left + column * (i as f64 + 0.5);
+            let values = per_group.get(g).map_or(&[][..], Vec::as_slice);
+            strip(
+                &mut s,
+                &scale,
+                cx,
+                column,
+                values,
+                COLOURS[i % COLOURS.len()],
+            );
+        }
+        let _ = writeln!(
+            s,
+            r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">{}</text>"#,
+            LEFT + group * (g as f64 + 0.5),
+            TOP + PANEL_H + 18.0,
+            escape(name)
+        );
+    }
+    for (i, (name, _)) in series.iter().enumerate() {
+        let y = TOP + 14.0 + 20.0 * i as f64;
+        let _ = writeln!(
+            s,
+            r#"<circle cx="{:.1}" cy="{:.1}" r="5" fill="{}"/><text x="{:.1}" y="{:.1}">{}</text>"#,
+            LEFT + PANEL_W + 24.0,
+            y - 4.0,
+            COLOURS[i % COLOURS.len()],
+            LEFT + PANEL_W + 36.0,
+            y,
+            escape(name)
+        );
+    }
+    let _ = writeln!(s, "</g>");
+    s.push_str("</svg>\n");
+    s
+}
+
+/// One column of a strip plot centred at `cx`, `width` wide: a dot per finite value, spread
+/// a little across the column in their order to show each, and a bar at their median.
+fn strip(s: &mut String, scale: &Scale, cx: f64, width: f64, values: &[f64], colour: &str) {
+    for (i, &v) in values.iter().enumerate().filter(|(_, v)| v.is_finite()) {
+        let jitter = ((i % 7) as f64 - 3.0) * width / 24.0;
+        let _ = writeln!(
+            s,
+            r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{colour}" fill-opacity="0.7"/>"#,
+            cx + jitter,
+            scale.sy(v)
+        );
+    }
+    let mut sorted: Vec<f64> = values.iter().copied().filter(|v| v.is_finite()).collect();
+    sorted.sort_by(f64::total_cmp);
+    if let Some(m) = quantile(&sorted, 0.5) {
+        let _ = writeln!(
+            s,
+            r##"<line x1="{:.1}" x2="{:.1}" y1="{:.1}" y2="{:.1}" stroke="#222" stroke-width="2"/>"##,
+            cx - width / 3.0,
+            cx + width / 3.0,
+            scale.sy(m),
+            scale.sy(m)
+        );
+    }
 }
 
 /// The `q`-quantile of `sorted` values, interpolated linearly between order statistics
@@ -360,7 +428,23 @@ mod tests {
             2,
             "a median bar each"
         );
-        for svg in [svg, band_svg("t", "e", &[]), strip_svg("t", "f", &[])] {
+        let groups = ["0".to_owned(), "1".to_owned(), "2".to_owned()];
+        let series = [
+            ("a".to_owned(), vec![vec![1.0, 2.0], vec![3.0], vec![]]),
+            ("b&b".to_owned(), vec![vec![4.0], vec![f64::INFINITY, 6.0]]),
+        ];
+        let grouped = grouped_strip_svg("t", "fitness", &groups, &series);
+        // A dot a finite value and one in each legend entry; a bar a column with values.
+        assert_eq!(grouped.matches("<circle").count(), 5 + 2);
+        assert_eq!(grouped.matches("stroke-width=\"2\"").count(), 4);
+        assert!(grouped.contains(">b&amp;b<") && grouped.contains(">2<"));
+        for svg in [
+            svg,
+            grouped,
+            band_svg("t", "e", &[]),
+            strip_svg("t", "f", &[]),
+            grouped_strip_svg("t", "f", &[], &[]),
+        ] {
             assert!(!svg.contains("NaN") && !svg.contains("inf"), "{svg}");
         }
     }

@@ -3,12 +3,13 @@
 //! `fitness.svg`, the best fitness against births of every run, one panel per arm. With
 //! several arms, also `episodes.svg`, each arm's median and quartiles of the best fitness
 //! against the run's episodes, all arms on one axis, and `final.svg`, every run's final
-//! fitness, arm by arm. The best fitness is the EA's own estimate, a mean over the best's
+//! fitness, arm by arm. For the paper's task, `positions.svg`: every run's final fitness on
+//! each starting position, the arms side by side, to show where runs split. The best fitness is the EA's own estimate, a mean over the best's
 //! 100 trials a position; of a MAP-Elites archive, the mean of its elites' fitness, each on
 //! its own position (what a switch between elites would score, not one controller's), so
 //! marked in the legend. Only the final fitness compares every arm alike.
 
-use super::chart::{Band, Curves, band_svg, fitness_svg, quantile, strip_svg};
+use super::chart::{Band, Curves, band_svg, fitness_svg, grouped_strip_svg, quantile, strip_svg};
 use super::table::ReportError;
 use super::trajectories::{Panel, trajectories_svg};
 use crate::controller::ControllerFile;
@@ -28,6 +29,7 @@ pub const FIGURE3: &str = "figure3.svg";
 pub const FITNESS: &str = "fitness.svg";
 pub const EPISODES: &str = "episodes.svg";
 pub const FINAL: &str = "final.svg";
+pub const POSITIONS: &str = "positions.svg";
 
 /// Points of an arm's band against episodes. \[default\]
 const BAND_POINTS: usize = 100;
@@ -68,6 +70,9 @@ pub fn figures(dir: &Path, results: &Results) -> Result<Vec<(&'static str, Strin
         super::table::is_papers(results).then_some(PAPER_TARGET_FITNESS),
     );
     made.push((FITNESS, svg));
+    if super::table::is_papers(results) {
+        made.push((POSITIONS, positions_svg(&arms)));
+    }
     if arms.len() >= 2 {
         let curves: Vec<Vec<Vec<(f64, f64)>>> = histories
             .iter()
@@ -114,6 +119,34 @@ pub fn figures(dir: &Path, results: &Results) -> Result<Vec<(&'static str, Strin
         ));
     }
     Ok(made)
+}
+
+/// Every run's final fitness (fresh trials) on each starting position, the arms side by
+/// side: where some runs solve a position and others fail it, its column splits.
+fn positions_svg(arms: &[&ArmResults]) -> String {
+    let groups: Vec<String> = StartPosition::all()
+        .map(|p| p.index().to_string())
+        .collect();
+    let series: Vec<(String, Vec<Vec<f64>>)> = arms
+        .iter()
+        .map(|a| {
+            let per_position = StartPosition::all()
+                .map(|p| {
+                    a.records
+                        .iter()
+                        .filter_map(|r| super::table::final_at(r, p.index()))
+                        .collect()
+                })
+                .collect();
+            (a.name.clone(), per_position)
+        })
+        .collect();
+    grouped_strip_svg(
+        "Final fitness of every run on each position (fresh trials), median barred",
+        "final fitness, by starting position",
+        &groups,
+        &series,
+    )
 }
 
 /// The quartiles and median over `runs` (each a curve of (episodes, best fitness), episodes

@@ -22,7 +22,7 @@ use crate::experiment::runner::{ArmResults, Results};
 use crate::experiment::{ExperimentError, RunRecord};
 use crate::files::FileError;
 use crate::protocol::{Protocol, ProtocolKind};
-use crate::stats::{Summary, holm, mann_whitney, vargha_delaney};
+use crate::stats::{BIMODAL, Summary, bimodality, holm, mann_whitney, vargha_delaney};
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -111,7 +111,8 @@ fn sd(values: &[f64]) -> Option<f64> {
     Summary::of(values).filter(|s| s.n > 1).map(|s| s.sd)
 }
 
-fn final_at(r: &RunRecord, position: usize) -> Option<f64> {
+/// A run's final fitness on one position (instance), if it was measured there.
+pub(crate) fn final_at(r: &RunRecord, position: usize) -> Option<f64> {
     r.final_per_instance
         .iter()
         .find(|p| p.instance == position)
@@ -728,7 +729,15 @@ pub fn report_markdown(results: &Results) -> String {
             results.experiment.instances()
         )
     };
-    if let Some(part) = comparison_markdown(results) {
+    for part in [
+        is_papers(results)
+            .then(|| spread_markdown(results))
+            .flatten(),
+        comparison_markdown(results),
+    ]
+    .into_iter()
+    .flatten()
+    {
         s.push('\n');
         s.push_str(&part);
     }
@@ -760,6 +769,60 @@ pub fn report_markdown(results: &Results) -> String {
     s.push('\n');
     s.push_str(&arms_markdown(results));
     s
+}
+
+/// Per position, how the runs of Table 1's two arms spread: each arm's sd over runs (B and
+/// F, beside the paper's), Sarle's bimodality coefficient and the range of its runs' final
+/// fitness. A hard position in the paper's sense is one some runs solve and others fail:
+/// a large sd from two groups of runs, which the coefficient tells from an even spread.
+/// `None` without either arm's runs.
+fn spread_markdown(results: &Results) -> Option<String> {
+    let arms = [
+        (pick(results, ProtocolKind::Standard), 1, "B"),
+        (pick(results, ProtocolKind::Islands), 5, "F"),
+    ];
+    if arms.iter().all(|a| a.0.is_none()) {
+        return None;
+    }
+    let mut s = String::from(
+        "## Spread over runs\n\nPer position, the runs' final fitness: the sd over runs (ours \
+         (the paper's)), Sarle's bimodality coefficient BC (1/3 for a normal sample, 5/9 for \
+         a uniform one, towards 1 for two separate groups of runs: above ",
+    );
+    let _ = write!(
+        s,
+        "{BIMODAL:.3} suggests two modes, a position some runs solve and others fail; the \
+         small-sample corrections keep it below 1 for few runs), and the range.\n\n| position |"
+    );
+    let present: Vec<_> = arms
+        .iter()
+        .filter_map(|(a, c, n)| a.map(|a| (a, *c, *n)))
+        .collect();
+    for (arm, _, name) in &present {
+        let _ = write!(s, " `{}`: {name} | BC | range |", arm.name);
+    }
+    s.push_str("\n|---|");
+    s.push_str(&"---|---|---|".repeat(present.len()));
+    s.push('\n');
+    for (k, paper) in PAPER_POSITIONS.iter().enumerate() {
+        let _ = write!(s, "| {k} |");
+        for (arm, column, _) in &present {
+            let values: Vec<f64> = arm.records.iter().filter_map(|r| final_at(r, k)).collect();
+            let range = Summary::of(&values).map_or_else(
+                || "–".to_owned(),
+                |v| format!("{:.0} to {:.0}", v.min, v.max),
+            );
+            let _ = write!(
+                s,
+                " {} ({:.1}) | {} | {range} |",
+                decimals(sd(&values), 1),
+                paper[*column],
+                decimals(bimodality(&values), 2)
+            );
+        }
+        s.push('\n');
+    }
+    Some(s)
 }
 
 /// Per position and overall, the island protocol against the standard: a Mann-Whitney U
