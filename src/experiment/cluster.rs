@@ -13,8 +13,10 @@
 //! Workers never block rank 0 and rank 0 never blocks a worker that is sending: rank 0's
 //! messages to a worker that may be busy (a job: its experiment's number, an arm and a run
 //! index) are a few dozen bytes, below every MPI library's eager limit, so they complete
-//! without a matching receive; the experiment itself (kilobytes) is sent only to workers with
-//! nothing in flight, which are waiting for it. Results (up to megabytes) go from a worker to
+//! without a matching receive; the experiments themselves (kilobytes each) are sent at the
+//! start of a call, every one of the call's batches to every worker, when no worker has
+//! anything in flight, so that each is waiting for them. A worker keeps the experiments of
+//! the current call, so that any job of any of them may go to any free thread. Results (up to megabytes) go from a worker to
 //! rank 0, which is always receiving. Everyone waits by probing and sleeping, not in a busy
 //! receive, so an idle rank leaves its core to the others.
 //!
@@ -26,7 +28,7 @@
 //! written atomically by rank 0 alone, so nothing is left half-written, and a rerun resumes.
 
 use super::runner::{
-    Done, Job, RunFiles, Streaming, Workers, builtin_task, compute_run, require_builtin,
+    Batch, Done, Job, RunFiles, Streaming, Workers, builtin_task, compute_run, require_builtin,
 };
 use super::{Experiment, ExperimentError};
 use crate::evolve::Task;
@@ -66,6 +68,8 @@ struct JobMessage {
 #[derive(Serialize, Deserialize)]
 enum Reply {
     Files {
+        /// The job's experiment's number.
+        experiment: u64,
         arm: String,
         run: u32,
         files: RunFiles,
@@ -75,10 +79,10 @@ enum Reply {
     },
 }
 
-/// What rank 0 knows of its workers: their free threads, and the experiment each holds.
+/// What rank 0 knows of its workers: their free threads, and how many experiments it has
+/// numbered.
 struct Pool {
     free: BTreeMap<i32, usize>,
-    holds: BTreeMap<i32, u64>,
     experiments: u64,
 }
 
@@ -114,20 +118,26 @@ fn wait_for(source: Option<i32>, tag: i32) -> (Vec<u8>, i32) {
 /// The experiments a worker holds, by number, with their tasks.
 type Held = BTreeMap<u64, Arc<(Experiment, Box<dyn Task + Send + Sync>)>>;
 
-/// Takes in the experiment of an EXPERIMENT message, in place of the one before: a new one
-/// comes only once the last one's runs are all done.
+/// An EXPERIMENT message: the experiment's number, the number of the first experiment of the
+/// call it belongs to, and the experiment as TOML.
+type ExperimentMessage = (u64, u64, String);
+
+/// Takes in the experiment of an EXPERIMENT message, beside the others of its call; those of
+/// earlier calls are dropped (a call's experiments come only once the last call's runs are
+/// all done).
 fn install(experiments: &mut Held, bytes: &[u8]) {
-    let (number, text): (u64, String) =
+    let (number, first, text): ExperimentMessage =
         serde_json::from_slice(bytes).expect("rank 0 sends an experiment as JSON");
     let experiment = Experiment::parse("the experiment of rank 0", &text)
         .expect("rank 0 sends a validated experiment");
     let task = builtin_task(&experiment).expect("rank 0 sends experiments of built-in tasks");
-    experiments.clear();
+    experiments.retain(|&n, _| n >= first);
     experiments.insert(number, Arc::new((experiment, task)));
 }
 
 /// A worker's reply for `job`: its run's files, or why there are none.
 fn compute(experiment: &Experiment, task: &dyn Task, job: &JobMessage) -> Reply {
+    let number = job.experiment;
     match experiment.plans().find(|(name, _, _)| *name == job.arm) {
         Some((arm, _, plan)) => {
             let job = Job {
@@ -137,6 +147,7 @@ fn compute(experiment: &Experiment, task: &dyn Task, job: &JobMessage) -> Reply 
             };
             match compute_run(experiment, task, &job, &mut |_| {}) {
                 Ok(files) => Reply::Files {
+                    experiment: number,
                     arm: arm.to_owned(),
                     run: job.run,
                     files,
@@ -199,7 +210,6 @@ impl Cluster {
             size,
             pool: Mutex::new(Pool {
                 free: BTreeMap::new(),
-                holds: BTreeMap::new(),
                 experiments: 0,
             }),
         }))
@@ -256,9 +266,9 @@ impl Cluster {
                 let _ = from.receive_vec_with_tag::<u8>(STOP);
                 return Ok(());
             }
-            // An experiment comes to a worker with nothing in flight, before its jobs; take
-            // it at once, so that rank 0's send of it (kilobytes, beyond the eager limit)
-            // ends.
+            // A call's experiments come to a worker with nothing in flight, before their
+            // jobs; take each at once, so that rank 0's send of it (kilobytes, beyond the
+            // eager limit) ends.
             if let Some(probed) = from.immediate_matched_probe_with_tag(EXPERIMENT) {
                 let (bytes, _) = probed.matched_receive_vec::<u8>();
                 install(&mut experiments, &bytes);
@@ -312,38 +322,44 @@ impl Cluster {
 }
 
 impl Workers for Cluster {
-    /// The ranks build the experiment's task themselves, so it must be a built-in one (a
+    /// The ranks build the experiments' tasks themselves, so they must be built-in ones (a
     /// task of one's own is refused here, before any rank is sent work).
     fn compute(
         &self,
-        experiment: &Experiment,
-        _task: &dyn Task,
-        jobs: &[Job],
+        batches: &[Batch],
         _streaming: &Streaming,
         done: &Done,
     ) -> Result<(), ExperimentError> {
-        require_builtin(experiment)?;
+        for b in batches {
+            require_builtin(b.experiment)?;
+        }
         let mut pool = self.pool.lock().unwrap_or_else(|e| e.into_inner());
         self.greet(&mut pool);
-        pool.experiments += 1;
-        let number = pool.experiments;
-        let text = serde_json::to_vec(&(number, experiment.to_toml()))
-            .expect("an experiment always serialises");
-        let mut queue: VecDeque<&Job> = jobs.iter().collect();
+        let first = pool.experiments + 1;
+        pool.experiments += batches.len() as u64;
+        // Every worker is idle between calls: each is sent every experiment of this one.
+        let workers: Vec<i32> = pool.free.keys().copied().collect();
+        for (b, batch) in batches.iter().enumerate() {
+            let message: ExperimentMessage = (first + b as u64, first, batch.experiment.to_toml());
+            let text = serde_json::to_vec(&message).expect("an experiment always serialises");
+            for &r in &workers {
+                send(r, EXPERIMENT, &text);
+            }
+        }
+        let mut queue: VecDeque<(usize, &Job)> = batches
+            .iter()
+            .enumerate()
+            .flat_map(|(b, batch)| batch.jobs.iter().map(move |j| (b, j)))
+            .collect();
         let mut in_flight = 0usize;
         loop {
-            let ranks: Vec<i32> = pool.free.keys().copied().collect();
-            for r in ranks {
+            for &r in &workers {
                 while pool.free[&r] > 0 {
-                    let Some(job) = queue.pop_front() else { break };
-                    // Only a worker with nothing in flight is sent the experiment, and
-                    // rank 0 sends it to each before any of that experiment's jobs.
-                    if pool.holds.get(&r) != Some(&number) {
-                        send(r, EXPERIMENT, &text);
-                        pool.holds.insert(r, number);
-                    }
+                    let Some((b, job)) = queue.pop_front() else {
+                        break;
+                    };
                     let message = JobMessage {
-                        experiment: number,
+                        experiment: first + b as u64,
                         arm: job.arm.to_owned(),
                         run: job.run,
                     };
@@ -368,19 +384,34 @@ impl Workers for Cluster {
                     message: format!("a reply that is not one: {e}"),
                 })?;
             match reply {
-                Reply::Files { arm, run, files } => {
-                    let job = jobs
-                        .iter()
-                        .find(|j| j.arm == arm && j.run == run)
-                        .ok_or_else(|| ExperimentError::Worker {
-                            rank: from,
-                            message: format!("a run not asked for: arm {arm} run {run}"),
-                        })?;
+                Reply::Files {
+                    experiment,
+                    arm,
+                    run,
+                    files,
+                } => {
+                    let b = experiment
+                        .checked_sub(first)
+                        .map(|b| b as usize)
+                        .filter(|&b| b < batches.len());
+                    let job = b.and_then(|b| {
+                        batches[b]
+                            .jobs
+                            .iter()
+                            .find(|j| j.arm == arm && j.run == run)
+                            .map(|j| (b, j))
+                    });
+                    let (b, job) = job.ok_or_else(|| ExperimentError::Worker {
+                        rank: from,
+                        message: format!(
+                            "a run not asked for: experiment {experiment} arm {arm} run {run}"
+                        ),
+                    })?;
                     let nothing = crate::protocol::Progress {
                         births: 0,
                         episodes: 0,
                     };
-                    done(job, files, nothing)?;
+                    done(b, job, files, nothing)?;
                 }
                 Reply::Failed { message } => {
                     return Err(ExperimentError::Worker {

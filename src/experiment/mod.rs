@@ -26,8 +26,8 @@ pub mod runner;
 pub use config::{Arm, Experiment};
 pub use record::RunRecord;
 pub use runner::{
-    ArmResults, ExperimentProgress, ExperimentSummary, Job, Local, Results, RunFiles, Workers,
-    builtin_task, read_results, run, run_on, run_task, run_task_on,
+    ArmResults, Batch, ExperimentProgress, ExperimentSummary, Job, Local, Results, RunFiles,
+    Workers, builtin_task, read_results, run, run_many_on, run_on, run_task, run_task_on,
 };
 
 use crate::files::FileError;

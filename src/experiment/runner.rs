@@ -6,7 +6,7 @@ use super::{Arm, Experiment, ExperimentError};
 use crate::evolve::Task;
 use crate::evolve::synthetic::Synthetic;
 use crate::files::{
-    FileError, is_bookkeeping, lock_dir, read_text, sweep_temporaries, write_atomic,
+    DirLock, FileError, is_bookkeeping, lock_dir, read_text, sweep_temporaries, write_atomic,
 };
 use crate::param::ParamError;
 use crate::protocol;
@@ -274,6 +274,112 @@ pub fn run_task_on(
     progress: &(dyn Fn(&ExperimentProgress) + Sync),
     workers: &dyn Workers,
 ) -> Result<ExperimentSummary, ExperimentError> {
+    let summaries = run_many_on(&[(experiment, task, dir)], progress, workers)?;
+    Ok(summaries[0])
+}
+
+/// Several experiments, each on its task into its own directory, their missing runs computed
+/// by `workers` as one pool of jobs (so that few runs each still keep every worker busy),
+/// each job with its own experiment; each directory as [`run_task_on`] leaves it, and held
+/// locked until all are done. `progress` sees the totals over all of them. The summaries are
+/// in the order of `experiments`.
+pub fn run_many_on(
+    experiments: &[(&Experiment, &dyn Task, &Path)],
+    progress: &(dyn Fn(&ExperimentProgress) + Sync),
+    workers: &dyn Workers,
+) -> Result<Vec<ExperimentSummary>, ExperimentError> {
+    let mut prepared = Vec::with_capacity(experiments.len());
+    for &(experiment, task, dir) in experiments {
+        prepared.push(prepare(experiment, task, dir)?);
+    }
+    let jobs: Vec<usize> = prepared.iter().map(|p| p.jobs.len()).collect();
+    let reused: u64 = prepared.iter().map(|p| p.reused).sum();
+    let max_births = prepared
+        .iter()
+        .flat_map(|p| &p.jobs)
+        .map(|j| j.plan.protocol().max_births())
+        .sum();
+    let (runs_done, births, episodes) = (AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0));
+    let spent: Vec<AtomicU64> = experiments.iter().map(|_| AtomicU64::new(0)).collect();
+    let report = || {
+        progress(&ExperimentProgress {
+            runs_done: runs_done.load(Ordering::Relaxed),
+            runs_to_run: jobs.iter().sum::<usize>() as u64,
+            runs_reused: reused,
+            births: births.load(Ordering::Relaxed),
+            max_births,
+            episodes: episodes.load(Ordering::Relaxed),
+        })
+    };
+    report();
+    let streaming = |p: protocol::Progress| {
+        births.fetch_add(p.births, Ordering::Relaxed);
+        episodes.fetch_add(p.episodes, Ordering::Relaxed);
+        report();
+    };
+    let done = |batch: usize, job: &Job, files: RunFiles, streamed: protocol::Progress| {
+        let (experiment, _, dir) = experiments[batch];
+        let Job { arm, plan, run } = *job;
+        let path = record_path(dir, arm, run);
+        // What a worker sent is checked as a record read from disk would be.
+        let id = run_id(experiment, arm, run);
+        let record = RunRecord::parse(&files.record, id, plan.protocol(), experiment.instances())
+            .map_err(|message| ExperimentError::CorruptRecord {
+            path: path.display().to_string(),
+            message,
+        })?;
+        write_atomic(&history_path(dir, arm, run), files.history.as_bytes())?;
+        write_atomic(&controller_path(dir, arm, run), files.controller.as_bytes())?;
+        // Last: a record on disk means the run is done.
+        write_atomic(&path, files.record.as_bytes())?;
+        // A run that stopped early counts its whole birth budget as done.
+        births.fetch_add(
+            plan.protocol().max_births() - streamed.births,
+            Ordering::Relaxed,
+        );
+        let check = record.islands.as_ref().map_or(0, |i| i.check_episodes);
+        let champion = record.champion.as_ref().map_or(0, |c| c.episodes);
+        let total = record.episodes + record.final_episodes + check + champion;
+        episodes.fetch_add(total - streamed.episodes, Ordering::Relaxed);
+        spent[batch].fetch_add(total, Ordering::Relaxed);
+        runs_done.fetch_add(1, Ordering::Relaxed);
+        report();
+        Ok(())
+    };
+    let batches: Vec<Batch> = experiments
+        .iter()
+        .zip(&prepared)
+        .map(|(&(experiment, task, _), p)| Batch {
+            experiment,
+            task,
+            jobs: &p.jobs,
+        })
+        .collect();
+    workers.compute(&batches, &streaming, &done)?;
+    Ok(prepared
+        .iter()
+        .zip(spent)
+        .map(|(p, spent)| ExperimentSummary {
+            runs_run: p.jobs.len() as u64,
+            runs_reused: p.reused,
+            episodes: spent.into_inner(),
+        })
+        .collect())
+}
+
+/// A results directory made ready for an experiment's runs: locked, swept, its copy of the
+/// experiment written, and the runs it lacks.
+struct Prepared<'e> {
+    _lock: DirLock,
+    jobs: Vec<Job<'e>>,
+    reused: u64,
+}
+
+fn prepare<'e>(
+    experiment: &'e Experiment,
+    task: &dyn Task,
+    dir: &Path,
+) -> Result<Prepared<'e>, ExperimentError> {
     if task.instances() != experiment.instances() {
         return Err(ExperimentError::Invalid {
             file: experiment.origin().to_owned(),
@@ -290,7 +396,7 @@ pub fn run_task_on(
         });
     }
     fs::create_dir_all(dir).map_err(io(dir))?;
-    let _lock = lock_dir(dir)?;
+    let lock = lock_dir(dir)?;
     sweep_temporaries(dir)?;
     for (name, _) in experiment.arms() {
         sweep_temporaries(&dir.join(name))?;
@@ -329,59 +435,10 @@ pub fn run_task_on(
         let arm_dir = dir.join(name);
         fs::create_dir_all(&arm_dir).map_err(io(&arm_dir))?;
     }
-
-    let max_births = jobs.iter().map(|j| j.plan.protocol().max_births()).sum();
-    let (runs_done, births, episodes) = (AtomicU64::new(0), AtomicU64::new(0), AtomicU64::new(0));
-    let spent = AtomicU64::new(0);
-    let report = || {
-        progress(&ExperimentProgress {
-            runs_done: runs_done.load(Ordering::Relaxed),
-            runs_to_run: jobs.len() as u64,
-            runs_reused: reused,
-            births: births.load(Ordering::Relaxed),
-            max_births,
-            episodes: episodes.load(Ordering::Relaxed),
-        })
-    };
-    report();
-    let streaming = |p: protocol::Progress| {
-        births.fetch_add(p.births, Ordering::Relaxed);
-        episodes.fetch_add(p.episodes, Ordering::Relaxed);
-        report();
-    };
-    let done = |job: &Job, files: RunFiles, streamed: protocol::Progress| {
-        let Job { arm, plan, run } = *job;
-        let path = record_path(dir, arm, run);
-        // What a worker sent is checked as a record read from disk would be.
-        let id = run_id(experiment, arm, run);
-        let record = RunRecord::parse(&files.record, id, plan.protocol(), experiment.instances())
-            .map_err(|message| ExperimentError::CorruptRecord {
-            path: path.display().to_string(),
-            message,
-        })?;
-        write_atomic(&history_path(dir, arm, run), files.history.as_bytes())?;
-        write_atomic(&controller_path(dir, arm, run), files.controller.as_bytes())?;
-        // Last: a record on disk means the run is done.
-        write_atomic(&path, files.record.as_bytes())?;
-        // A run that stopped early counts its whole birth budget as done.
-        births.fetch_add(
-            plan.protocol().max_births() - streamed.births,
-            Ordering::Relaxed,
-        );
-        let check = record.islands.as_ref().map_or(0, |i| i.check_episodes);
-        let champion = record.champion.as_ref().map_or(0, |c| c.episodes);
-        let total = record.episodes + record.final_episodes + check + champion;
-        episodes.fetch_add(total - streamed.episodes, Ordering::Relaxed);
-        spent.fetch_add(total, Ordering::Relaxed);
-        runs_done.fetch_add(1, Ordering::Relaxed);
-        report();
-        Ok(())
-    };
-    workers.compute(experiment, task, &jobs, &streaming, &done)?;
-    Ok(ExperimentSummary {
-        runs_run: jobs.len() as u64,
-        runs_reused: reused,
-        episodes: spent.into_inner(),
+    Ok(Prepared {
+        _lock: lock,
+        jobs,
+        reused,
     })
 }
 
@@ -405,22 +462,30 @@ pub struct RunFiles {
 /// Progress streamed while runs compute: births and episodes since the last call.
 pub type Streaming<'a> = dyn Fn(protocol::Progress) + Sync + 'a;
 
-/// What [`Workers`] hand each finished run to: the job, its files, and the births and
-/// episodes already streamed for it.
+/// What [`Workers`] hand each finished run to: its batch's index, the job, its files, and
+/// the births and episodes already streamed for it.
 pub type Done<'a> =
-    dyn Fn(&Job, RunFiles, protocol::Progress) -> Result<(), ExperimentError> + Sync + 'a;
+    dyn Fn(usize, &Job, RunFiles, protocol::Progress) -> Result<(), ExperimentError> + Sync + 'a;
 
-/// Where the runs of an experiment are computed: on this process's threads ([`Local`]), or
+/// One experiment's share of the work handed to [`Workers`]: the experiment, its task and the
+/// runs of it to compute.
+#[derive(Clone, Copy)]
+pub struct Batch<'a> {
+    pub experiment: &'a Experiment,
+    pub task: &'a dyn Task,
+    pub jobs: &'a [Job<'a>],
+}
+
+/// Where the runs of experiments are computed: on this process's threads ([`Local`]), or
 /// elsewhere (an MPI job's ranks). A run is a pure function of (experiment, arm, run index),
 /// so where it runs changes no byte of its files.
 pub trait Workers: Sync {
-    /// Computes every job of `experiment` on `task` and hands each one's files to `done`, in
-    /// any order; stops at the first error.
+    /// Computes every job of every batch, each on its batch's experiment and task, as one
+    /// pool, and hands each one's files to `done` with its batch's index, in any order; stops
+    /// at the first error.
     fn compute(
         &self,
-        experiment: &Experiment,
-        task: &dyn Task,
-        jobs: &[Job],
+        batches: &[Batch],
         streaming: &Streaming,
         done: &Done,
     ) -> Result<(), ExperimentError>;
@@ -432,17 +497,23 @@ pub struct Local;
 impl Workers for Local {
     fn compute(
         &self,
-        experiment: &Experiment,
-        task: &dyn Task,
-        jobs: &[Job],
+        batches: &[Batch],
         streaming: &Streaming,
         done: &Done,
     ) -> Result<(), ExperimentError> {
-        jobs.par_iter().try_for_each(|job| {
+        let jobs: Vec<(usize, &Job)> = batches
+            .iter()
+            .enumerate()
+            .flat_map(|(b, batch)| batch.jobs.iter().map(move |j| (b, j)))
+            .collect();
+        jobs.par_iter().try_for_each(|&(b, job)| {
             let mut last = protocol::Progress {
                 births: 0,
                 episodes: 0,
             };
+            let Batch {
+                experiment, task, ..
+            } = batches[b];
             let files = compute_run(experiment, task, job, &mut |p| {
                 streaming(protocol::Progress {
                     births: p.births - last.births,
@@ -450,7 +521,7 @@ impl Workers for Local {
                 });
                 last = p;
             })?;
-            done(job, files, last)
+            done(b, job, files, last)
         })
     }
 }
