@@ -68,16 +68,16 @@ enum Command {
     Report(ReportArgs),
     /// Run the paper's two protocols (standard and islands) and report Table 1.
     Reproduce(ReproduceArgs),
-    /// Search the world's unpublished parameters to fit the paper's column A.
+    /// Search the world's unpublished parameters to fit the paper's columns A and B (the standard arm).
     Calibrate(CalibrateArgs),
 }
 
 #[derive(Args)]
 struct CalibrateArgs {
-    /// Standard runs per candidate world.
+    /// Standard runs per candidate world, at least 16 (to estimate column B).
     #[arg(long, value_name = "N", default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..))]
     runs: u32,
-    /// CMA-ES generations of 11 candidates each (its default population for 11 parameters), at most 1000. A search begun in --out is
+    /// CMA-ES generations of 11 candidates each (its default population for 12 parameters), each generation's runs computed together, at most 1000. A search begun in --out is
     /// replayed and goes on to this many.
     #[arg(long, value_name = "N", default_value_t = 12, value_parser = clap::value_parser!(u32).range(1..=MAX_GENERATIONS))]
     generations: u32,
@@ -425,19 +425,18 @@ fn calibrate(a: CalibrateArgs, workers: &dyn Workers) -> Result<()> {
         generations: a.generations,
         seed: a.seed,
     };
-    let candidates = u64::from(a.generations * calibration::POPULATION);
     let bar = progress_bar(
         a.quiet,
-        candidates,
-        "{pos}/{len} candidates, eta {eta} {msg}",
+        u64::from(a.generations),
+        "{pos}/{len} generations, eta {eta} {msg}",
     );
     let started = Instant::now();
     let (result, stopped) = on_threads(a.threads, || {
-        let progress = |candidate, p: &experiment::ExperimentProgress| {
-            bar.set_position(u64::from(candidate));
+        let progress = |generation, p: &experiment::ExperimentProgress| {
+            bar.set_position(u64::from(generation));
             bar.set_message(format!(
-                "candidate {candidate}: {}/{} births",
-                p.births, p.max_births
+                "generation {generation}: runs {}/{}, {}/{} births",
+                p.runs_done, p.runs_to_run, p.births, p.max_births
             ));
         };
         calibration::calibrate(&plan, &a.out, &progress, workers)
