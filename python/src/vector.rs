@@ -103,10 +103,12 @@ impl Episodes {
         self.episodes.len()
     }
 
-    /// The worker threads the steps run on.
+    /// The threads the steps run on: the calling thread alone below
+    /// [`PARALLEL_EPISODES`] episodes, else the worker threads.
     #[getter]
     fn threads(&self) -> usize {
         match &self.pool {
+            _ if self.episodes.len() < PARALLEL_EPISODES => 1,
             Some(pool) => pool.current_num_threads(),
             None => rayon::current_num_threads(),
         }

@@ -62,8 +62,8 @@ class BoxPushingVectorEnv(gymnasium.vector.VectorEnv):
       of ``BoxPushingEnv`` reset with seed ``S + i`` and then autoreset.
 
     ``position`` is one starting position (0 to 8) for all, or a list of ``num_envs``;
-    ``world`` a world file (TOML); ``threads`` the worker threads (default: one per core).
-    The results do not depend on the threads.
+    ``world`` a world file (TOML); ``threads`` the worker threads (default: one per core),
+    used from 128 environments up. The results do not depend on the threads.
     """
 
     metadata = {"autoreset_mode": AutoresetMode.NEXT_STEP, "render_modes": []}
@@ -94,7 +94,9 @@ class BoxPushingVectorEnv(gymnasium.vector.VectorEnv):
 
     @property
     def threads(self) -> int:
-        """The worker threads the episodes are stepped on."""
+        """The threads the episodes are stepped on: below 128 environments the calling
+        thread alone (handing out the work would cost more than it saves), else the worker
+        threads."""
         return self._episodes.threads
 
     def _seeds(self, seed: Union[int, Sequence[Optional[int]], None]) -> list[Optional[int]]:
