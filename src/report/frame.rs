@@ -83,8 +83,9 @@ impl Frame {
     }
 }
 
-/// The size of every frame of `world`, (width, height) in pixels: its region at [`SCALE`],
-/// each side rounded up to a multiple of [`SIDE_STEP`]. (The default world's: 192 x 576.)
+/// The size of every frame of `world`, (width, height) in pixels: its region (the corridor
+/// and a margin) at 0.6 pixels a mm, each side rounded up to a multiple of 16. (The default
+/// world's: 192 x 576.)
 pub fn frame_size(world: &World) -> (u32, u32) {
     let (_, _, w, h) = region(world);
     let side = |mm: f64| (mm * SCALE / f64::from(SIDE_STEP)).ceil() as u32 * SIDE_STEP;
@@ -164,7 +165,7 @@ fn draw(
 ) -> Frame {
     let (width, height) = frame_size(world);
     let mut pixmap = Pixmap::new(width, height)
-        .expect("a frame's sides are whole blocks of a world of at most 1000 mm");
+        .expect("a frame's sides are at least a block and at most 1040 mm at 0.6 pixels a mm");
     let floor = FLOOR_COLOUR;
     pixmap.fill(tiny_skia::Color::from_rgba8(floor.0, floor.1, floor.2, 255));
     let to = to_frame(world);
@@ -174,15 +175,13 @@ fn draw(
             pixmap.fill_path(&p, &walls, FillRule::Winding, to, None);
         }
     }
+    let robot_path = path.robot.iter().map(|p| (p.x, p.y));
     let trails = [
-        (path.boxes.clone(), BOX_COLOUR),
-        (
-            path.robot.iter().map(|p| (p.x, p.y)).collect(),
-            ROBOT_COLOUR,
-        ),
+        (through(path.boxes.iter().copied(), false), BOX_COLOUR),
+        (through(robot_path, false), ROBOT_COLOUR),
     ];
-    for (points, colour) in trails {
-        if let Some(p) = through(points, false) {
+    for (trail, colour) in trails {
+        if let Some(p) = trail {
             pixmap.stroke_path(&p, &paint(colour, 1.0), &stroke(PATH_WIDTH), to, None);
         }
     }
@@ -272,8 +271,8 @@ pub fn animation<C: Controller + ?Sized>(
     seed: Seed,
 ) -> Result<Vec<u8>, gif::EncodingError> {
     let (width, height) = frame_size(world);
-    // At most 1000 mm of world and margin at 0.6 pixels a mm: far inside u16.
-    let side = |s: u32| u16::try_from(s).unwrap_or(u16::MAX);
+    // The corridor's faces lie within 20 to 980 mm, so a region's side is at most 1040 mm.
+    let side = |s: u32| u16::try_from(s).expect("a side of at most 1040 mm at 0.6 pixels a mm");
     let (w, h) = (side(width), side(height));
     let mut encoder = gif::Encoder::new(Vec::new(), w, h, &[])?;
     encoder.set_repeat(gif::Repeat::Infinite)?;
