@@ -276,6 +276,7 @@ pub fn animation<C: Controller + ?Sized>(
     let (w, h) = (side(width), side(height));
     let mut encoder = gif::Encoder::new(Vec::new(), w, h, &[])?;
     encoder.set_repeat(gif::Repeat::Infinite)?;
+    // A GIF counts a frame's delay in hundredths of a second.
     let delay = 100 / FRAMES_PER_SECOND;
     for position in positions {
         let mut filmed = Filmed::new(Episode::new(world, position, trial_seed(seed, position)));
