@@ -114,10 +114,13 @@ struct RunOptions {
 
 #[derive(Args)]
 struct RunArgs {
-    /// The experiment file (TOML), such as experiments/table1.toml.
-    file: PathBuf,
+    /// The experiment file (TOML), such as experiments/table1.toml; several files run as one
+    /// pool of runs, each into its own directory.
+    #[arg(required = true, value_name = "FILE")]
+    files: Vec<PathBuf>,
     /// The results directory (default: results/ and the file's name). Finished runs in it
-    /// are kept, and only the missing ones run.
+    /// are kept, and only the missing ones run. With several files, the directory that holds
+    /// each one's, named after the file.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
     #[command(flatten)]
@@ -316,16 +319,21 @@ impl Cli {
             Command::Draw(a) => draw(a),
             Command::Evolve(a) => evolve(a),
             Command::Run(a) => {
-                let experiment = Experiment::load(&a.file)?;
-                let out = match a.out {
-                    Some(dir) => dir,
-                    None => Path::new("results").join(a.file.file_stem().unwrap_or_default()),
-                };
-                run_experiment(experiment, &out, &a.options, workers)
+                let mut experiments = Vec::with_capacity(a.files.len());
+                for file in &a.files {
+                    let named = || Path::new(file.file_stem().unwrap_or_default()).to_owned();
+                    let out = match &a.out {
+                        Some(dir) if a.files.len() == 1 => dir.clone(),
+                        Some(dir) => dir.join(named()),
+                        None => Path::new("results").join(named()),
+                    };
+                    experiments.push((Experiment::load(file)?, out));
+                }
+                run_experiments(experiments, &a.options, workers)
             }
             Command::Report(a) => report(&a.dir),
             Command::Reproduce(a) => {
-                run_experiment(Experiment::table1(), &a.out, &a.options, workers)
+                run_experiments(vec![(Experiment::table1(), a.out)], &a.options, workers)
             }
             Command::Calibrate(a) => calibrate(a, workers),
         }
@@ -456,16 +464,17 @@ fn calibrate(a: CalibrateArgs, workers: &dyn Workers) -> Result<()> {
     emit(&markdown)
 }
 
-/// Run an experiment into `out`, with the command line's overrides, then report it.
-fn run_experiment(
-    experiment: Experiment,
-    out: &Path,
+/// Run experiments, each into its directory and all their runs as one pool, with the
+/// command line's overrides, then report each.
+fn run_experiments(
+    experiments: Vec<(Experiment, PathBuf)>,
     o: &RunOptions,
     workers: &dyn Workers,
 ) -> Result<()> {
+    let dirs: Vec<PathBuf> = experiments.iter().map(|(_, d)| d.clone()).collect();
     let bar = progress_bar(o.quiet, 1, "{percent}% of births, eta {eta} {msg}");
     let started = Instant::now();
-    let summary = on_threads(o.threads, || {
+    let summaries = on_threads(o.threads, || {
         let progress = |p: &experiment::ExperimentProgress| {
             bar.set_length(p.max_births.max(1));
             bar.set_position(p.births);
@@ -474,18 +483,21 @@ fn run_experiment(
                 p.runs_done, p.runs_to_run, p.runs_reused, p.episodes
             ));
         };
-        commands::run_experiment(experiment, out, o.runs, o.seed, &progress, workers)
+        commands::run_experiments(experiments, o.runs, o.seed, &progress, workers)
     })??;
     bar.finish_and_clear();
     let seconds = started.elapsed().as_secs_f64();
+    let (run, reused, episodes) = summaries.iter().fold((0, 0, 0), |t, s| {
+        (t.0 + s.runs_run, t.1 + s.runs_reused, t.2 + s.episodes)
+    });
     note(format_args!(
-        "{} runs run, {} reused: {} episodes in {seconds:.1} s, {:.0} episodes/s",
-        summary.runs_run,
-        summary.runs_reused,
-        summary.episodes,
-        summary.episodes as f64 / seconds.max(1e-9)
+        "{run} runs run, {reused} reused: {episodes} episodes in {seconds:.1} s, {:.0} episodes/s",
+        episodes as f64 / seconds.max(1e-9)
     ));
-    report(out)
+    for dir in &dirs {
+        report(dir)?;
+    }
+    Ok(())
 }
 
 /// Table 1 and the figures of a results directory: files in it, the table on stdout.

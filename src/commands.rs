@@ -15,7 +15,7 @@ use crate::seed::Seed;
 use crate::stats::Running;
 use crate::task::{BoxPushing, trials};
 use rayon::prelude::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// Why a command could not do what it was asked. Every message names the file, the
 /// argument or the key, and its value.
@@ -33,6 +33,12 @@ pub enum CommandError {
     CreateDir {
         path: std::path::PathBuf,
         source: std::io::Error,
+    },
+    #[error("{}: both {first} and {second} would run into it", path.display())]
+    SameDir {
+        path: PathBuf,
+        first: String,
+        second: String,
     },
     #[error("cannot save the controller")]
     SaveController(#[source] FileError),
@@ -418,18 +424,58 @@ pub fn run_experiment(
     progress: &(dyn Fn(&experiment::ExperimentProgress) + Sync),
     workers: &dyn Workers,
 ) -> Result<experiment::ExperimentSummary, CommandError> {
-    let mut experiment = experiment;
-    if let Some(runs) = runs {
-        experiment = experiment.with_runs(runs)?;
+    let mut summaries = run_experiments(
+        vec![(experiment, out.to_owned())],
+        runs,
+        seed,
+        progress,
+        workers,
+    )?;
+    Ok(summaries.remove(0))
+}
+
+/// [`run_experiment`] of several experiments, each into its own directory, their runs one
+/// pool of jobs for `workers` ([`experiment::run_many_on`]); `progress` sees the totals over
+/// all of them. Two experiments into one directory are refused before anything runs.
+pub fn run_experiments(
+    experiments: Vec<(Experiment, PathBuf)>,
+    runs: Option<u32>,
+    seed: Option<u64>,
+    progress: &(dyn Fn(&experiment::ExperimentProgress) + Sync),
+    workers: &dyn Workers,
+) -> Result<Vec<experiment::ExperimentSummary>, CommandError> {
+    let mut ready = Vec::with_capacity(experiments.len());
+    for (mut experiment, out) in experiments {
+        if let Some(runs) = runs {
+            experiment = experiment.with_runs(runs)?;
+        }
+        if let Some(seed) = seed {
+            experiment = experiment.with_seed(seed);
+        }
+        if let Some((first, _, _)) = ready
+            .iter()
+            .find(|(_, _, o): &&(Experiment, _, PathBuf)| *o == out)
+        {
+            return Err(CommandError::SameDir {
+                path: out,
+                first: first.origin().to_owned(),
+                second: experiment.origin().to_owned(),
+            });
+        }
+        let task = experiment::builtin_task(&experiment)?;
+        ready.push((experiment, task, out));
     }
-    if let Some(seed) = seed {
-        experiment = experiment.with_seed(seed);
+    for (_, _, out) in &ready {
+        std::fs::create_dir_all(out).map_err(|source| CommandError::CreateDir {
+            path: out.clone(),
+            source,
+        })?;
     }
-    std::fs::create_dir_all(out).map_err(|source| CommandError::CreateDir {
-        path: out.to_owned(),
-        source,
-    })?;
-    Ok(experiment::run_on(&experiment, out, progress, workers)?)
+    let jobs: Vec<(&Experiment, &dyn crate::evolve::Task, &Path)> = ready
+        .iter()
+        .map(|(e, t, o)| (e, &**t as &dyn crate::evolve::Task, o.as_path()))
+        .collect();
+    Ok(experiment::run_many_on(&jobs, progress, workers)?)
 }
 
 #[cfg(test)]

@@ -68,6 +68,11 @@ impl Job {
 /// `islands run FILE --out OUT --quiet --threads 1`, under `mpirun -n ranks` (none: alone),
 /// in at most 5 minutes.
 fn run(ranks: Option<u32>, file: &Path, out: &Path) {
+    run_files(ranks, &[file], out);
+}
+
+/// [`run`] of several files, their runs one pool, each into OUT/its name.
+fn run_files(ranks: Option<u32>, files: &[&Path], out: &Path) {
     let mut command = match ranks {
         Some(n) => {
             let mut c = mpirun();
@@ -76,7 +81,7 @@ fn run(ranks: Option<u32>, file: &Path, out: &Path) {
         }
         None => Command::new(BIN),
     };
-    command.arg("run").arg(file).arg("--out").arg(out);
+    command.arg("run").args(files).arg("--out").arg(out);
     command.args(["--quiet", "--threads", "1"]);
     command.stdout(std::process::Stdio::null());
     let mut job = Job(command.spawn().expect("mpirun (Open MPI) is on the path"));
@@ -128,6 +133,29 @@ fn any_number_of_ranks_writes_the_bytes_of_one_process_and_resumes_them() {
         }
         run(Some(ranks), &file, &out);
         assert_eq!(snapshot(&out), expected, "resumed by {ranks} ranks");
+    }
+}
+
+#[test]
+fn experiments_run_as_one_pool_over_ranks_write_the_bytes_of_each_run_alone() {
+    let d = tempfile::tempdir().unwrap();
+    // Two experiments in two worlds, so that every job must run in its own.
+    let second = format!("{TINY}\n[world]\nbox_radius = 18.0\n");
+    let (a, b) = (d.path().join("a.toml"), d.path().join("b.toml"));
+    std::fs::write(&a, TINY).unwrap();
+    std::fs::write(&b, second).unwrap();
+    run(None, &a, &d.path().join("alone-a"));
+    run(None, &b, &d.path().join("alone-b"));
+    let expected = [
+        snapshot(&d.path().join("alone-a")),
+        snapshot(&d.path().join("alone-b")),
+    ];
+    assert_ne!(expected[0], expected[1]);
+    for ranks in [None, Some(3)] {
+        let out = d.path().join(format!("pool-{ranks:?}"));
+        run_files(ranks, &[&a, &b], &out);
+        assert_eq!(snapshot(&out.join("a")), expected[0], "{ranks:?} ranks");
+        assert_eq!(snapshot(&out.join("b")), expected[1], "{ranks:?} ranks");
     }
 }
 

@@ -291,6 +291,61 @@ fn evolve_saves_a_controller_that_simulate_and_draw_accept_and_threads_do_not_ma
     assert!(draw.status.success(), "{}", stderr(&draw));
 }
 
+/// Every file under `dir` by relative path, with its bytes; the lock file aside.
+fn files_under(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut files = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_owned()];
+    while let Some(d) = stack.pop() {
+        for entry in std::fs::read_dir(&d).unwrap() {
+            let path = entry.unwrap().path();
+            if path.is_dir() {
+                stack.push(path);
+            } else if !path.ends_with(".islands.lock") {
+                let name = path.strip_prefix(dir).unwrap().display().to_string();
+                files.insert(name, std::fs::read(&path).unwrap());
+            }
+        }
+    }
+    files
+}
+
+#[test]
+fn several_files_run_as_one_pool_each_into_its_own_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let other_world = format!("{}\n[world]\nbox_radius = 18.0\n", crate::experiment::TINY);
+    std::fs::write(d.join("a.toml"), crate::experiment::TINY).unwrap();
+    std::fs::write(d.join("b.toml"), &other_world).unwrap();
+    // One run of each arm is enough to see every job go to its own experiment.
+    let pool = islands(
+        &[
+            "run", "a.toml", "b.toml", "--out", "pool", "--runs", "1", "--quiet",
+        ],
+        d,
+    );
+    assert!(pool.status.success(), "{}", stderr(&pool));
+    assert_eq!(stdout(&pool).matches("# Table 1").count(), 2);
+    for name in ["a", "b"] {
+        let file = format!("{name}.toml");
+        let alone = islands(&["run", &file, "--out", name, "--runs", "1", "--quiet"], d);
+        assert!(alone.status.success(), "{}", stderr(&alone));
+        let want = files_under(&d.join(name));
+        assert!(
+            want.contains_key("standard/run-000.json"),
+            "{:?}",
+            want.keys()
+        );
+        assert_eq!(files_under(&d.join("pool").join(name)), want, "{name}");
+    }
+    assert_ne!(files_under(&d.join("a")), files_under(&d.join("b")));
+    // Two files of one name would share a directory: refused before anything runs.
+    std::fs::create_dir(d.join("sub")).unwrap();
+    std::fs::write(d.join("sub/a.toml"), &other_world).unwrap();
+    let twice = islands(&["run", "a.toml", "sub/a.toml", "--out", "same"], d);
+    assert_refused(&twice, "both a.toml and sub/a.toml would run into it");
+    assert!(!d.join("same").exists());
+}
+
 #[test]
 fn run_writes_results_resumes_and_reports_and_bad_input_is_refused_untouched() {
     let dir = tempfile::tempdir().unwrap();
