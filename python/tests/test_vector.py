@@ -128,6 +128,8 @@ def test_bad_input_raises_naming_the_argument_and_does_nothing():
         env.reset(seed=-1)
     with pytest.raises(ValueError, match=r"^seed \[1, 2\]: must be one integer or 3 of them$"):
         env.reset(seed=[1, 2])
+    with pytest.raises(ValueError, match="reset_mask is not supported"):
+        env.reset(options={"reset_mask": np.ones(3, dtype=np.bool_)})
     with pytest.raises(RuntimeError, match="reset"):
         islands.BoxPushingVectorEnv(2).step(np.zeros((2, 2), dtype=int))
 

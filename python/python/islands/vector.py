@@ -20,8 +20,8 @@ from .env import action_space, episode_seed, observation_space
 INFO_KEYS = ("fitness", "box_displacement", "robot_to_box", "robot", "box", "steps")
 
 
-#: The most environments one vector environment steps: a million robots, some 200 MB of
-#: episodes. [default]
+#: The most environments one vector environment steps: a million robots, beyond which
+#: memory, not speed, would be the bound. [default]
 MAX_ENVS = 2**20
 
 
