@@ -62,6 +62,7 @@ class Run:
 def optimise(episodes: int, seed: int, world=None) -> Run:
     """CMA-ES on the weights until the next generation would pass ``episodes`` episodes.
     ``seed`` (at least 1: pycma takes 0 for the clock) seeds pycma and the trials."""
+    world = islands.World(world)  # built once, for every generation
     es = cma.CMAEvolutionStrategy(
         np.zeros(GENES),
         SIGMA0,

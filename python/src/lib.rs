@@ -628,7 +628,8 @@ fn genomes(genomes: &Bound<'_, PyAny>) -> PyResult<Vec<Genome>> {
 }
 
 /// The fitness of every genome on every position (genomes x positions): each the mean of
-/// `simulate` of the genome saved to a controller file, with the same trials and seed.
+/// `simulate` of the genome saved to a controller file, with the same trials and seed, in
+/// the default world, a `World` or a world file's.
 #[pyfunction]
 #[pyo3(signature = (genomes, positions, trials, seed, world, threads))]
 fn evaluate<'py>(
@@ -637,12 +638,20 @@ fn evaluate<'py>(
     positions: Vec<i64>,
     trials: u64,
     seed: u64,
-    world: Option<PathBuf>,
+    world: Option<&Bound<'py, PyAny>>,
     threads: Option<u16>,
 ) -> PyResult<Bound<'py, PyArray2<f64>>> {
     let genomes = self::genomes(genomes)?;
     let positions = self::positions("positions", &positions)?;
-    let world = self::world(world.as_deref())?;
+    // A World as it is (built once, it saves the milliseconds of building one a call), or
+    // a world file.
+    let world = match world {
+        None => Arc::new(self::world(None)?),
+        Some(w) => match w.cast::<PyWorld>() {
+            Ok(built) => built.get().world.clone(),
+            Err(_) => Arc::new(self::world(Some(&w.extract::<PathBuf>()?))?),
+        },
+    };
     let fitness = interruptible(py, |check| {
         commands::on_threads(threads, || {
             commands::evaluate(&world, &genomes, &positions, (trials, seed), check)

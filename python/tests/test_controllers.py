@@ -59,6 +59,8 @@ def test_evaluate_is_simulate_of_the_saved_controller(tmp_path):
     # The array of weights is the controllers made of them.
     as_array = islands.evaluate(weights, positions=positions, trials=4, seed=7)
     assert as_array.tobytes() == fitness[:3].tobytes()
+    built = islands.evaluate(weights, positions=positions, trials=4, seed=7, world=islands.World())
+    assert built.tobytes() == as_array.tobytes()
     # The evolved controller pushes the box; another seed gives other figures.
     assert fitness[3].min() > 100
     assert islands.evaluate(controllers, positions=positions, trials=4, seed=8)[3, 0] != fitness[3, 0]
@@ -109,6 +111,8 @@ def test_bad_arrays_raise_naming_the_argument():
         islands.evaluate(w, positions=[])
     with pytest.raises(TypeError, match=r"^positions\[0\] 'a': must be an integer$"):
         islands.evaluate(w, positions="a")
+    with pytest.raises(TypeError, match="^world 3: must be a path$"):
+        islands.evaluate(w, world=3)
     with pytest.raises(ValueError, match="^trials 0: must be 1 to"):
         islands.evaluate(w, trials=0)
     with pytest.raises(ValueError, match="^seed -2: must be 0 to"):

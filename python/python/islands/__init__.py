@@ -81,10 +81,10 @@ def simulate(
         _islands.simulate_json(
             _whole("position", position, -(2**63), 2**63 - 1),
             constant,
-            _path(controller),
+            _path(controller, "controller"),
             _whole("trials", trials, 0, _U64),
             _whole("seed", seed, 0, _U64),
-            _path(world),
+            _path(world, "world"),
         )
     )
 
@@ -106,14 +106,14 @@ def evolve(
     each position: ``instance``, ``fitness`` and ``trials``)."""
     return _json.loads(
         _islands.evolve_json(
-            _path(out),
+            _path(out, "out"),
             [_whole("position", p, -(2**63), 2**63 - 1) for p in positions],
             _whole("population", population, 0, _U64),
             _whole("births", births, 0, _U64),
             float(target),
             _whole("seed", seed, 0, _U64),
             _whole("threads", threads, 1, 2**16 - 1),
-            _path(world),
+            _path(world, "world"),
             quiet,
         )
     )
@@ -135,8 +135,8 @@ def run(
         stem = "table1" if experiment is None else _os.path.splitext(_os.path.basename(_os.fspath(experiment)))[0]
         out = _os.path.join("results", stem)
     return _islands.run(
-        _path(experiment),
-        _path(out),
+        _path(experiment, "experiment"),
+        _path(out, "out"),
         _whole("runs", runs, 1, 2**32 - 1),
         _whole("seed", seed, 0, _U64),
         _whole("threads", threads, 1, 2**16 - 1),
@@ -158,13 +158,15 @@ def evaluate(
     the controller saved to ``PATH`` (:meth:`Controller.save`). ``genomes`` are
     :class:`Controller` objects, or a 2-D array of the paper's network's weights (genomes x
     81, in the order of :meth:`Controller.gene_names`, every gene present). The pairs run in
-    parallel in Rust, and the figures do not depend on ``threads``."""
+    parallel in Rust, and the figures do not depend on ``threads``. ``world`` is a world file
+    or a :class:`World`; built once, a World saves the few milliseconds of building one a
+    call."""
     return _islands.evaluate(
         genomes,
         _positions("positions", positions),
         _whole("trials", trials, 0, _U64),
         _whole("seed", seed, 0, _U64),
-        _path(world),
+        world if isinstance(world, World) else _path(world, "world"),
         _whole("threads", threads, 1, 2**16 - 1),
     )
 
@@ -172,7 +174,7 @@ def evaluate(
 def report(dir) -> str:
     """Write a results directory's report (Table 1 beside the paper's, the figures) and
     return its Markdown."""
-    return _islands.report(_path(dir))
+    return _islands.report(_path(dir, "dir"))
 
 
 _gymnasium.register(

@@ -12,8 +12,14 @@ U64 = 2**64 - 1
 I64 = 2**63 - 1
 
 
-def path(p: Any) -> Optional[str]:
-    return None if p is None else os.fspath(p)
+def path(p: Any, name: str) -> Optional[str]:
+    """A path as a string, else TypeError naming it."""
+    if p is None:
+        return None
+    try:
+        return os.fspath(p)
+    except TypeError:
+        raise TypeError(f"{name} {p!r}: must be a path") from None
 
 
 def whole(name: str, value: Any, lo: int, hi: int) -> Any:

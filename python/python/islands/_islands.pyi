@@ -75,7 +75,7 @@ def evaluate(
     positions: Sequence[int],
     trials: int,
     seed: int,
-    world: Optional[_Path],
+    world: Optional[Union[_Path, World]],
     threads: Optional[int],
 ) -> npt.NDArray[np.float64]: ...
 
