@@ -149,3 +149,16 @@ def test_the_single_environment_refuses_actions_outside_its_space():
         env.step("ab")
     # None of it was a step.
     assert env.step((10, 10))[4]["steps"] == 1
+
+
+def test_changing_the_arrays_it_gives_changes_nothing():
+    env, twin = islands.BoxPushingVectorEnv(2), islands.BoxPushingVectorEnv(2)
+    env.reset(seed=8)
+    twin.reset(seed=8)
+    for a in actions(2, 5, seed=3):
+        observation, reward, terminated, truncated, info = env.step(a)
+        for array in (observation, reward, terminated, truncated, info["robot"]):
+            array[...] = 1
+        twin.step(a)
+    a = np.full((2, 2), 10)
+    assert_same(env.step(a), twin.step(a))

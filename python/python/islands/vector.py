@@ -165,6 +165,6 @@ class BoxPushingVectorEnv(gymnasium.vector.VectorEnv):
                 for i in np.flatnonzero(self._autoreset)
             ]
         observation, reward, terminated, *info = self._episodes.step(actions, starts)
-        self._autoreset = terminated
+        self._autoreset = terminated.copy()  # the caller may change the array it gets
         truncated = np.zeros(self.num_envs, dtype=np.bool_)
         return observation, reward, terminated, truncated, self._info(info)
