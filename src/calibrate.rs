@@ -181,13 +181,10 @@ impl Method {
         }
     }
 
-    /// CMA-ES's default population for the dimension, 4 + floor(3 ln n), stated so that
-    /// records say it.
+    /// CMA-ES's default population for the dimension n, 4 + floor(3 ln n) (11 for both
+    /// searches), which records state.
     pub fn population(self) -> u32 {
-        match self {
-            Method::ColumnA => 11,
-            Method::ColumnsAB => 11,
-        }
+        4 + (3.0 * (self.space().len() as f64).ln()).floor() as u32
     }
 
     /// The description a record holds.
@@ -223,7 +220,8 @@ const SLOT_STEP: f64 = 0.25;
 pub const SD_FLOOR: f64 = 5.0;
 
 /// Column B's floor, mm: an sd of runs that all ended alike is taken as at least this in
-/// the log, so that its term stays finite. \[default\] a fifth of the paper's smallest B.
+/// the log, so that its term stays finite. \[default\] well below the paper's smallest B
+/// (5.6).
 pub const B_FLOOR: f64 = 1.0;
 
 /// Runs behind each of the paper's sds. \[paper: "eight evolution runs"\]
@@ -574,20 +572,26 @@ fn search<E>(
             seen(&record)?;
         }
     }
-    record.plan.generations = generations;
+    // The generations done, fewer than planned if CMA-ES stopped.
+    record.plan.generations = (record.candidates.len() as u32).div_ceil(population);
     Ok((record, stopped))
 }
 
-/// Whether a recorded point is the one CMA-ES samples now: equal to within a part in 10^9
-/// of the coordinates' size. CMA-ES's own arithmetic (the `cmaes` crate, over `nalgebra` and
-/// the platform's `exp`, `ln` and `sqrt`) may differ in the last bits on another platform;
-/// the replay then goes on from the recorded point, which is what the record's runs used.
+/// How near a recorded point must be to the one CMA-ES samples now, a share of the
+/// coordinates' size. \[default\] far above the last bits, far below a step of any range.
+const SAME_POINT: f64 = 1e-9;
+
+/// Whether a recorded point is the one CMA-ES samples now: equal to within [`SAME_POINT`].
+/// CMA-ES's own arithmetic (the `cmaes` crate, over `nalgebra` and the platform's `exp`, `ln`
+/// and `sqrt`) may differ in the last bits on another platform; CMA-ES then goes on from its
+/// own sample, told the recorded value, and the record keeps the recorded point, which is
+/// what the record's runs used.
 fn same_point(recorded: &[f64], sampled: &[f64]) -> bool {
     recorded.len() == sampled.len()
         && recorded
             .iter()
             .zip(sampled)
-            .all(|(a, b)| (a - b).abs() <= 1e-9 * a.abs().max(1.0))
+            .all(|(a, b)| (a - b).abs() <= SAME_POINT * a.abs().max(1.0))
 }
 
 /// The directory of candidate `index`'s runs.
@@ -628,14 +632,20 @@ fn score(
         .zip(experiments)
         .map(|(a, (world, _, _, cdir))| {
             let table = Table1::build(&read_results(&cdir)?);
-            let column = |c: usize| -> Vec<f64> {
+            // Every run measures every position, and there are at least MIN_RUNS of them, so
+            // A and B exist; a candidate without them is refused, not scored as NaN.
+            let missing = || ExperimentError::Invalid {
+                file: cdir.display().to_string(),
+                error: ParamError::new("runs", runs, "left no column A and B to score"),
+            };
+            let column = |c: usize| -> Result<Vec<f64>, ExperimentError> {
                 table.rows[..PAPER_POSITIONS.len()]
                     .iter()
-                    .map(|r| r.ours[c].unwrap_or(f64::NAN))
+                    .map(|r| r.ours[c].filter(|v| v.is_finite()).ok_or_else(missing))
                     .collect()
             };
-            let (column_a, column_b) = (column(0), column(1));
-            let overall = table.rows[PAPER_POSITIONS.len()].ours[0].unwrap_or(f64::NAN);
+            let (column_a, column_b) = (column(0)?, column(1)?);
+            let overall = table.rows[PAPER_POSITIONS.len()].ours[0].ok_or_else(missing)?;
             Ok(Candidate {
                 index: a.index,
                 generation: a.generation,
@@ -853,8 +863,8 @@ pub fn markdown(c: &Calibration) -> String {
         Method::ColumnsAB => format!(
             "mean over positions of ((A - paper A) / max(paper B, {SD_FLOOR}))^2, plus the mean \
              over positions of ((ln max(B, {B_FLOOR}) - ln paper B) / s)^2 with s^2 = \
-             1/(2 (8 - 1)) + 1/(2 ({} - 1)), the sampling variance of the log of an sd of the \
-             paper's 8 runs and of ours",
+             1/(2 ({PAPER_RUNS} - 1)) + 1/(2 ({} - 1)), the sampling variance of the log of \
+             an sd of the paper's {PAPER_RUNS} runs and of ours",
             c.plan.runs
         ),
     };
@@ -1043,9 +1053,8 @@ mod tests {
         for m in [Method::ColumnA, Method::ColumnsAB] {
             let (space, start) = (m.space(), m.start());
             assert_eq!(point_of(space, &coordinates_of(space, start)), start);
-            // The default population for the dimension, 4 + floor(3 ln n).
-            let n = space.len() as f64;
-            assert_eq!(m.population(), 4 + (3.0 * n.ln()).floor() as u32);
+            // The default population for 11 and 12 dimensions, as the records say.
+            assert_eq!(m.population(), 11);
             assert_eq!(Method::named(m.name()), Some(m));
         }
     }

@@ -436,7 +436,8 @@ pub fn run_experiment(
 
 /// [`run_experiment`] of several experiments, each into its own directory, their runs one
 /// pool of jobs for `workers` ([`experiment::run_many_on`]); `progress` sees the totals over
-/// all of them. Two experiments into one directory are refused before anything runs.
+/// all of them. Two experiments into one directory are refused before anything runs (the
+/// directories made by then stay, empty).
 pub fn run_experiments(
     experiments: Vec<(Experiment, PathBuf)>,
     runs: Option<u32>,
@@ -444,7 +445,7 @@ pub fn run_experiments(
     progress: &(dyn Fn(&experiment::ExperimentProgress) + Sync),
     workers: &dyn Workers,
 ) -> Result<Vec<experiment::ExperimentSummary>, CommandError> {
-    let mut ready = Vec::with_capacity(experiments.len());
+    let mut ready: Vec<(Experiment, _, PathBuf)> = Vec::with_capacity(experiments.len());
     for (mut experiment, out) in experiments {
         if let Some(runs) = runs {
             experiment = experiment.with_runs(runs)?;
@@ -452,24 +453,29 @@ pub fn run_experiments(
         if let Some(seed) = seed {
             experiment = experiment.with_seed(seed);
         }
-        if let Some((first, _, _)) = ready
-            .iter()
-            .find(|(_, _, o): &&(Experiment, _, PathBuf)| *o == out)
-        {
-            return Err(CommandError::SameDir {
-                path: out,
-                first: first.origin().to_owned(),
-                second: experiment.origin().to_owned(),
-            });
-        }
         let task = experiment::builtin_task(&experiment)?;
         ready.push((experiment, task, out));
     }
-    for (_, _, out) in &ready {
+    // Directories are told apart as the file system sees them (a link, `a/../b`), so each
+    // is made first; nothing runs until all are made and found distinct.
+    let mut seen: Vec<(PathBuf, &str)> = Vec::with_capacity(ready.len());
+    for (experiment, _, out) in &ready {
         std::fs::create_dir_all(out).map_err(|source| CommandError::CreateDir {
             path: out.clone(),
             source,
         })?;
+        let real = std::fs::canonicalize(out).map_err(|source| CommandError::CreateDir {
+            path: out.clone(),
+            source,
+        })?;
+        if let Some((_, first)) = seen.iter().find(|(r, _)| *r == real) {
+            return Err(CommandError::SameDir {
+                path: out.clone(),
+                first: (*first).to_owned(),
+                second: experiment.origin().to_owned(),
+            });
+        }
+        seen.push((real, experiment.origin()));
     }
     let jobs: Vec<(&Experiment, &dyn crate::evolve::Task, &Path)> = ready
         .iter()

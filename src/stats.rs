@@ -109,12 +109,15 @@ impl Running {
     }
 }
 
-/// Sarle's bimodality coefficient of a sample, (g^2 + 1) / (k + 3 (n - 1)^2 / ((n - 2)(n - 3))),
-/// with g the sample skewness and k the sample excess kurtosis, both corrected for bias
-/// (G1 and G2, as SAS and most packages compute them; Pfister et al. 2013, "Good things
-/// peak in pairs"). It is 1/3 for a normal sample's population, 5/9 ([`BIMODAL`]) for a
-/// uniform one, and tends to 1 for two separated peaks; above 5/9 suggests two modes (or
-/// one strongly skewed). `None` for fewer than four values or a constant sample.
+/// The bimodality coefficient of a sample, (g1^2 + 1) / (g2 + 3), with g1 and g2 the
+/// sample's own skewness and excess kurtosis (its moments about its mean, divided by n):
+/// Sarle's coefficient without the small-sample corrections (Pfister et al. 2013, "Good
+/// things peak in pairs"). 1/3 for a normal distribution, 5/9 ([`BIMODAL`]) for a uniform
+/// one, 1 for two equal groups of equal values; above 5/9 suggests two modes, or one mode
+/// and a long tail. The corrected form (G1 and G2, as SAS computes it) is not used: at the
+/// paper's 8 runs it keeps even a clean 4 and 4 split at 0.48, below 5/9, and an even spread
+/// at 0.27, so that 5/9 would mean nothing there; uncorrected, 8 evenly spaced values give
+/// 0.57 and a 4 and 4 split 1.0. `None` for fewer than four values or a constant sample.
 pub fn bimodality(values: &[f64]) -> Option<f64> {
     let n = values.len();
     if n < 4 {
@@ -127,12 +130,9 @@ pub fn bimodality(values: &[f64]) -> Option<f64> {
     if m2 <= 0.0 {
         return None;
     }
-    let g1 = m3 / m2.powf(1.5);
-    let skew = g1 * (nf * (nf - 1.0)).sqrt() / (nf - 2.0);
-    let g2 = m4 / (m2 * m2) - 3.0;
-    let kurtosis = (nf - 1.0) / ((nf - 2.0) * (nf - 3.0)) * ((nf + 1.0) * g2 + 6.0);
-    let bc =
-        (skew * skew + 1.0) / (kurtosis + 3.0 * (nf - 1.0).powi(2) / ((nf - 2.0) * (nf - 3.0)));
+    let skew = m3 / m2.powf(1.5);
+    let kurtosis = m4 / (m2 * m2) - 3.0;
+    let bc = (skew * skew + 1.0) / (kurtosis + 3.0);
     bc.is_finite().then_some(bc)
 }
 
@@ -319,25 +319,25 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_bimodality_coefficient_tells_two_peaks_from_one() {
-        // Two tight clusters far apart, 8 runs each: well above the threshold (two points
-        // alone give 1 only in the limit; at 16 values the corrections leave 0.71).
-        let split: Vec<f64> = (0..16)
-            .map(|i| if i < 8 { 100.0 } else { 200.0 } + f64::from(i % 4) * 0.5)
+    fn the_bimodality_coefficient_tells_two_groups_from_one_spread() {
+        // Two tight groups far apart, at the paper's 8 runs (4 and 4): near 1.
+        let split: Vec<f64> = (0..8)
+            .map(|i| if i < 4 { 100.0 } else { 200.0 } + f64::from(i % 4) * 0.5)
             .collect();
         let two = bimodality(&split).unwrap();
-        assert!(two > 0.7, "{two}");
-        // An evenly spaced sample: about the uniform's 5/9 (exactly so only in the limit).
-        let even: Vec<f64> = (0..1000).map(f64::from).collect();
-        let uniform = bimodality(&even).unwrap();
-        assert!((uniform - BIMODAL).abs() < 0.005, "{uniform}");
-        // A normal-looking sample (normal quantiles): well below the threshold.
+        assert!(two > 0.99, "{two}");
+        // Evenly spaced: about the uniform's 5/9, at 8 values and at 1000.
+        let even = |n: u32| bimodality(&(0..n).map(f64::from).collect::<Vec<_>>()).unwrap();
+        assert!((even(1000) - BIMODAL).abs() < 1e-5, "{}", even(1000));
+        assert!((even(8) - 0.56757).abs() < 1e-4, "{}", even(8));
+        // A normal-looking sample (normal quantiles): below the threshold.
         let normal = [-1.53, -0.89, -0.49, -0.16, 0.16, 0.49, 0.89, 1.53];
         let one = bimodality(&normal).unwrap();
-        assert!((one - 0.2230).abs() < 1e-3, "{one}");
-        // By hand, for 1, 2, 3, 10: G1 = 1.7636, G2 = 3.228, so (G1^2 + 1) / (G2 + 13.5).
+        assert!((one - 0.46838).abs() < 1e-4, "{one}");
+        // By hand, for 1, 2, 3, 10 (one long tail): g1 = 1.0182, g2 = -0.7696,
+        // (g1^2 + 1) / (g2 + 3).
         let hand = bimodality(&[1.0, 2.0, 3.0, 10.0]).unwrap();
-        assert!((hand - 0.24572).abs() < 1e-4, "{hand}");
+        assert!((hand - 0.91320).abs() < 1e-4, "{hand}");
         assert_eq!(bimodality(&[1.0, 2.0, 3.0]), None);
         assert_eq!(bimodality(&[4.0; 6]), None);
     }

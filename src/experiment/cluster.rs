@@ -1,4 +1,4 @@
-//! An experiment's runs spread over the ranks of an MPI job (`--features mpi`).
+//! Experiments' runs spread over the ranks of an MPI job (`--features mpi`).
 //!
 //! Rank 0 is the runner: it alone reads and writes the results directory, and hands runs out
 //! one at a time as workers' threads come free (runs differ in length). Every other rank is a
@@ -119,47 +119,52 @@ fn wait_for(source: Option<i32>, tag: i32) -> (Vec<u8>, i32) {
 type Held = BTreeMap<u64, Arc<(Experiment, Box<dyn Task + Send + Sync>)>>;
 
 /// An EXPERIMENT message: the experiment's number, the number of the first experiment of the
-/// call it belongs to, and the experiment as TOML.
-type ExperimentMessage = (u64, u64, String);
+/// call it belongs to, where it came from (its file, for errors), and the experiment as TOML.
+type ExperimentMessage = (u64, u64, String, String);
 
 /// Takes in the experiment of an EXPERIMENT message, beside the others of its call; those of
 /// earlier calls are dropped (a call's experiments come only once the last call's runs are
 /// all done).
 fn install(experiments: &mut Held, bytes: &[u8]) {
-    let (number, first, text): ExperimentMessage =
+    let (number, first, origin, text): ExperimentMessage =
         serde_json::from_slice(bytes).expect("rank 0 sends an experiment as JSON");
-    let experiment = Experiment::parse("the experiment of rank 0", &text)
-        .expect("rank 0 sends a validated experiment");
+    let experiment =
+        Experiment::parse(&origin, &text).expect("rank 0 sends a validated experiment");
     let task = builtin_task(&experiment).expect("rank 0 sends experiments of built-in tasks");
     experiments.retain(|&n, _| n >= first);
     experiments.insert(number, Arc::new((experiment, task)));
 }
 
+/// What a failed job's message starts with: its experiment's file, arm and run.
+fn failed(experiment: &Experiment, job: &JobMessage, why: impl std::fmt::Display) -> Reply {
+    Reply::Failed {
+        message: format!(
+            "{}: arm {} run {}: {why}",
+            experiment.origin(),
+            job.arm,
+            job.run
+        ),
+    }
+}
+
 /// A worker's reply for `job`: its run's files, or why there are none.
 fn compute(experiment: &Experiment, task: &dyn Task, job: &JobMessage) -> Reply {
-    let number = job.experiment;
-    match experiment.plans().find(|(name, _, _)| *name == job.arm) {
-        Some((arm, _, plan)) => {
-            let job = Job {
-                arm,
-                plan,
-                run: job.run,
-            };
-            match compute_run(experiment, task, &job, &mut |_| {}) {
-                Ok(files) => Reply::Files {
-                    experiment: number,
-                    arm: arm.to_owned(),
-                    run: job.run,
-                    files,
-                },
-                Err(e) => Reply::Failed {
-                    message: e.to_string(),
-                },
-            }
-        }
-        None => Reply::Failed {
-            message: format!("the experiment has no arm {}", job.arm),
+    let Some((arm, _, plan)) = experiment.plans().find(|(name, _, _)| *name == job.arm) else {
+        return failed(experiment, job, "no such arm");
+    };
+    let run = Job {
+        arm,
+        plan,
+        run: job.run,
+    };
+    match compute_run(experiment, task, &run, &mut |_| {}) {
+        Ok(files) => Reply::Files {
+            experiment: job.experiment,
+            arm: arm.to_owned(),
+            run: job.run,
+            files,
         },
+        Err(e) => failed(experiment, job, e),
     }
 }
 
@@ -294,15 +299,13 @@ impl Cluster {
                     let computed = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
                         compute(experiment, &**task, &job)
                     }));
-                    let reply = computed.unwrap_or_else(|panic| Reply::Failed {
-                        message: format!(
-                            "a run panicked: {}",
-                            panic
-                                .downcast_ref::<String>()
-                                .map(String::as_str)
-                                .or_else(|| panic.downcast_ref::<&str>().copied())
-                                .unwrap_or("no message")
-                        ),
+                    let reply = computed.unwrap_or_else(|panic| {
+                        let why = panic
+                            .downcast_ref::<String>()
+                            .map(String::as_str)
+                            .or_else(|| panic.downcast_ref::<&str>().copied())
+                            .unwrap_or("no message");
+                        failed(experiment, &job, format!("the run panicked: {why}"))
                     });
                     let _ = tx.send(reply);
                 });
@@ -340,17 +343,18 @@ impl Workers for Cluster {
         // Every worker is idle between calls: each is sent every experiment of this one.
         let workers: Vec<i32> = pool.free.keys().copied().collect();
         for (b, batch) in batches.iter().enumerate() {
-            let message: ExperimentMessage = (first + b as u64, first, batch.experiment.to_toml());
+            let message: ExperimentMessage = (
+                first + b as u64,
+                first,
+                batch.experiment.origin().to_owned(),
+                batch.experiment.to_toml(),
+            );
             let text = serde_json::to_vec(&message).expect("an experiment always serialises");
             for &r in &workers {
                 send(r, EXPERIMENT, &text);
             }
         }
-        let mut queue: VecDeque<(usize, &Job)> = batches
-            .iter()
-            .enumerate()
-            .flat_map(|(b, batch)| batch.jobs.iter().map(move |j| (b, j)))
-            .collect();
+        let mut queue: VecDeque<(usize, &Job)> = Batch::pool(batches).into();
         let mut in_flight = 0usize;
         loop {
             for &r in &workers {

@@ -476,6 +476,17 @@ pub struct Batch<'a> {
     pub jobs: &'a [Job<'a>],
 }
 
+impl Batch<'_> {
+    /// Every job of `batches`, with its batch's index, in order: the pool [`Workers`] compute.
+    pub fn pool<'b>(batches: &'b [Batch<'b>]) -> Vec<(usize, &'b Job<'b>)> {
+        batches
+            .iter()
+            .enumerate()
+            .flat_map(|(b, batch)| batch.jobs.iter().map(move |j| (b, j)))
+            .collect()
+    }
+}
+
 /// Where the runs of experiments are computed: on this process's threads ([`Local`]), or
 /// elsewhere (an MPI job's ranks). A run is a pure function of (experiment, arm, run index),
 /// so where it runs changes no byte of its files.
@@ -501,12 +512,7 @@ impl Workers for Local {
         streaming: &Streaming,
         done: &Done,
     ) -> Result<(), ExperimentError> {
-        let jobs: Vec<(usize, &Job)> = batches
-            .iter()
-            .enumerate()
-            .flat_map(|(b, batch)| batch.jobs.iter().map(move |j| (b, j)))
-            .collect();
-        jobs.par_iter().try_for_each(|&(b, job)| {
+        Batch::pool(batches).par_iter().try_for_each(|&(b, job)| {
             let mut last = protocol::Progress {
                 births: 0,
                 episodes: 0,

@@ -786,13 +786,13 @@ fn spread_markdown(results: &Results) -> Option<String> {
     }
     let mut s = String::from(
         "## Spread over runs\n\nPer position, the runs' final fitness: the sd over runs (ours \
-         (the paper's)), Sarle's bimodality coefficient BC (1/3 for a normal sample, 5/9 for \
-         a uniform one, towards 1 for two separate groups of runs: above ",
+         (the paper's)), the bimodality coefficient BC ((g1^2 + 1) / (g2 + 3) of the runs' \
+         values: 1/3 for a normal spread, 5/9 for an even one, 1 for two equal groups; above ",
     );
     let _ = write!(
         s,
-        "{BIMODAL:.3} suggests two modes, a position some runs solve and others fail; the \
-         small-sample corrections keep it below 1 for few runs), and the range.\n\n| position |"
+        "{BIMODAL:.3} suggests two groups of runs, a position some runs solve and others fail, \
+         or one long tail), and the range.\n\n| position |"
     );
     let present: Vec<_> = arms
         .iter()

@@ -343,7 +343,14 @@ fn several_files_run_as_one_pool_each_into_its_own_directory() {
     std::fs::write(d.join("sub/a.toml"), &other_world).unwrap();
     let twice = islands(&["run", "a.toml", "sub/a.toml", "--out", "same"], d);
     assert_refused(&twice, "both a.toml and sub/a.toml would run into it");
-    assert!(!d.join("same").exists());
+    assert!(files_under(&d.join("same")).is_empty());
+    // So are two names of one directory.
+    std::fs::create_dir_all(d.join("results/a")).unwrap();
+    std::os::unix::fs::symlink("a", d.join("results/also-a")).unwrap();
+    std::fs::write(d.join("also-a.toml"), crate::experiment::TINY).unwrap();
+    let aliased = islands(&["run", "a.toml", "also-a.toml"], d);
+    assert_refused(&aliased, "both a.toml and also-a.toml would run into it");
+    assert!(files_under(&d.join("results")).is_empty());
 }
 
 #[test]
