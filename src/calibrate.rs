@@ -1255,11 +1255,11 @@ mod tests {
         );
     }
 
-    #[test]
-    fn the_committed_cmaes_search_is_what_this_code_samples_and_scores() {
-        let record: Calibration =
-            serde_json::from_str(include_str!("../calibration/cmaes-search.json")).unwrap();
-        let m = Method::ColumnA;
+    /// A committed record is what this code samples and scores: every point, objective and
+    /// generation; the worlds of the best and a few others (a bisection each, slow in a
+    /// debug build); and, replayed a generation at a time, CMA-ES samples every recorded
+    /// point in turn (a candidate past the record is scored by a stand-in).
+    fn replays(record: &Calibration, m: Method) {
         assert_eq!(record.method(), Some(m));
         assert_eq!(record.population, m.population());
         for c in &record.candidates {
@@ -1269,10 +1269,10 @@ mod tests {
                 "candidate {}",
                 c.index
             );
-            assert_eq!(c.objective, objective(&c.column_a), "candidate {}", c.index);
+            let objective = m.objective(&c.column_a, &c.column_b, record.plan.runs);
+            assert_eq!(c.objective, objective, "candidate {}", c.index);
             assert_eq!(c.generation, c.index / m.population());
         }
-        // The worlds (a bisection each, slow in a debug build): the best, and a few.
         let best = record.best().unwrap();
         for c in record.candidates.iter().step_by(37).chain([best]) {
             assert_eq!(
@@ -1288,8 +1288,6 @@ mod tests {
             .map(|c| c.objective)
             .reduce(f64::min);
         assert_eq!(Some(best.objective), min);
-        // Replayed a generation at a time, CMA-ES samples every recorded point in turn; a
-        // candidate past the record (a generation left unfinished) is scored by a stand-in.
         let (replay, _) = search(
             m,
             &record.plan,
@@ -1312,6 +1310,22 @@ mod tests {
             replay.candidates[..record.candidates.len()],
             record.candidates[..]
         );
+    }
+
+    #[test]
+    fn the_committed_cmaes_search_is_what_this_code_samples_and_scores() {
+        let record: Calibration =
+            serde_json::from_str(include_str!("../calibration/cmaes-search.json")).unwrap();
+        replays(&record, Method::ColumnA);
+    }
+
+    #[test]
+    fn the_committed_search_of_columns_a_and_b_is_what_this_code_samples_and_scores() {
+        let record: Calibration =
+            serde_json::from_str(include_str!("../calibration/ab-search.json")).unwrap();
+        replays(&record, Method::ColumnsAB);
+        assert_eq!((record.plan.runs, record.plan.seed), (16, 3));
+        assert!(record.candidates.iter().all(|c| c.column_b.len() == 9));
     }
 
     #[test]
