@@ -2,30 +2,15 @@
 //! byte the single process's for 1, 2 and 4 ranks, and a rerun with another number of ranks
 //! finishes the same bytes. Needs `mpirun` (Open MPI) on the path.
 
-use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Command;
 
+#[path = "it/snapshot.rs"]
+mod snapshot;
+use snapshot::snapshot;
+
 const TINY: &str = include_str!("fixtures/tiny-experiment.toml");
 const BIN: &str = env!("CARGO_BIN_EXE_islands");
-
-/// Every file under `dir` by relative path, with its bytes; the lock file aside.
-fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut files = BTreeMap::new();
-    let mut stack = vec![dir.to_owned()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if !path.ends_with(".islands.lock") {
-                let name = path.strip_prefix(dir).unwrap().display().to_string();
-                files.insert(name, std::fs::read(&path).unwrap());
-            }
-        }
-    }
-    files
-}
 
 /// `mpirun`, with the flags this machine needs.
 fn mpirun() -> Command {

@@ -1,5 +1,6 @@
 //! The command line, through the real binary.
 
+use crate::snapshot::snapshot;
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -291,24 +292,6 @@ fn evolve_saves_a_controller_that_simulate_and_draw_accept_and_threads_do_not_ma
     assert!(draw.status.success(), "{}", stderr(&draw));
 }
 
-/// Every file under `dir` by relative path, with its bytes; the lock file aside.
-fn files_under(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
-    let mut files = std::collections::BTreeMap::new();
-    let mut stack = vec![dir.to_owned()];
-    while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).unwrap() {
-            let path = entry.unwrap().path();
-            if path.is_dir() {
-                stack.push(path);
-            } else if !path.ends_with(".islands.lock") {
-                let name = path.strip_prefix(dir).unwrap().display().to_string();
-                files.insert(name, std::fs::read(&path).unwrap());
-            }
-        }
-    }
-    files
-}
-
 #[test]
 fn several_files_run_as_one_pool_each_into_its_own_directory() {
     let dir = tempfile::tempdir().unwrap();
@@ -329,28 +312,28 @@ fn several_files_run_as_one_pool_each_into_its_own_directory() {
         let file = format!("{name}.toml");
         let alone = islands(&["run", &file, "--out", name, "--runs", "1", "--quiet"], d);
         assert!(alone.status.success(), "{}", stderr(&alone));
-        let want = files_under(&d.join(name));
+        let want = snapshot(&d.join(name));
         assert!(
             want.contains_key("standard/run-000.json"),
             "{:?}",
             want.keys()
         );
-        assert_eq!(files_under(&d.join("pool").join(name)), want, "{name}");
+        assert_eq!(snapshot(&d.join("pool").join(name)), want, "{name}");
     }
-    assert_ne!(files_under(&d.join("a")), files_under(&d.join("b")));
+    assert_ne!(snapshot(&d.join("a")), snapshot(&d.join("b")));
     // Two files of one name would share a directory: refused before anything runs.
     std::fs::create_dir(d.join("sub")).unwrap();
     std::fs::write(d.join("sub/a.toml"), &other_world).unwrap();
     let twice = islands(&["run", "a.toml", "sub/a.toml", "--out", "same"], d);
     assert_refused(&twice, "both a.toml and sub/a.toml would run into it");
-    assert!(files_under(&d.join("same")).is_empty());
+    assert!(snapshot(&d.join("same")).is_empty());
     // So are two names of one directory.
     std::fs::create_dir_all(d.join("results/a")).unwrap();
     std::os::unix::fs::symlink("a", d.join("results/also-a")).unwrap();
     std::fs::write(d.join("also-a.toml"), crate::experiment::TINY).unwrap();
     let aliased = islands(&["run", "a.toml", "also-a.toml"], d);
     assert_refused(&aliased, "both a.toml and also-a.toml would run into it");
-    assert!(files_under(&d.join("results")).is_empty());
+    assert!(snapshot(&d.join("results")).is_empty());
 }
 
 #[test]

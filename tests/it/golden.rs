@@ -2,7 +2,8 @@
 //! change of results is a visible, deliberate commit (update the digests in the same commit,
 //! and say why). The world is `tests/fixtures/golden-world.toml`, fixed.
 
-use crate::experiment::{snapshot, tiny};
+use crate::experiment::tiny;
+use crate::snapshot::snapshot;
 use islands::evolve::{Chromosome, EaParams};
 use islands::khepera::{Constant, Motors, StartPosition, Trace, World, WorldParams, traced_trial};
 use islands::network::{MirroredController, Topology};

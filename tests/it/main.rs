@@ -7,4 +7,5 @@ mod fuzz;
 mod golden;
 mod ksim;
 mod sim;
+mod snapshot;
 mod tasks;

@@ -100,8 +100,8 @@ fn a_task_of_ones_own_runs_through_run_task_and_is_refused_elsewhere() {
         .install(|| experiment::run_task(&e, &Reach, four.path(), &quiet))
         .unwrap();
     assert_eq!(
-        super::experiment::snapshot(one.path()),
-        super::experiment::snapshot(four.path())
+        crate::snapshot::snapshot(one.path()),
+        crate::snapshot::snapshot(four.path())
     );
     let md = write_report(one.path()).unwrap().markdown;
     assert!(md.contains("Task `reach`, 3 instances"), "{md}");
