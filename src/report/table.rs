@@ -772,7 +772,7 @@ pub fn report_markdown(results: &Results) -> String {
 }
 
 /// Per position, how the runs of Table 1's two arms spread: each arm's sd over runs (B and
-/// F, beside the paper's), Sarle's bimodality coefficient and the range of its runs' final
+/// F, beside the paper's), the bimodality coefficient and the range of its runs' final
 /// fitness. A hard position in the paper's sense is one some runs solve and others fail:
 /// a large sd from two groups of runs, which the coefficient tells from an even spread.
 /// `None` without either arm's runs.
