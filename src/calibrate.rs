@@ -48,9 +48,8 @@
 //! as many generations as the new plan asks; a generation left half scored keeps the runs it
 //! finished.
 
-use crate::evolve::Task;
 use crate::experiment::{
-    self, Experiment, ExperimentError, ExperimentProgress, Workers, builtin_task, read_results,
+    self, Experiment, ExperimentError, ExperimentProgress, Workers, read_results,
 };
 use crate::files::{read_text, write_atomic};
 use crate::khepera::{ParamError, World, WorldParams, rough_pattern};
@@ -559,16 +558,16 @@ fn search<E>(
                 }),
             }
         }
-        let new = fresh.len();
         let scored = if fresh.is_empty() {
             Vec::new()
         } else {
             score(fresh)?
         };
+        let any_new = !scored.is_empty();
         for c in kept.into_iter().chain(scored) {
             record.push(c);
         }
-        if new > 0 {
+        if any_new {
             seen(&record)?;
         }
     }
@@ -618,19 +617,18 @@ fn score(
                 error,
             })?;
         let experiment = base.clone().with_world(world.clone())?;
-        let task = builtin_task(&experiment)?;
-        experiments.push((world, experiment, task, candidate_dir(dir, a.index)));
+        experiments.push((world, experiment, candidate_dir(dir, a.index)));
     }
-    let jobs: Vec<(&Experiment, &dyn Task, &Path)> = experiments
+    let jobs: Vec<(&Experiment, &Path)> = experiments
         .iter()
-        .map(|(_, e, t, d)| (e, &**t as &dyn Task, d.as_path()))
+        .map(|(_, e, d)| (e, d.as_path()))
         .collect();
-    experiment::run_many_on(&jobs, &|p| progress(generation, p), workers)?;
+    experiment::run_builtins_on(&jobs, &|p| progress(generation, p), workers)?;
     let runs = base.arms().map(|(_, arm)| arm.runs).sum::<u32>();
     let paper_a: Vec<f64> = PAPER_POSITIONS.iter().map(|p| p[0]).collect();
     asks.into_iter()
         .zip(experiments)
-        .map(|(a, (world, _, _, cdir))| {
+        .map(|(a, (world, _, cdir))| {
             let table = Table1::build(&read_results(&cdir)?);
             // Every run measures every position, and there are at least MIN_RUNS of them, so
             // A and B exist; a candidate without them is refused, not scored as NaN.
@@ -806,7 +804,7 @@ impl Aims {
                 .filter(|(b, p)| (**b / p[1]).max(p[1] / **b) <= AIM_B_FACTOR)
                 .count();
             let hard = HARD_SPREAD.map(|k| b[k]);
-            let mean = |k: [usize; 3]| k.iter().map(|&k| b[k]).sum::<f64>() / 3.0;
+            let mean = |k: [usize; 3]| k.iter().map(|&k| b[k]).sum::<f64>() / k.len() as f64;
             (
                 within,
                 hard.into_iter().fold(f64::INFINITY, f64::min),

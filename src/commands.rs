@@ -435,7 +435,7 @@ pub fn run_experiment(
 }
 
 /// [`run_experiment`] of several experiments, each into its own directory, their runs one
-/// pool of jobs for `workers` ([`experiment::run_many_on`]); `progress` sees the totals over
+/// pool of jobs for `workers` ([`experiment::run_builtins_on`]); `progress` sees the totals over
 /// all of them. Two experiments into one directory are refused before anything runs (the
 /// directories made by then stay, empty).
 pub fn run_experiments(
@@ -445,7 +445,7 @@ pub fn run_experiments(
     progress: &(dyn Fn(&experiment::ExperimentProgress) + Sync),
     workers: &dyn Workers,
 ) -> Result<Vec<experiment::ExperimentSummary>, CommandError> {
-    let mut ready: Vec<(Experiment, _, PathBuf)> = Vec::with_capacity(experiments.len());
+    let mut ready: Vec<(Experiment, PathBuf)> = Vec::with_capacity(experiments.len());
     for (mut experiment, out) in experiments {
         if let Some(runs) = runs {
             experiment = experiment.with_runs(runs)?;
@@ -453,13 +453,12 @@ pub fn run_experiments(
         if let Some(seed) = seed {
             experiment = experiment.with_seed(seed);
         }
-        let task = experiment::builtin_task(&experiment)?;
-        ready.push((experiment, task, out));
+        ready.push((experiment, out));
     }
     // Directories are told apart as the file system sees them (a link, `a/../b`), so each
     // is made first; nothing runs until all are made and found distinct.
     let mut seen: Vec<(PathBuf, &str)> = Vec::with_capacity(ready.len());
-    for (experiment, _, out) in &ready {
+    for (experiment, out) in &ready {
         std::fs::create_dir_all(out).map_err(|source| CommandError::CreateDir {
             path: out.clone(),
             source,
@@ -477,11 +476,8 @@ pub fn run_experiments(
         }
         seen.push((real, experiment.origin()));
     }
-    let jobs: Vec<(&Experiment, &dyn crate::evolve::Task, &Path)> = ready
-        .iter()
-        .map(|(e, t, o)| (e, &**t as &dyn crate::evolve::Task, o.as_path()))
-        .collect();
-    Ok(experiment::run_many_on(&jobs, progress, workers)?)
+    let jobs: Vec<(&Experiment, &Path)> = ready.iter().map(|(e, o)| (e, o.as_path())).collect();
+    Ok(experiment::run_builtins_on(&jobs, progress, workers)?)
 }
 
 #[cfg(test)]

@@ -27,7 +27,8 @@ pub use config::{Arm, Experiment};
 pub use record::RunRecord;
 pub use runner::{
     ArmResults, Batch, ExperimentProgress, ExperimentSummary, Job, Local, Results, RunFiles,
-    Workers, builtin_task, read_results, run, run_many_on, run_on, run_task, run_task_on,
+    Workers, builtin_task, read_results, run, run_builtins_on, run_many_on, run_on, run_task,
+    run_task_on,
 };
 
 use crate::files::FileError;

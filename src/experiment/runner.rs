@@ -211,8 +211,27 @@ pub fn run_on(
     progress: &(dyn Fn(&ExperimentProgress) + Sync),
     workers: &dyn Workers,
 ) -> Result<ExperimentSummary, ExperimentError> {
-    let task = builtin_task(experiment)?;
-    run_task_on(experiment, &*task, dir, progress, workers)
+    let summaries = run_builtins_on(&[(experiment, dir)], progress, workers)?;
+    Ok(summaries[0])
+}
+
+/// [`run_on`] of several experiments, each into its own directory, their runs one pool
+/// ([`run_many_on`]); their tasks must be built-in ones ([`builtin_task`]).
+pub fn run_builtins_on(
+    experiments: &[(&Experiment, &Path)],
+    progress: &(dyn Fn(&ExperimentProgress) + Sync),
+    workers: &dyn Workers,
+) -> Result<Vec<ExperimentSummary>, ExperimentError> {
+    let tasks = experiments
+        .iter()
+        .map(|&(e, _)| builtin_task(e))
+        .collect::<Result<Vec<_>, _>>()?;
+    let jobs: Vec<(&Experiment, &dyn Task, &Path)> = experiments
+        .iter()
+        .zip(&tasks)
+        .map(|(&(e, dir), task)| (e, &**task as &dyn Task, dir))
+        .collect();
+    run_many_on(&jobs, progress, workers)
 }
 
 /// [`run`] of an experiment on a task of one's own (the experiment file names it, with its
@@ -292,7 +311,7 @@ pub fn run_many_on(
     for &(experiment, task, dir) in experiments {
         prepared.push(prepare(experiment, task, dir)?);
     }
-    let jobs: Vec<usize> = prepared.iter().map(|p| p.jobs.len()).collect();
+    let runs_to_run: u64 = prepared.iter().map(|p| p.jobs.len() as u64).sum();
     let reused: u64 = prepared.iter().map(|p| p.reused).sum();
     let max_births = prepared
         .iter()
@@ -304,7 +323,7 @@ pub fn run_many_on(
     let report = || {
         progress(&ExperimentProgress {
             runs_done: runs_done.load(Ordering::Relaxed),
-            runs_to_run: jobs.iter().sum::<usize>() as u64,
+            runs_to_run,
             runs_reused: reused,
             births: births.load(Ordering::Relaxed),
             max_births,

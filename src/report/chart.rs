@@ -268,6 +268,10 @@ pub fn strip_svg(title: &str, y_label: &str, arms: &[(String, Vec<f64>)]) -> Str
     s
 }
 
+/// The share of a group's width its columns fill in a grouped strip plot, so that groups
+/// stand apart.
+const GROUP_FILL: f64 = 0.8;
+
 /// A strip plot in groups: for each group (a position, say) a column of dots per series (an
 /// arm), side by side in series order and coloured by series, with a bar at each column's
 /// median and a legend of the series. `series[i].1[g]` are series i's values in group g.
@@ -277,16 +281,17 @@ pub fn grouped_strip_svg(
     groups: &[String],
     series: &[(String, Vec<Vec<f64>>)],
 ) -> String {
-    let values = || series.iter().flat_map(|a| a.1.iter().flatten().copied());
-    let scale = Scale::new(1.0, values());
+    let scale = Scale::new(
+        1.0,
+        series.iter().flat_map(|a| a.1.iter().flatten().copied()),
+    );
     let mut s = open(title, 1, 160.0);
     let _ = writeln!(s, r#"<g transform="translate({GAP} 10)">"#);
     scale.frame(&mut s, y_label, None);
     let group = PANEL_W / groups.len().max(1) as f64;
-    // Columns fill 0.8 of their group, so that groups stand apart.
-    let column = 0.8 * group / series.len().max(1) as f64;
+    let column = GROUP_FILL * group / series.len().max(1) as f64;
     for (g, name) in groups.iter().enumerate() {
-        let left = LEFT + group * g as f64 + 0.1 * group;
+        let left = LEFT + group * (g as f64 + (1.0 - GROUP_FILL) / 2.0);
         for (i, (_, per_group)) in series.iter().enumerate() {
             let cx = left + column * (i as f64 + 0.5);
             let values = per_group.get(g).map_or(&[][..], Vec::as_slice);

@@ -777,11 +777,15 @@ pub fn report_markdown(results: &Results) -> String {
 /// a large sd from two groups of runs, which the coefficient tells from an even spread.
 /// `None` without either arm's runs.
 fn spread_markdown(results: &Results) -> Option<String> {
-    let arms = [
+    // Each arm with the column of its sd in the paper's table.
+    let present: Vec<(&ArmResults, usize, &str)> = [
         (pick(results, ProtocolKind::Standard), 1, "B"),
         (pick(results, ProtocolKind::Islands), 5, "F"),
-    ];
-    if arms.iter().all(|a| a.0.is_none()) {
+    ]
+    .into_iter()
+    .filter_map(|(a, c, n)| a.map(|a| (a, c, n)))
+    .collect();
+    if present.is_empty() {
         return None;
     }
     let mut s = String::from(
@@ -794,10 +798,6 @@ fn spread_markdown(results: &Results) -> Option<String> {
         "{BIMODAL:.3} suggests two groups of runs, a position some runs solve and others fail, \
          or one long tail), and the range.\n\n| position |"
     );
-    let present: Vec<_> = arms
-        .iter()
-        .filter_map(|(a, c, n)| a.map(|a| (a, *c, *n)))
-        .collect();
     for (arm, _, name) in &present {
         let _ = write!(s, " `{}`: {name} | BC | range |", arm.name);
     }
