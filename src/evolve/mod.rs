@@ -140,6 +140,11 @@ pub struct EaParams {
     /// A newborn replaces the most similar of this many members drawn at random, never the
     /// best: 1 to the population less one. [paper: 3]
     pub crowding_factor: usize,
+    /// Whether the newborn always takes the most similar member's place. [unpublished: the
+    /// paper says only "crowding with a factor of 3"] A file may leave it out: it is then
+    /// [`Replacement::Always`], and a record written with it does not name it.
+    #[serde(default, skip_serializing_if = "Replacement::is_always")]
+    pub replacement: Replacement,
     /// An individual whose first-trial fitness exceeds this is re-evaluated over
     /// `retrials` trials per instance. [paper: 250]
     pub retrial_threshold: f64,
@@ -166,10 +171,41 @@ impl Default for EaParams {
             initial_weight_range: 1.0,
             tournament_size: 2,
             crowding_factor: 3,
+            replacement: Replacement::Always,
             retrial_threshold: 250.0,
             retrials: 10,
             best_trials: 100,
             selection: Selection::Tournament,
+        }
+    }
+}
+
+/// How crowding treats the member it picks, the most similar of those drawn: two readings of
+/// the paper's "crowding with a factor of 3", which does not say.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Replacement {
+    /// The newborn takes its place, whatever their fitness (De Jong's crowding, 1975).
+    /// \[default\]
+    #[default]
+    Always,
+    /// The newborn takes its place only if it is fitter; otherwise the newborn is dropped,
+    /// and its birth still counts (the replacement rule of Mahfoud's deterministic crowding,
+    /// 1992). It compares overall fitness, so it refuses down-sampled lexicase, whose members
+    /// are evaluated on different cases.
+    IfFitter,
+}
+
+impl Replacement {
+    fn is_always(&self) -> bool {
+        *self == Replacement::Always
+    }
+
+    /// The name a file writes.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Replacement::Always => "always",
+            Replacement::IfFitter => "if-fitter",
         }
     }
 }
@@ -260,6 +296,14 @@ impl EaParams {
         )?;
         trials("retrials", self.retrials)?;
         trials("best_trials", self.best_trials)?;
+        if self.replacement == Replacement::IfFitter {
+            check(
+                "replacement",
+                self.replacement.name(),
+                !matches!(self.selection, Selection::DownSampledLexicase { .. }),
+                "compares overall fitness, which down-sampled lexicase's members do not share",
+            )?;
+        }
         self.selection.validate()
     }
 }
@@ -357,5 +401,34 @@ mod tests {
         assert!(err.contains("crowding_factr"), "{err}");
         let missing = json.replace("\"retrials\":10,", "");
         assert!(serde_json::from_str::<EaParams>(&missing).is_err());
+    }
+
+    #[test]
+    fn the_replacement_reading_is_named_only_when_it_is_not_the_default() {
+        let json = serde_json::to_string(&EaParams::default()).unwrap();
+        assert!(!json.contains("replacement"), "{json}");
+        let if_fitter = json.replacen('{', "{\"replacement\":\"if-fitter\",", 1);
+        let p = serde_json::from_str::<EaParams>(&if_fitter).unwrap();
+        assert_eq!(p.replacement, Replacement::IfFitter);
+        assert!(
+            serde_json::to_string(&p)
+                .unwrap()
+                .contains("\"replacement\":\"if-fitter\"")
+        );
+        let unknown = json.replacen('{', "{\"replacement\":\"sometimes\",", 1);
+        let err = serde_json::from_str::<EaParams>(&unknown)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("sometimes"), "{err}");
+        let down_sampled = EaParams {
+            replacement: Replacement::IfFitter,
+            selection: Selection::DownSampledLexicase { cases: 3 },
+            ..EaParams::default()
+        };
+        assert_eq!(
+            down_sampled.validate().unwrap_err().to_string(),
+            "replacement = if-fitter: compares overall fitness, which down-sampled lexicase's \
+             members do not share"
+        );
     }
 }

@@ -3,7 +3,8 @@
 //! A birth: one operator drawn by weight; parents by the EA's [`Selection`] (the paper's
 //! tournament, or an instance-aware method); the child (the better of two
 //! for a crossover) evaluated by the re-trial rule; then it replaces, by crowding, the most
-//! similar of a few members drawn at random, never the best. After any change the best
+//! similar of a few members drawn at random, never the best (by the EA's [`Replacement`]:
+//! always, or only if fitter). After any change the best
 //! member is topped up to `best_trials` trials, and if that costs it its place, the new best
 //! is topped up too, until the best has all its trials: stop tests and reports read means
 //! over the trials the paper prescribes.
@@ -37,7 +38,7 @@
 use super::fitness::{self, Evaluation};
 use super::operators::{Chromosome, Operator};
 use super::selection::{CaseTable, Selection};
-use super::{EaParams, IslandTag, ParamError, Task};
+use super::{EaParams, IslandTag, ParamError, Replacement, Task};
 use crate::network::{Genome, GenomeError, Topology};
 use crate::seed::{Rng, Seed};
 use rand::RngExt;
@@ -452,8 +453,8 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
     }
 
     /// Inserts an individual by crowding: it replaces the member nearest to it by genotype
-    /// distance among `crowding_factor` members drawn at random, the best excluded. One
-    /// birth. An individual not evaluated on exactly this population's instances (from
+    /// distance among `crowding_factor` members drawn at random, the best excluded (with
+    /// [`Replacement::IfFitter`], only if it is fitter than that member). One birth. An individual not evaluated on exactly this population's instances (from
     /// another island, or never evaluated) is first evaluated afresh on them.
     pub fn insert(&mut self, individual: Individual) -> Result<(), PopulationError> {
         let found = *individual.genome().topology();
@@ -488,9 +489,15 @@ impl<'a, T: Task + ?Sized> Population<'a, T> {
             .map(|i| (i, distance(i)))
             .reduce(|a, b| if b.1 < a.1 { b } else { a })
             .map_or(self.best, |(i, _)| i);
-        self.members[victim] = newcomer;
         self.births += 1;
-        self.settle_best();
+        let enters = match self.params.replacement {
+            Replacement::Always => true,
+            Replacement::IfFitter => newcomer.fitness() > self.members[victim].fitness(),
+        };
+        if enters {
+            self.members[victim] = newcomer;
+            self.settle_best();
+        }
     }
 
     /// One birth: [`Population::make_child`], then insertion. Returns the operator used.
@@ -1116,15 +1123,7 @@ mod tests {
         let mut p = population(&params, &ALL, 10, 0, 7);
         let best = p.best;
         for j in (0..10).filter(|&j| j != best) {
-            // A copy of member j, differing only in an absent gene's weight: at distance 0.
-            let mut twin = p.members[j].clone();
-            let absent = twin
-                .genome()
-                .genes()
-                .iter()
-                .position(|g| !g.present)
-                .unwrap();
-            twin.chromosome.genome_mut().genes_mut()[absent].weight += 1.0;
+            let twin = twin_of(&p.members[j]);
             let before = p.members.clone();
             p.insert(twin.clone()).unwrap();
             for (i, (old, new)) in before.iter().zip(&p.members).enumerate() {
@@ -1133,6 +1132,52 @@ mod tests {
                 } else {
                     assert_eq!(old.genome(), new.genome(), "member {i} replaced, not {j}");
                 }
+            }
+        }
+    }
+
+    /// A copy of `member`, its evaluation too, differing only in an absent gene's weight: at
+    /// distance 0 from it, and another genome.
+    fn twin_of(member: &Individual) -> Individual {
+        let mut twin = member.clone();
+        let absent = twin
+            .genome()
+            .genes()
+            .iter()
+            .position(|g| !g.present)
+            .unwrap();
+        twin.chromosome.genome_mut().genes_mut()[absent].weight += 1.0;
+        twin
+    }
+
+    #[test]
+    fn crowding_if_fitter_drops_a_newborn_no_fitter_than_the_nearest() {
+        let params = EaParams {
+            crowding_factor: 9,
+            replacement: Replacement::IfFitter,
+            ..EaParams::default()
+        };
+        let mut p = population(&params, &ALL, 10, 0, 7);
+        let fitness = |p: &Population<Synthetic>, i: usize| p.members[i].fitness();
+        let weakest = (0..10)
+            .min_by(|&a, &b| fitness(&p, a).total_cmp(&fitness(&p, b)))
+            .unwrap();
+        assert!(fitness(&p, weakest) < fitness(&p, p.best));
+        let before = p.members.clone();
+        // As fit as the member it is nearest: dropped, and its birth counted.
+        let mut twin = twin_of(&p.members[weakest]);
+        p.insert(twin.clone()).unwrap();
+        assert_eq!(p.members, before);
+        assert_eq!(p.births(), 1);
+        // As fit as the best: it takes the weakest's place, and nothing else changes.
+        twin.evaluation = p.members[p.best].evaluation.clone();
+        p.insert(twin.clone()).unwrap();
+        assert_eq!(p.births(), 2);
+        for (i, (old, new)) in before.iter().zip(&p.members).enumerate() {
+            if i == weakest {
+                assert_eq!(new.genome(), twin.genome());
+            } else {
+                assert_eq!(old, new, "member {i} changed");
             }
         }
     }
