@@ -12,7 +12,7 @@ print("|---|---|---|---|---|---|")
 for table in sorted(root.glob("*/table.md")):
     text = table.read_text()
     head, spread = text.split("## Spread over runs", 1)
-    a = [float(m) for m in re.findall(r"^\| \d \| ([\d.]+) \(", head, re.M)]
+    a = [float(m) for m in re.findall(r"^\| \d \| (-?[\d.]+) \(", head, re.M)]
     overall = re.search(r"^\| overall \| ([\d.]+)", head, re.M).group(1)
     rows = re.findall(r"^\| \d \| ([\d.]+) \([\d.]+\) \| ([\d.–]+) \|", spread.split("\n## ")[0], re.M)
     b = [float(r[0]) for r in rows]
