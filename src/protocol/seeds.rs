@@ -1,0 +1,9 @@
+pub(super) const STANDARD: u64 = 0;
+pub(super) const ISLAND: u64 = 1;
+pub(super) const HOP: u64 = 2;
+pub(super) const MERGED: u64 = 3;
+pub(super) const SEED_PHASE: u64 = 4;
+pub(super) const RANDOM: u64 = 5;
+pub(super) const FINAL: u64 = 6;
+pub(super) const CHAMPION: u64 = 7;
+pub(super) const PROBE: u64 = 8;
