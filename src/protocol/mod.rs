@@ -7,6 +7,8 @@
 //! through a callback and returns everything a record needs as a [`RunOutcome`]. A run is a
 //! pure function of (task, setup, protocol, seed), for any number of threads.
 //!
+//! [`run`]: fn@run
+//!
 //! # Seeds
 //!
 //! From a run's seed `R`, by position:

@@ -184,6 +184,8 @@ pub struct RunOutcome {
     pub episodes: u64,
     /// The run's champion, with the EA's evaluation of it: the final population's best, or
     /// the one chosen by the setup's [`Champion`] rule.
+    ///
+    /// [`Champion`]: crate::protocol::Champion
     pub best: Individual,
     /// How the champion was chosen, if by the setup's rule.
     pub champion: Option<ChampionOutcome>,
@@ -201,6 +203,8 @@ pub struct RunOutcome {
 
 /// Each member's rank by fitness, 0 the fittest, member order on ties (as
 /// [`Population::ranked`]).
+///
+/// [`Population::ranked`]: crate::evolve::Population::ranked
 pub(super) fn ranks(members: &[Individual]) -> Vec<usize> {
     let mut order: Vec<usize> = (0..members.len()).collect();
     order.sort_by(|&a, &b| members[b].fitness().total_cmp(&members[a].fitness()));

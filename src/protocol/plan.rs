@@ -224,6 +224,8 @@ impl Checker<'_> {
 impl Protocol {
     /// Checks every parameter against the setup and a task of `instances` positions, so that
     /// [`run`] cannot fail. Keys are written under `prefix`; the setup's as they are.
+    ///
+    /// [`run`]: fn@crate::protocol::run
     pub fn validate(
         &self,
         setup: &Setup,
@@ -285,6 +287,8 @@ pub(super) const VALIDATED: &str = "a Plan holds a validated protocol";
 /// A protocol checked against a setup and against the number of instances of the task it
 /// will run on: what [`run`] takes, so that nothing in a run can fail. Only [`Plan::new`]
 /// makes one.
+///
+/// [`run`]: fn@crate::protocol::run
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
     pub(super) setup: Setup,
