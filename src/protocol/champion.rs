@@ -1,3 +1,12 @@
+//! The champion rule ([`Champion`]): a run's champion chosen the same way whatever the
+//! method, by a fresh evaluation of the EA's fittest on every position ([`choose_champion`]),
+//! and how it was chosen ([`ChampionOutcome`]).
+//!
+//! Without the rule the champion is the final population's best, as in the paper. The choice
+//! draws from seeds of its own (`R/7/c`) after evolution has ended, so it changes nothing of
+//! the evolution; ties go to the EA's fittest; its episodes are counted beside evolution's,
+//! not in them.
+
 use super::seeds::CHAMPION;
 use crate::evolve::population::first_max;
 use crate::evolve::{Evaluation, Individual, Task, fitness::evaluate_fresh_all};

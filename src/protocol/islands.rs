@@ -1,3 +1,13 @@
+//! The island protocol's run ([`island_run`]), the adaptive protocol's too once its probe
+//! has chosen the positions: phase 1, the islands evolving in rounds with newborns hopping
+//! between them; the merge, each island's best re-evaluated together on phase 2's positions
+//! (and measured again on copies for column D); phase 2, the merged population evolving.
+//!
+//! An island's budget counts the children it made, hoppers included. Without hopping each
+//! island evolves exactly as it would alone. The merge keeps island order, each island's
+//! best first; its check touches only copies, so phase 2 starts from the members as the
+//! merge evaluated them.
+
 use super::outcome::{
     IslandOutcome, IslandsOutcome, MERGE_CHECK_TRIALS, MergedMember, Phase, ranks,
 };

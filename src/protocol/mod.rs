@@ -9,6 +9,20 @@
 //!
 //! [`run`]: fn@run
 //!
+//! # Files
+//!
+//! From what a run is asked to do up to the run itself; each uses only those above it:
+//! - `seeds`: the numbers of the seed tree below.
+//! - `champion`: the champion rule, [`Champion`], and how a run's champion was chosen.
+//! - `setup`: the [`Setup`] and each protocol's parameters, as plain data; the paper's values.
+//! - `plan`: the checks, and the [`Plan`] only they make.
+//! - `probe`: the adaptive protocol's probe, which chooses the islands' positions.
+//! - `outcome`: what a run reports and returns, [`Progress`], its history and [`RunOutcome`].
+//! - `runner`: a run in progress, through which every population evolves.
+//! - `islands`: phase 1 with hopping, the merge and phase 2.
+//! - `seeded`: the seeded protocol's seed phase.
+//! - `run`: [`run`], from a plan and a seed to an outcome.
+//!
 //! # Seeds
 //!
 //! From a run's seed `R`, by position:

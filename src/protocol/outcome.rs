@@ -1,3 +1,11 @@
+//! What a run reports and returns: its [`Progress`] as it goes, its fitness history
+//! ([`HistoryRow`], by [`Phase`]), and at the end a [`RunOutcome`], whose [`Detail`] holds
+//! what its protocol adds: phase 1 and the merge, the seed phase, or the archive.
+//!
+//! Plain data. The protocols' parts of an outcome, and the champion's, are written into
+//! records as they are, so renaming a field changes the record format. [`ranks`] is the
+//! order they record: by fitness, member order on ties.
+
 use super::champion::ChampionOutcome;
 use super::probe::Probe;
 use crate::evolve::{Evaluation, Individual, InstanceFitness, Termination};

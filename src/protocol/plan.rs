@@ -1,3 +1,10 @@
+//! The checks that make a setup and a protocol a [`Plan`]: every parameter against the
+//! setup's EA and the number of the task's instances, each refusal a [`ParamError`] naming
+//! the key as the experiment file writes it.
+//!
+//! What a Plan holds can run: the code of a run checks nothing again, and where it unwraps
+//! it says so with [`VALIDATED`]; a panic there is a check missing here.
+
 use super::setup::{Adaptive, Evolution, Islands, MAX_BIRTHS, MapElites, Protocol, Setup};
 use crate::evolve::IslandTag;
 use crate::param::ParamError;

@@ -1,3 +1,10 @@
+//! The adaptive protocol's probe ([`probe`]): random individuals, one fresh trial each on
+//! every position, rate each position by the mean of their best there; the `hard` rated
+//! lowest get the islands. What it found is kept in the run's outcome as a [`Probe`].
+//!
+//! Nothing tells it which positions are hard. Ties go to the lower position; its episodes
+//! are the run's.
+
 use super::plan::VALIDATED;
 use super::seeds::PROBE;
 use super::setup::{Adaptive, Setup};

@@ -1,3 +1,11 @@
+//! A run: [`run`] takes a [`Plan`], a seed and a task to a [`RunOutcome`]. It evolves as the
+//! protocol says (the standard protocol and MAP-Elites here, the others by `islands`,
+//! `seeded` and `probe`), then names the champion (`champion`) and evaluates it afresh on
+//! every position.
+//!
+//! A run does no I/O, reads no clock and cannot fail once the task has the plan's number of
+//! instances: it is a pure function of (task, plan, seed), for any number of threads.
+
 use super::champion::choose_champion;
 use super::islands::island_run;
 use super::outcome::{Detail, IslandsOutcome, MapElitesOutcome, Phase, Progress, RunOutcome};

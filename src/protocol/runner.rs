@@ -1,3 +1,12 @@
+//! A run in progress ([`Runner`]): its births and episodes so far, every phase and island
+//! together, its fitness history, and the progress callback. Every population of a run
+//! evolves through it, so that an episode budget counts the whole run and the callback
+//! sees every birth.
+//!
+//! Its totals are those of every population started so far and of the probe; the merge's
+//! check is counted apart, in its outcome. The callback is told them after every birth
+//! (after every round in phase 1).
+
 use super::outcome::{HistoryRow, Phase, Progress};
 use crate::evolve::map_elites::Archive;
 use crate::evolve::{Individual, Population, Stop, Task, Termination};

@@ -1,3 +1,11 @@
+//! The seeded protocol's first part ([`seed_phase`]): a seed population evolves on its
+//! positions alone (the hard one in the paper), and its best joins random individuals in the
+//! main population, which then evolves as the standard protocol does.
+//!
+//! The seed's genes are tagged 0 and the random members' 1. The main population draws from
+//! `R/0`, as the standard protocol's does, and every member, the seed's best first, is
+//! evaluated afresh on the main population's positions before it evolves.
+
 use super::outcome::{Phase, SeededOutcome, ranks};
 use super::plan::VALIDATED;
 use super::runner::Runner;

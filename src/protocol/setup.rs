@@ -1,3 +1,13 @@
+//! What a run is asked to do, as plain data: the [`Setup`] every arm of an experiment shares,
+//! each protocol's parameters ([`Protocol`]: standard, islands with or without hopping,
+//! seeded, MAP-Elites, adaptive), and the paper's values with the protocols made of them.
+//!
+//! Nothing here is checked: the checks are in `plan`, and only a [`Plan`] has passed them.
+//! The names of fields and variants are the experiment file's keys and values (unknown keys
+//! refused), so renaming one changes the file format.
+//!
+//! [`Plan`]: crate::protocol::Plan
+
 use super::champion::Champion;
 use crate::evolve::EaParams;
 use crate::network::Topology;
