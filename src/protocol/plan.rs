@@ -9,10 +9,46 @@ use super::setup::{Adaptive, Evolution, Islands, MAX_BIRTHS, MapElites, Protocol
 use crate::evolve::IslandTag;
 use crate::param::ParamError;
 
-fn list(values: &[usize]) -> String {
-    let items: Vec<String> = values.iter().map(usize::to_string).collect();
-    format!("[{}]", items.join(", "))
+/// A protocol checked against a setup and against the number of instances of the task it
+/// will run on: what [`run`] takes, so that nothing in a run can fail. Only [`Plan::new`]
+/// makes one.
+///
+/// [`run`]: fn@crate::protocol::run
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    pub(super) setup: Setup,
+    pub(super) protocol: Protocol,
+    pub(super) instances: usize,
 }
+
+impl Plan {
+    /// Checks `setup` ([`Setup::validate`]) and `protocol` ([`Protocol::validate`]) for a
+    /// task of `instances` instances; the protocol's keys are written under `prefix`.
+    pub fn new(
+        setup: &Setup,
+        protocol: &Protocol,
+        instances: usize,
+        prefix: &str,
+    ) -> Result<Plan, ParamError> {
+        setup.validate()?;
+        protocol.validate(setup, instances, prefix)?;
+        Ok(Plan {
+            setup: setup.clone(),
+            protocol: protocol.clone(),
+            instances,
+        })
+    }
+
+    pub fn setup(&self) -> &Setup {
+        &self.setup
+    }
+
+    pub fn protocol(&self) -> &Protocol {
+        &self.protocol
+    }
+}
+
+pub(super) const VALIDATED: &str = "a Plan holds a validated protocol";
 
 impl Setup {
     pub fn validate(&self) -> Result<(), ParamError> {
@@ -30,18 +66,64 @@ impl Setup {
     }
 }
 
-/// `value` if it is 1 to `max`, or the error naming `key`: "must be 1 to `upto`", where
-/// `upto` says what `max` is.
-pub(crate) fn one_to<N: Copy + PartialOrd + From<u8> + std::fmt::Display>(
-    key: impl Into<String>,
-    value: N,
-    max: N,
-    upto: impl std::fmt::Display,
-) -> Result<(), ParamError> {
-    if value >= N::from(1) && value <= max {
+impl Protocol {
+    /// Checks every parameter against the setup and a task of `instances` positions, so that
+    /// [`run`] cannot fail. Keys are written under `prefix`; the setup's as they are.
+    ///
+    /// [`run`]: fn@crate::protocol::run
+    pub fn validate(
+        &self,
+        setup: &Setup,
+        instances: usize,
+        prefix: &str,
+    ) -> Result<(), ParamError> {
+        let check = Checker {
+            prefix,
+            setup,
+            instances,
+        };
+        let down_sampled = matches!(
+            setup.ea.selection,
+            crate::evolve::Selection::DownSampledLexicase { .. }
+        );
+        if down_sampled && !matches!(self, Protocol::Standard(_)) {
+            // Islands, merges and seeds evaluate newcomers afresh on every position, which
+            // would undo the sample; an archive evaluates each birth on one position anyway.
+            return Err(ParamError::new(
+                "ea.selection",
+                setup.ea.selection.name(),
+                format!(
+                    "down-sampling is for the standard protocol, not {}",
+                    self.name()
+                ),
+            ));
+        }
+        match self {
+            Protocol::Standard(e) => check.evolution("", e),
+            Protocol::Islands(p) => check.islands(p),
+            Protocol::Seeded(s) => {
+                check.evolution("seed.", &s.seed)?;
+                check.evolution("standard.", &s.standard)
+            }
+            Protocol::MapElites(m) => check.map_elites(m),
+            Protocol::Adaptive(a) => check.adaptive(a),
+        }?;
+        // A run keeps a row of history per birth of every population it runs.
+        let key = match self {
+            Protocol::Seeded(_) => "standard.max_births",
+            Protocol::Standard(_)
+            | Protocol::Islands(_)
+            | Protocol::MapElites(_)
+            | Protocol::Adaptive(_) => "max_births",
+        };
+        if self.max_births() > MAX_BIRTHS {
+            return Err(ParamError::new(
+                check.key(key),
+                self.max_births(),
+                format!("is the run's total of births, which must be at most {MAX_BIRTHS}"),
+            ));
+        }
         Ok(())
-    } else {
-        Err(ParamError::new(key, value, format!("must be 1 to {upto}")))
     }
 }
 
@@ -228,108 +310,25 @@ impl Checker<'_> {
     }
 }
 
-impl Protocol {
-    /// Checks every parameter against the setup and a task of `instances` positions, so that
-    /// [`run`] cannot fail. Keys are written under `prefix`; the setup's as they are.
-    ///
-    /// [`run`]: fn@crate::protocol::run
-    pub fn validate(
-        &self,
-        setup: &Setup,
-        instances: usize,
-        prefix: &str,
-    ) -> Result<(), ParamError> {
-        let check = Checker {
-            prefix,
-            setup,
-            instances,
-        };
-        let down_sampled = matches!(
-            setup.ea.selection,
-            crate::evolve::Selection::DownSampledLexicase { .. }
-        );
-        if down_sampled && !matches!(self, Protocol::Standard(_)) {
-            // Islands, merges and seeds evaluate newcomers afresh on every position, which
-            // would undo the sample; an archive evaluates each birth on one position anyway.
-            return Err(ParamError::new(
-                "ea.selection",
-                setup.ea.selection.name(),
-                format!(
-                    "down-sampling is for the standard protocol, not {}",
-                    self.name()
-                ),
-            ));
-        }
-        match self {
-            Protocol::Standard(e) => check.evolution("", e),
-            Protocol::Islands(p) => check.islands(p),
-            Protocol::Seeded(s) => {
-                check.evolution("seed.", &s.seed)?;
-                check.evolution("standard.", &s.standard)
-            }
-            Protocol::MapElites(m) => check.map_elites(m),
-            Protocol::Adaptive(a) => check.adaptive(a),
-        }?;
-        // A run keeps a row of history per birth of every population it runs.
-        let key = match self {
-            Protocol::Seeded(_) => "standard.max_births",
-            Protocol::Standard(_)
-            | Protocol::Islands(_)
-            | Protocol::MapElites(_)
-            | Protocol::Adaptive(_) => "max_births",
-        };
-        if self.max_births() > MAX_BIRTHS {
-            return Err(ParamError::new(
-                check.key(key),
-                self.max_births(),
-                format!("is the run's total of births, which must be at most {MAX_BIRTHS}"),
-            ));
-        }
+/// `value` if it is 1 to `max`, or the error naming `key`: "must be 1 to `upto`", where
+/// `upto` says what `max` is.
+pub(crate) fn one_to<N: Copy + PartialOrd + From<u8> + std::fmt::Display>(
+    key: impl Into<String>,
+    value: N,
+    max: N,
+    upto: impl std::fmt::Display,
+) -> Result<(), ParamError> {
+    if value >= N::from(1) && value <= max {
         Ok(())
+    } else {
+        Err(ParamError::new(key, value, format!("must be 1 to {upto}")))
     }
 }
 
-pub(super) const VALIDATED: &str = "a Plan holds a validated protocol";
-
-/// A protocol checked against a setup and against the number of instances of the task it
-/// will run on: what [`run`] takes, so that nothing in a run can fail. Only [`Plan::new`]
-/// makes one.
-///
-/// [`run`]: fn@crate::protocol::run
-#[derive(Clone, Debug, PartialEq)]
-pub struct Plan {
-    pub(super) setup: Setup,
-    pub(super) protocol: Protocol,
-    pub(super) instances: usize,
+fn list(values: &[usize]) -> String {
+    let items: Vec<String> = values.iter().map(usize::to_string).collect();
+    format!("[{}]", items.join(", "))
 }
-
-impl Plan {
-    /// Checks `setup` ([`Setup::validate`]) and `protocol` ([`Protocol::validate`]) for a
-    /// task of `instances` instances; the protocol's keys are written under `prefix`.
-    pub fn new(
-        setup: &Setup,
-        protocol: &Protocol,
-        instances: usize,
-        prefix: &str,
-    ) -> Result<Plan, ParamError> {
-        setup.validate()?;
-        protocol.validate(setup, instances, prefix)?;
-        Ok(Plan {
-            setup: setup.clone(),
-            protocol: protocol.clone(),
-            instances,
-        })
-    }
-
-    pub fn setup(&self) -> &Setup {
-        &self.setup
-    }
-
-    pub fn protocol(&self) -> &Protocol {
-        &self.protocol
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -22,22 +22,6 @@ use crate::evolve::{
 use crate::param::ParamError;
 use crate::seed::Seed;
 
-/// The share of each of `sources` tags among the genes of `chromosomes`.
-fn gene_share<'c>(sources: usize, chromosomes: impl Iterator<Item = &'c Chromosome>) -> Vec<f64> {
-    let mut counts = vec![0u64; sources];
-    let mut total = 0u64;
-    for c in chromosomes {
-        for &t in c.tags() {
-            counts[usize::from(t)] += 1;
-            total += 1;
-        }
-    }
-    counts
-        .into_iter()
-        .map(|n| n as f64 / total.max(1) as f64)
-        .collect()
-}
-
 /// Runs `plan` with `seed` on `task`; refused only if the task has another number of
 /// instances than the plan was checked for. `progress` sees the run's totals after every
 /// birth (after every round of births in phase 1).
@@ -208,6 +192,21 @@ fn finish<T: Task + ?Sized>(
     }
 }
 
+/// The share of each of `sources` tags among the genes of `chromosomes`.
+fn gene_share<'c>(sources: usize, chromosomes: impl Iterator<Item = &'c Chromosome>) -> Vec<f64> {
+    let mut counts = vec![0u64; sources];
+    let mut total = 0u64;
+    for c in chromosomes {
+        for &t in c.tags() {
+            counts[usize::from(t)] += 1;
+            total += 1;
+        }
+    }
+    counts
+        .into_iter()
+        .map(|n| n as f64 / total.max(1) as f64)
+        .collect()
+}
 #[cfg(test)]
 mod tests {
     use super::*;

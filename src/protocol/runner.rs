@@ -11,10 +11,6 @@ use super::outcome::{HistoryRow, Phase, Progress};
 use crate::evolve::map_elites::Archive;
 use crate::evolve::{Individual, Population, Stop, Task, Termination};
 
-fn mean_fitness<T: Task + ?Sized>(p: &Population<T>) -> f64 {
-    p.members().iter().map(Individual::fitness).sum::<f64>() / p.members().len() as f64
-}
-
 /// A run in progress: its totals so far, its history and its progress callback.
 pub(super) struct Runner<'p> {
     pub(super) births: u64,
@@ -94,6 +90,9 @@ impl Runner<'_> {
     }
 }
 
+fn mean_fitness<T: Task + ?Sized>(p: &Population<T>) -> f64 {
+    p.members().iter().map(Individual::fitness).sum::<f64>() / p.members().len() as f64
+}
 #[cfg(test)]
 mod tests {
     use super::*;
