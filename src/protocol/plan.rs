@@ -16,9 +16,9 @@ use crate::param::ParamError;
 /// [`run`]: fn@crate::protocol::run
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
-    pub(super) setup: Setup,
-    pub(super) protocol: Protocol,
-    pub(super) instances: usize,
+    setup: Setup,
+    protocol: Protocol,
+    instances: usize,
 }
 
 impl Plan {
@@ -45,6 +45,11 @@ impl Plan {
 
     pub fn protocol(&self) -> &Protocol {
         &self.protocol
+    }
+
+    /// The number of instances of the task it was checked for.
+    pub(super) fn instances(&self) -> usize {
+        self.instances
     }
 }
 

@@ -31,17 +31,23 @@ pub fn run<T: Task + ?Sized>(
     seed: Seed,
     progress: &mut dyn FnMut(Progress),
 ) -> Result<RunOutcome, ParamError> {
-    if task.instances() != plan.instances {
+    if task.instances() != plan.instances() {
         return Err(ParamError::new(
             "instances",
             task.instances(),
             format!(
                 "the plan was checked for a task of {} instances",
-                plan.instances
+                plan.instances()
             ),
         ));
     }
-    Ok(run_plan(task, &plan.setup, &plan.protocol, seed, progress))
+    Ok(run_plan(
+        task,
+        plan.setup(),
+        plan.protocol(),
+        seed,
+        progress,
+    ))
 }
 
 fn run_plan<T: Task + ?Sized>(
