@@ -17,14 +17,19 @@
 //! mean cannot exceed the mean of the per-position sds, 16.3 and 23.9. The Markdown gives the
 //! sd over runs of the overall mean as well.
 
+mod cells;
+
 use crate::evolve::Termination;
 use crate::experiment::runner::{ArmResults, Results};
 use crate::experiment::{ExperimentError, RunRecord};
 use crate::files::FileError;
 use crate::protocol::{Protocol, ProtocolKind};
 use crate::stats::{BIMODAL, Summary, bimodality, holm, mann_whitney, vargha_delaney};
+use cells::{decimals, label, mean, runs, sd};
 use std::fmt::Write as _;
 use std::path::Path;
+
+pub(crate) use cells::final_at;
 
 /// Table 1 of the paper, positions 0 to 8, columns A to F. \[paper\]
 pub const PAPER_POSITIONS: [[f64; 6]; 9] = [
@@ -90,33 +95,6 @@ pub enum ReportError {
         line: usize,
         message: String,
     },
-}
-
-/// A row's label: its position, or `overall`.
-fn label(position: Option<usize>) -> String {
-    position.map_or_else(|| "overall".to_owned(), |k| k.to_string())
-}
-
-/// A value to `digits` decimals, or a dash for none.
-fn decimals(v: Option<f64>, digits: usize) -> String {
-    v.map_or_else(|| "–".to_owned(), |v| format!("{v:.digits$}"))
-}
-
-fn mean(values: &[f64]) -> Option<f64> {
-    Summary::of(values).map(|s| s.mean)
-}
-
-/// The sample sd; none for fewer than two values.
-fn sd(values: &[f64]) -> Option<f64> {
-    Summary::of(values).filter(|s| s.n > 1).map(|s| s.sd)
-}
-
-/// A run's final fitness on one position (instance), if it was measured there.
-pub(crate) fn final_at(r: &RunRecord, position: usize) -> Option<f64> {
-    r.final_per_instance
-        .iter()
-        .find(|p| p.instance == position)
-        .map(|p| p.fitness)
 }
 
 /// The arm of a kind that fills the table: the one named after the protocol, else the first
@@ -252,15 +230,6 @@ impl Table1 {
             one(self.overall_sd_over_runs[1])
         );
         s
-    }
-}
-
-/// "1 run", "8 runs".
-fn runs(n: usize) -> String {
-    if n == 1 {
-        "1 run".to_owned()
-    } else {
-        format!("{n} runs")
     }
 }
 
