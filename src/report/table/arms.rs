@@ -160,7 +160,6 @@ pub(super) fn endings_markdown(results: &Results) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::compare::islands_against_markdown;
     use super::super::testing::{island_run, record, results};
     use super::*;
     use crate::experiment::Experiment;
@@ -200,7 +199,6 @@ mod tests {
         assert_eq!(cells[2], "300.0 (0.0)");
         assert_eq!(cells[6], "305.0 (7.1)");
         assert_eq!(cells[11], "300.6 (0.8) |");
-        assert_eq!(islands_against_markdown(&r), None, "no island arm");
         let spend = arms_markdown(&r);
         let row = spend
             .lines()

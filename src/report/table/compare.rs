@@ -258,6 +258,9 @@ mod tests {
         assert_eq!(row("worse").matches("1.00*").count(), 10, "{s}");
         assert_eq!(row("same").matches("0.50").count(), 10, "{s}");
         assert!(!row("same").contains('*'));
+        let islands = r.arms.remove(0);
+        assert_eq!(islands_against_markdown(&r), None, "no island arm");
+        r.arms.insert(0, islands);
         r.arms.truncate(2);
         assert_eq!(islands_against_markdown(&r), None, "one other arm");
     }

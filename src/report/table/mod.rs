@@ -114,3 +114,29 @@ pub fn tables(dir: &Path, results: &Results) -> Result<Vec<(&'static str, String
     }
     Ok(tables)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::testing::{island_run, results};
+    use super::*;
+
+    #[test]
+    fn the_report_holds_an_island_arms_sections_and_every_arms_totals() {
+        let islands = vec![
+            island_run(0, 300.0, 100.0, 5),
+            island_run(1, 300.0, 100.0, 5),
+            island_run(2, 300.0, 100.0, 7),
+        ];
+        let all = report_markdown(&results(vec![], islands));
+        assert!(
+            all.contains("## Island of origin: arm `islands` (3 runs)"),
+            "{all}"
+        );
+        assert!(all.contains("### Column D measured alike"), "{all}");
+        assert!(all.contains("| islands | islands | 3 of 8 |"), "{all}");
+        assert!(
+            all.contains("| standard | standard | 0 of 8 | – |"),
+            "{all}"
+        );
+    }
+}

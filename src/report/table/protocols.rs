@@ -221,7 +221,6 @@ pub(super) fn checked_d_markdown(arm: &ArmResults) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::super::report_markdown;
     use super::super::testing::{island_run, results};
     use super::*;
     use crate::experiment::RunRecord;
@@ -237,7 +236,6 @@ mod tests {
         );
         assert!(s.contains("| 0 | 0 | 310.0 | 290.0 |"), "{s}");
         assert!(s.contains("| 8 | 8 | 318.0 | 298.0 |"), "{s}");
-        assert!(report_markdown(&r).contains("### Column D measured alike"));
     }
 
     #[test]
@@ -255,12 +253,6 @@ mod tests {
         assert!(
             md.contains("island 5 (positions 5) in 2, island 7 (positions 7) in 1 of 3 runs"),
             "{md}"
-        );
-        let all = report_markdown(&r);
-        assert!(all.contains("| islands | islands | 3 of 8 |"), "{all}");
-        assert!(
-            all.contains("| standard | standard | 0 of 8 | – |"),
-            "{all}"
         );
     }
 }
