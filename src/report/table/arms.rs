@@ -1,3 +1,10 @@
+//! Every arm's own tables, its runs described rather than tested: final fitness per
+//! position and overall (mean and sd over runs); how the runs ended, phase by phase (at the
+//! target, on the birth budget, on the episode budget); and what they spent (births,
+//! episodes of evolution, of the champion rule and of the final evaluation). Arms without
+//! finished runs are left out, but for the spend, which lists every arm with its runs done
+//! of those planned.
+
 use super::cells::{decimals, final_at, mean, sd};
 use super::table1::is_papers;
 use crate::evolve::Termination;

@@ -1,3 +1,8 @@
+//! What the report's tables share: a run's final fitness on a position, the mean and the
+//! sample sd of values (none for no values; the sd none for fewer than two), and how a cell
+//! is written (to some decimals or a dash, a row's label, a count of runs). It knows no
+//! table.
+
 use crate::experiment::RunRecord;
 use crate::stats::Summary;
 

@@ -1,3 +1,12 @@
+//! The statistical comparisons of arms by their runs' final fitness (the champion over fresh
+//! trials, as Table 1): islands against standard per position and overall, the two arms
+//! that fill Table 1; the island arm against every other arm, cell by cell; every pair of
+//! arms by overall fitness. Each cell is a two-sided Mann-Whitney U test and the
+//! Vargha-Delaney A12, the probability that a run of the first arm beats one of the second.
+//! The p-values of one table are corrected together by Holm's method: every cell of the
+//! island arm's table, every pair, and of islands against standard the positions only (its
+//! overall test is a single one). A comparison without its arms is `None`.
+
 use super::cells::{decimals, final_at, label, mean};
 use super::table1::pick;
 use crate::experiment::runner::{ArmResults, Results};

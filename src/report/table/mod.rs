@@ -1,3 +1,26 @@
+//! The report's tables: `table.md`, the whole report in Markdown, and for the paper's task
+//! `table.csv`, Table 1 alone; and [`ReportError`], the error of any part of the report,
+//! figures included. Every section is computed from the results read whole and returned as
+//! text; nothing here reads or writes a file.
+//!
+//! The report, in order: Table 1 beside the paper's and the spread of its two arms' runs
+//! (the paper's task only; another task gets a heading that names it); islands against
+//! standard; each arm's sections of its own protocol; final fitness by arm; the island arm
+//! against every other; every pair of arms; how the runs ended; what each arm spent. A
+//! section that lacks its arms is left out.
+//!
+//! - `table1`: Table 1 (columns A to F), its CSV, the spread of its two arms' runs, and
+//!   which arm of a protocol fills it;
+//! - `protocols`: island of origin, column D measured alike, the seeded runs, the adaptive
+//!   probe, one arm at a time;
+//! - `compare`: the statistical comparisons of arms (Mann-Whitney U, Holm, A12);
+//! - `arms`: every arm's final fitness, endings and spend, described;
+//! - `cells`: what their cells share.
+//!
+//! All use `cells`; `compare` and `arms` use `table1` as well (which arm fills Table 1,
+//! whether the task is the paper's); none uses this module. Their tests share the records
+//! of `testing`.
+
 mod arms;
 mod cells;
 mod compare;
@@ -39,9 +62,8 @@ pub enum ReportError {
     },
 }
 
-/// The whole report of `results` as Markdown: Table 1 (the paper's task only), then each island arm's origins, each
-/// seeded arm's runs, every pair of arms compared (three arms or more), how every arm's runs
-/// ended, and every arm's totals.
+/// The whole report of `results` as Markdown, its sections in the order the module's doc
+/// gives.
 pub fn report_markdown(results: &Results) -> String {
     let mut s = if is_papers(results) {
         Table1::build(results).to_markdown()

@@ -1,3 +1,10 @@
+//! The sections of the protocols beyond the standard, one arm at a time, from what only
+//! their records hold: for an island arm, which islands top the merged population and
+//! whose genes fill the final one, and column D as the merge measured it beside every
+//! merged member's check; for a seeded arm, each run's seed; for an adaptive arm, the
+//! positions its probe rated hard. A record without its protocol's part is passed over.
+//! The paper's own findings are quoted beside ours for the paper's task only (`papers`).
+
 use super::cells::{decimals, mean, runs};
 use crate::experiment::runner::ArmResults;
 use crate::protocol::Protocol;

@@ -1,5 +1,5 @@
-//! Table 1 of the paper from a results directory, beside the paper's own values, and the
-//! island-of-origin findings; as Markdown and CSV.
+//! Table 1 of the paper from a results directory, beside the paper's own values, as Markdown
+//! and CSV; and per position, the spread of the runs of its two arms.
 //!
 //! Columns (SPEC 11), over the runs of an arm:
 //! - A, B: mean and sample standard deviation of the standard protocol's final best's
@@ -16,6 +16,11 @@
 //! positions and runs is 50.3 (A, B) and 54.8 (E, F), while the sd over runs of the overall
 //! mean cannot exceed the mean of the per-position sds, 16.3 and 23.9. The Markdown gives the
 //! sd over runs of the overall mean as well.
+//!
+//! Columns A and B come from one standard arm, C to F from one island arm: of the arms of
+//! each protocol with finished runs, the one named after it, else the first by name
+//! ([`pick`], which the comparisons use too). Table 1 is the paper's task's alone
+//! ([`is_papers`]).
 
 use super::cells::{decimals, final_at, label, mean, runs, sd};
 use crate::experiment::runner::{ArmResults, Results};

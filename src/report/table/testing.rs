@@ -1,3 +1,7 @@
+//! Records for the tables' tests: a run whose final best scores given values per position;
+//! an island run whose C, D and origins are known; and the results of Table 1's experiment,
+//! its island and standard arms of 8 runs, those not given counted missing.
+
 use crate::evolve::{InstanceFitness, Termination};
 use crate::experiment::Experiment;
 use crate::experiment::RunRecord;
