@@ -144,11 +144,7 @@ mod tests {
 
     #[test]
     fn the_report_holds_an_island_arms_sections_and_every_arms_totals() {
-        let islands = vec![
-            island_run(0, 300.0, 100.0, 5),
-            island_run(1, 300.0, 100.0, 5),
-            island_run(2, 300.0, 100.0, 7),
-        ];
+        let islands = (0..3).map(|k| island_run(k, 300.0, 100.0, 5)).collect();
         let all = report_markdown(&results(vec![], islands));
         assert!(
             all.contains("## Island of origin: arm `islands` (3 runs)"),
