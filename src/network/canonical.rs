@@ -1,3 +1,11 @@
+//! The canonical form against competing conventions (SPEC 9): a [`Relabelling`] of hidden
+//! nodes (a permutation and a sign flip per node), the one that brings a genome to canonical
+//! form, and the genotype distance of canonical forms, for crowding.
+//!
+//! A relabelled genome is the same controller, its motor commands equal bit for bit (the
+//! [network's docs](super) say why the sums keep that exact); the canonical form of a
+//! canonical genome is itself.
+
 use super::genome::{Gene, Genome};
 use super::topology::{Connection, Topology};
 
@@ -177,7 +185,7 @@ mod tests {
     use crate::network::topology::SENSORS;
     use proptest::prelude::*;
 
-    /// Same value, NaN included; `-0.0` equals `0.0` (see the module docs).
+    /// Same value, NaN included; `-0.0` equals `0.0` (see the network's docs).
     fn same(a: f64, b: f64) -> bool {
         a == b || a.is_nan() && b.is_nan()
     }

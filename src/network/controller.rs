@@ -1,3 +1,11 @@
+//! The two-wheel controller, [`MirroredController`]: a genome's network compiled once, at the
+//! size its topology says, and stepped for both wheels with each copy's recurrent state, for
+//! one robot at a time or for [`LANES`] robots side by side (by the AVX2 path where the
+//! machine has it, else by the portable one).
+//!
+//! A robot stepped among the lanes gets the commands it would get alone, bit for bit, and a
+//! step allocates nothing.
+
 use super::genome::Genome;
 use super::inputs::fill_inputs;
 #[cfg(target_arch = "x86_64")]

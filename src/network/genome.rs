@@ -1,3 +1,10 @@
+//! The genome: one [`Gene`] (a presence bit and a weight) per possible connection of its
+//! [`Topology`], and the distance of two genomes gene by gene as they stand.
+//!
+//! A [`Genome`] always has a valid topology and exactly as many genes as it has connections,
+//! each of finite weight when built or read: [`Genome::new`] and deserialisation check both.
+//! The genetic operators may change genes but not their number.
+
 use super::topology::{Connection, Topology, TopologyError};
 use serde::{Deserialize, Serialize};
 
@@ -130,6 +137,8 @@ impl Genome {
 
     /// Sum of absolute differences of effective weights, gene by gene, as the genomes stand;
     /// infinite for genomes of different topologies. See [`genotype_distance`].
+    ///
+    /// [`genotype_distance`]: super::genotype_distance
     pub fn weight_distance(&self, other: &Genome) -> f64 {
         if self.topology != other.topology {
             return f64::INFINITY;

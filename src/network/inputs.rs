@@ -1,3 +1,9 @@
+//! The network's inputs from the sensor readings: each reading scaled to [0, 1] by a table,
+//! the left copy's inputs as the sensors are and the right copy's through [`MIRROR`], and the
+//! edge detectors, filled into lanes; on x86-64 with AVX2, the same four lanes at a time.
+//!
+//! `fill_inputs_avx2` writes the same bits as `fill_inputs`, and both write every input.
+
 use super::lanes::Lanes;
 #[cfg(target_arch = "x86_64")]
 use super::lanes::{COPIES, LANES, store_halves};

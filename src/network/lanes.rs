@@ -1,7 +1,17 @@
+//! The network's step in lanes: a genome compiled into [`Weights`] (fixed arrays, one size per
+//! number of hidden nodes), and a step of `L` copies of it side by side, the left and right
+//! copies of one controller ([`Pair`]) or of [`LANES`] robots' controllers ([`Lanes`]); the
+//! sums over hidden nodes by `symmetric_sum` and the hidden values made safe by `sanitise`
+//! (the [network's docs](super) give both rules).
+//!
+//! Each lane computes what one copy alone would, operation for operation. On x86-64 with AVX2,
+//! `Weights::step_avx2` takes the same IEEE operations in the same order as the portable step
+//! (no fused multiply-add), so the same bits.
+
 use super::genome::Genome;
 use super::topology::{Connection, MAX_INPUTS};
 
-/// Bound on a hidden value's magnitude (see the module docs). Far beyond anything a controller
+/// Bound on a hidden value's magnitude (see the network's docs). Far beyond anything a controller
 /// with weights of order 1 produces from inputs in [-1, 1], yet small enough that products
 /// with any plausible evolved weight cannot overflow. \[default\]
 pub const HIDDEN_LIMIT: f64 = 1e12;
@@ -15,19 +25,25 @@ pub(super) type Pair = [f64; 2];
 /// then the right ones in the same order (`[left 0, left 1, ..., right 0, right 1, ...]`,
 /// see [`MirroredController::step_lanes`]). So the right copies' inputs are the left copies'
 /// inputs of the mirrored sensor, taken whole, and a copy's other side is `N / 2` lanes on.
+///
+/// [`MirroredController::step_lanes`]: super::MirroredController::step_lanes
 pub(super) type Lanes<const N: usize> = [f64; N];
 
 /// Robots whose controllers [`MirroredController::step_lanes`] steps side by side: so that
 /// the additions of one robot's network, each waiting for the one before, run beside the
 /// others'. \[default\]
+///
+/// [`MirroredController::step_lanes`]: super::MirroredController::step_lanes
 pub const LANES: usize = 4;
 
 /// Copies of the network in [`MirroredController::step_lanes`]: two a robot.
+///
+/// [`MirroredController::step_lanes`]: super::MirroredController::step_lanes
 pub(super) const COPIES: usize = 2 * LANES;
 
 /// `a` and `b` in increasing order. Only the sign of a zero can depend on which was which
 /// (`-0.0` and `0.0` compare equal), and a term's zero sign can only change the sign of a
-/// zero sum (see the module docs). A NaN term (a non-finite weight, which `genes_mut` allows,
+/// zero sum (see the network's docs). A NaN term (a non-finite weight, which `genes_mut` allows,
 /// times a zero hidden value) may land anywhere, but it makes the sum NaN in every order, and
 /// a NaN sum becomes 0 as a hidden value and stops the motor as an output.
 #[inline(always)]
@@ -36,7 +52,7 @@ fn ordered(a: f64, b: f64) -> (f64, f64) {
 }
 
 /// For each lane, the sum of `terms` as a function of their multiset alone, with
-/// `sum(-t) = -sum(t)` exactly (up to the sign of a zero result; see the module docs): the
+/// `sum(-t) = -sum(t)` exactly (up to the sign of a zero result; see the network's docs): the
 /// terms sorted by value, then added pairwise from both ends. Sorts `terms` in place.
 #[inline(always)]
 fn symmetric_sum<const N: usize, const L: usize>(terms: &mut [Lanes<L>; N]) -> Lanes<L> {
@@ -79,7 +95,7 @@ fn symmetric_sum<const N: usize, const L: usize>(terms: &mut [Lanes<L>; N]) -> L
     sum
 }
 
-/// A hidden value made safe to use and store (see the module docs): clamped as
+/// A hidden value made safe to use and store (see the network's docs): clamped as
 /// `f64::clamp` clamps, and 0 for NaN. Written as selects, without `clamp`'s branch on NaN,
 /// so that the lanes' step takes all its lanes at once (compare, select), where it took
 /// them one by one.

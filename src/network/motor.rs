@@ -1,3 +1,10 @@
+//! The motor command of an output activation: the output's sigmoid rounded to a whole
+//! command in `-MOTOR_MAX..=MOTOR_MAX`, found as a count of the sigmoid's 20 steps (each
+//! found once, by bisection) without computing `e^-a`.
+//!
+//! `motor` gives `sigmoid_motor`'s command for every activation, infinities included, and 0
+//! for NaN.
+
 use crate::math::exp;
 
 /// Largest motor command in absolute value; the output sigmoid maps onto [-10, +10]. \[paper\]

@@ -1,3 +1,11 @@
+//! The shape of the network as data: its input nodes (the 8 scaled sensors and, if enabled,
+//! the 6 edge detectors), its hidden nodes, whether they are recurrent or split between the
+//! wheels, and the genome layout, which names every possible connection by one gene index.
+//!
+//! [`Topology::gene`] and [`Topology::connection`] are inverse over the genome's genes, and
+//! every gene enters exactly one node ([`Topology::incoming`]). A topology is only built with
+//! 1 to [`MAX_HIDDEN`] hidden nodes ([`Topology::validate`]). It knows nothing of weights.
+
 use serde::{Deserialize, Serialize};
 
 /// Number of IR proximity sensors of the Khepera. \[ksim\]
