@@ -26,9 +26,10 @@ impl Genome {
     /// crossover lines them up too. Nodes equal in their whole key (they may differ only in
     /// their links to other hidden nodes) keep their current order.
     pub fn canonical_relabelling(&self) -> Relabelling {
-        let (flipped, keys): (Vec<bool>, Vec<Vec<f64>>) =
-            (0..self.topology.hidden).map(|k| self.node_key(k)).unzip();
-        let mut order: Vec<usize> = (0..self.topology.hidden).collect();
+        let (flipped, keys): (Vec<bool>, Vec<Vec<f64>>) = (0..self.topology().hidden)
+            .map(|k| self.node_key(k))
+            .unzip();
+        let mut order: Vec<usize> = (0..self.topology().hidden).collect();
         // A stable sort: nodes with equal keys keep their order.
         order.sort_by(|&a, &b| {
             keys[a]
@@ -45,11 +46,11 @@ impl Genome {
     /// [`Genome::canonical_relabelling`]). The signed sequence holds the genes negation
     /// changes; the self loop, which it leaves alone, comes after it.
     fn node_key(&self, k: usize) -> (bool, Vec<f64>) {
-        let t = &self.topology;
+        let t = self.topology();
         let signed: Vec<Gene> = std::iter::once(Connection::HiddenBias(k))
             .chain((0..t.inputs()).map(|input| Connection::InputToHidden { input, hidden: k }))
             .chain([Connection::HiddenToOutput(k), Connection::CrossToOutput(k)])
-            .filter_map(|c| t.gene(c).map(|g| self.genes[g]))
+            .filter_map(|c| t.gene(c).map(|g| self.genes()[g]))
             .collect();
         // The loops from a node's own copy and from its mirror image: negation keeps both.
         let self_loop: Vec<Gene> = [
@@ -57,7 +58,7 @@ impl Genome {
             Connection::CrossRecurrent { from: k, to: k },
         ]
         .into_iter()
-        .filter_map(|c| t.gene(c).map(|g| self.genes[g]))
+        .filter_map(|c| t.gene(c).map(|g| self.genes()[g]))
         .collect();
         fn negative_first(mut weights: impl Iterator<Item = f64>) -> Option<bool> {
             weights.find(|&w| w != 0.0).map(|w| w < 0.0)
@@ -79,20 +80,16 @@ impl Genome {
 
     /// This genome with its hidden nodes relabelled: the same controller, exactly.
     pub fn relabelled(&self, relabelling: &Relabelling) -> Genome {
-        let genes = (0..self.genes.len())
-            .map(|g| {
-                let (source, negate) = relabelling.source(&self.topology, g);
-                let gene = self.genes[source];
-                Gene {
-                    present: gene.present,
-                    weight: if negate { -gene.weight } else { gene.weight },
-                }
-            })
-            .collect();
-        Genome {
-            topology: self.topology,
-            genes,
+        let mut relabelled = self.clone();
+        for (g, to) in relabelled.genes_mut().iter_mut().enumerate() {
+            let (source, negate) = relabelling.source(self.topology(), g);
+            let gene = self.genes()[source];
+            *to = Gene {
+                present: gene.present,
+                weight: if negate { -gene.weight } else { gene.weight },
+            };
         }
+        relabelled
     }
 
     /// The canonical form against competing conventions (Thierens et al.; SPEC 9): the same

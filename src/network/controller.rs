@@ -159,7 +159,7 @@ fn mirrored(genome: &Genome) -> Box<dyn Copies> {
     }
     macro_rules! by_size {
         ($($h:literal)+) => {
-            match (genome.topology.hidden, genome.topology.split_hidden) {
+            match (genome.topology().hidden, genome.topology().split_hidden) {
                 $(($h, false) => build::<$h, $h>(genome),)+
                 $(($h, true) => build::<$h, { 2 * $h }>(genome),)+
                 (h, _) => unreachable!("hidden = {h}: Topology::validate keeps it in 1..={MAX_HIDDEN}"),

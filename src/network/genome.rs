@@ -2,8 +2,8 @@
 //! [`Topology`], and the distance of two genomes gene by gene as they stand.
 //!
 //! A [`Genome`] always has a valid topology and exactly as many genes as it has connections,
-//! each of finite weight when built or read: [`Genome::new`] and deserialisation check both.
-//! The genetic operators may change genes but not their number.
+//! each of finite weight when built or read: [`Genome::new`] and deserialisation check both,
+//! and only this file builds one. The genetic operators may change genes but not their number.
 
 use super::topology::{Connection, Topology, TopologyError};
 use serde::{Deserialize, Serialize};
@@ -37,8 +37,8 @@ impl Gene {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "GenomeData")]
 pub struct Genome {
-    pub(super) topology: Topology,
-    pub(super) genes: Vec<Gene>,
+    topology: Topology,
+    genes: Vec<Gene>,
 }
 
 #[derive(Deserialize)]

@@ -136,8 +136,8 @@ pub(super) struct Weights<const H: usize, const T: usize> {
 
 impl<const H: usize, const T: usize> Weights<H, T> {
     pub(super) fn new(genome: &Genome) -> Self {
-        debug_assert_eq!(T, genome.topology.feeding());
-        let t = genome.topology;
+        debug_assert_eq!(T, genome.topology().feeding());
+        let t = *genome.topology();
         let get = |c| genome.effective(c);
         let n = t.inputs();
         Weights {
