@@ -1,4 +1,4 @@
-use super::heading::{DIRECTION, Heading, TURNS};
+use super::heading::{DIRECTION, Heading, Placed, TURNS, slot};
 use super::ksim::{Disc, POSES, RAYS, SENSORS, plain_reading};
 use super::scalar::{CENTRE_SLACK, Direction, FAN, WALL_REACH, raw_reading};
 use crate::khepera::bitmap::{BLOCKS, Bitmap, FRAME, FRAMED_WORDS, PIXEL, PIXELS};
@@ -218,51 +218,8 @@ pub(super) unsafe fn sums(
 /// moves by under 3e-13, rounding included; the margin is 300 times that.
 const IDENTITY_MARGIN: f64 = 1e-10;
 
-/// One direction's 16 samples (the 15, and the first again) placed as KSim places them,
-/// relative to the sensor's pixel, for [`hits`]: each sample's offset (du, dv) is
-/// [`Direction::sample_pixel`]'s, truncated toward zero.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-struct Placed {
-    /// The sample pixel's centre relative to the sensor pixel's corner, mm:
-    /// `(du + 0.5) * PIXEL` and `(dv + 0.5) * PIXEL`. Pixels are 2 mm, so these and
-    /// the corner's `px * PIXEL` are whole numbers of mm and their sum is exact: it is
-    /// the pixel's `(i + 0.5) * PIXEL`, bit for bit.
-    centre_x: [f64; 16],
-    centre_y: [f64; 16],
-    /// The sample's bit in the framed bitmap relative to the sensor pixel's:
-    /// `dv * FRAMED_BITS + du`.
-    bit: [i32; 16],
-}
-
 /// Bits in a row of the framed bitmap.
 const FRAMED_BITS: i32 = 64 * FRAMED_WORDS as i32;
-
-// [`Placed`]'s centres add exactly only for pixels of a power of two in mm.
-const _: () = assert!(PIXEL == 2.0);
-
-/// The samples of each of a heading's 6 directions (sensors 2 and 3 look along the
-/// heading; see [`DIRECTION`]), each placed when a sensor first needs it.
-#[derive(Clone, Debug, Default)]
-pub(super) struct Placements {
-    slots: [Placed; 6],
-    /// Bit `d`: slot `d` is placed.
-    ready: u8,
-}
-
-impl Placements {
-    /// Forget every placement (the heading has turned).
-    pub(super) fn clear(&mut self) {
-        self.ready = 0;
-    }
-}
-
-/// The slot of [`Placements`] for sensor `k`'s direction.
-const fn slot(k: usize) -> usize {
-    match DIRECTION[k] {
-        Some(d) => d,
-        None => 5,
-    }
-}
 
 /// Sensor `k`'s samples placed for the robot at `heading`, as KSim places them: by the
 /// identities' direction where no offset lies near a whole pixel (see

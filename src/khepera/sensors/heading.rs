@@ -1,6 +1,6 @@
-#[cfg(target_arch = "x86_64")]
-use super::avx2;
 use super::ksim::{POSES, SENSORS};
+#[cfg(target_arch = "x86_64")]
+use crate::khepera::bitmap::PIXEL;
 use crate::khepera::robot::{Pose, wrap};
 use crate::math::sin_cos;
 #[cfg(test)]
@@ -37,7 +37,7 @@ pub(in crate::khepera) struct Heading {
     directions: [Option<(f64, f64)>; 5],
     /// Each direction's samples placed, for the vector path.
     #[cfg(target_arch = "x86_64")]
-    pub(super) placements: avx2::Placements,
+    pub(super) placements: Placements,
 }
 
 /// Which of [`Heading`]'s cached directions each sensor uses; `None`: the heading's own.
@@ -61,7 +61,7 @@ impl Heading {
             cos_a,
             directions: [None; 5],
             #[cfg(target_arch = "x86_64")]
-            placements: avx2::Placements::default(),
+            placements: Placements::default(),
         }
     }
 
@@ -116,6 +116,54 @@ impl Heading {
             None => sin_cos(wrap(alpha)),
             Some(d) => *self.directions[d].get_or_insert_with(|| sin_cos(wrap(alpha + POSES[k].2))),
         }
+    }
+}
+
+/// One direction's 16 samples (the 15, and the first again) placed as KSim places them,
+/// relative to the sensor's pixel, for [`hits`]: each sample's offset (du, dv) is
+/// [`Direction::sample_pixel`]'s, truncated toward zero.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct Placed {
+    /// The sample pixel's centre relative to the sensor pixel's corner, mm:
+    /// `(du + 0.5) * PIXEL` and `(dv + 0.5) * PIXEL`. Pixels are 2 mm, so these and
+    /// the corner's `px * PIXEL` are whole numbers of mm and their sum is exact: it is
+    /// the pixel's `(i + 0.5) * PIXEL`, bit for bit.
+    pub(super) centre_x: [f64; 16],
+    pub(super) centre_y: [f64; 16],
+    /// The sample's bit in the framed bitmap relative to the sensor pixel's:
+    /// `dv * FRAMED_BITS + du`.
+    pub(super) bit: [i32; 16],
+}
+
+// [`Placed`]'s centres add exactly only for pixels of a power of two in mm.
+#[cfg(target_arch = "x86_64")]
+const _: () = assert!(PIXEL == 2.0);
+
+/// The samples of each of a heading's 6 directions (sensors 2 and 3 look along the
+/// heading; see [`DIRECTION`]), each placed when a sensor first needs it.
+#[cfg(target_arch = "x86_64")]
+#[derive(Clone, Debug, Default)]
+pub(super) struct Placements {
+    pub(super) slots: [Placed; 6],
+    /// Bit `d`: slot `d` is placed.
+    pub(super) ready: u8,
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Placements {
+    /// Forget every placement (the heading has turned).
+    pub(super) fn clear(&mut self) {
+        self.ready = 0;
+    }
+}
+
+/// The slot of [`Placements`] for sensor `k`'s direction.
+#[cfg(target_arch = "x86_64")]
+pub(super) const fn slot(k: usize) -> usize {
+    match DIRECTION[k] {
+        Some(d) => d,
+        None => 5,
     }
 }
 
