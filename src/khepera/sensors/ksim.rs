@@ -81,7 +81,7 @@ pub(super) fn sample_pixel(px: i32, py: i32, c: f64, s: f64, sx: f64, sy: f64) -
 /// each ray worth the value of its first sample (nearest first) whose pixel is wall or has its
 /// centre inside the box, the sample's pixel being the sensor's plus the truncated offset.
 pub fn plain_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u32 {
-    let ((x, y), (s, c)) = placed(pose, k);
+    let ((x, y), (s, c)) = sensor_at(pose, k);
     let (px, py) = pixel_of(x, y);
     RAYS.iter()
         .map(|ray| {
@@ -98,7 +98,7 @@ pub fn plain_reading(bitmap: &Bitmap, the_box: &Disc, pose: Pose, k: usize) -> u
 /// Sensor `k` of a robot at `pose` as KSim places it: its point in the world, mm (before
 /// it is truncated to a pixel), and the sine and cosine of its direction `alpha + a_k`,
 /// normalised. \[ksim\]
-fn placed(pose: Pose, k: usize) -> ((f64, f64), (f64, f64)) {
+fn sensor_at(pose: Pose, k: usize) -> ((f64, f64), (f64, f64)) {
     let (xi, yi, turn) = POSES[k];
     let (sin_a, cos_a) = sin_cos(pose.alpha);
     let point = (
@@ -112,7 +112,7 @@ fn placed(pose: Pose, k: usize) -> ((f64, f64), (f64, f64)) {
 /// farthest sample of each of its 3 rays, in the world, mm, before KSim truncates them to
 /// pixels. Its samples lie along the segments from the point to these.
 pub fn fan(pose: Pose, k: usize) -> ((f64, f64), [(f64, f64); 3]) {
-    let ((x, y), (s, c)) = placed(pose, k);
+    let ((x, y), (s, c)) = sensor_at(pose, k);
     let ends = RAYS.map(|ray| {
         let (sx, sy, _) = ray[ray.len() - 1];
         let (sx, sy) = (f64::from(sx), f64::from(sy));

@@ -11,7 +11,7 @@ mod avx2;
 mod heading;
 mod ksim;
 mod noise;
-mod read;
+mod readings;
 mod scalar;
 
 pub(super) use heading::Heading;
@@ -19,7 +19,7 @@ pub use ksim::{Disc, MAX_READING, SENSORS, fan, plain_reading};
 pub(super) use noise::noisy;
 #[cfg(target_arch = "x86_64")]
 pub(super) use noise::noisy_lanes;
-pub(super) use read::read_at;
+pub(super) use readings::read_at;
 #[cfg(target_arch = "x86_64")]
-pub(super) use read::sums_at;
-pub use read::{read, read_scalar};
+pub(super) use readings::sums_at;
+pub use readings::{read, read_scalar};
