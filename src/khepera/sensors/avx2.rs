@@ -1,3 +1,10 @@
+//! The sensors four at a time, with AVX2: the 8 sensors' pixels and shortcuts, and a
+//! sensor's 15 samples.
+//!
+//! The same IEEE operations in the same order as the scalar path (no fused multiply-add), so
+//! the same sums; a sensor whose samples may leave the framed bitmap is cast by the scalar
+//! path. Its unsafe functions need AVX2, which the caller detects at run time.
+
 use super::heading::{DIRECTION, Heading, Placed, TURNS, slot};
 use super::ksim::{Disc, POSES, RAYS, SENSORS, plain_reading};
 use super::scalar::{CENTRE_SLACK, Direction, FAN, WALL_REACH, raw_reading};
@@ -10,7 +17,6 @@ use std::f64::consts::PI;
 ///
 /// By two lookups: the first two rays' sum for the low 10 bits, the last ray's value for
 /// the 5 above (see [`FIRST_HITS`]).
-#[cfg(target_arch = "x86_64")]
 #[inline(always)]
 fn first_hits(hits: u32) -> u32 {
     let (low, high) = &FIRST_HITS;
@@ -19,7 +25,6 @@ fn first_hits(hits: u32) -> u32 {
 
 /// A ray's value from the set of its 5 samples that hit (bit `n` for the `n`th, nearest
 /// first): its nearest sample's value, or 0.
-#[cfg(target_arch = "x86_64")]
 const fn ray_value(ray: usize, hits: usize) -> u16 {
     let mut n = 0;
     while n < 5 {
@@ -33,7 +38,6 @@ const fn ray_value(ray: usize, hits: usize) -> u16 {
 
 /// [`first_hits`]'s tables, made at compile time: the sum of rays 0 and 1 for each set of
 /// their 10 samples, and ray 2's value for each set of its 5.
-#[cfg(target_arch = "x86_64")]
 const FIRST_HITS: ([u16; 1 << 10], [u16; 1 << 5]) = {
     let (mut low, mut high) = ([0; 1 << 10], [0; 1 << 5]);
     let mut hits = 0;
@@ -74,7 +78,7 @@ pub(super) fn takes(heading: &Heading) -> bool {
         && heading.cos_a.is_finite()
 }
 
-/// [`super::raw_reading`] of all 8 sensors, into `sums` (each sensor that sees nothing
+/// [`raw_reading`] of all 8 sensors, into `sums` (each sensor that sees nothing
 /// left as it is: the caller gives zeros). The sensors' pixels, the box in each
 /// sensor's sample frame and the clearances are found four sensors at a time, by the
 /// same IEEE operations in the same order (no fused multiply-add); then each sensor that
@@ -327,7 +331,7 @@ const COLUMNS: ([f64; 16], [f64; 16]) = {
 /// and [`Disc::covers_pixel`]'s: the same IEEE operations on the same values.
 ///
 /// # Safety
-/// The machine must have AVX2, and every pixel within [`super::WALL_REACH`] of the
+/// The machine must have AVX2, and every pixel within [`WALL_REACH`] of the
 /// sensor's pixel must lie in the frame ([`Bitmap::frames`]).
 #[target_feature(enable = "avx2")]
 unsafe fn hits(

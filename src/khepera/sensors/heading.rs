@@ -1,3 +1,10 @@
+//! What a trial keeps of a robot's heading from step to step: [`Heading`], the heading's sine
+//! and cosine and KSim's of each sensor's direction, each computed when a sensor first needs
+//! it, and on x86-64 each direction's samples placed for the vector path ([`Placements`]).
+//!
+//! All of it is a function of the heading's bits alone: [`Heading::at`] keeps it while the
+//! heading keeps its bits and forgets it when the heading turns.
+
 use super::ksim::{POSES, SENSORS};
 #[cfg(target_arch = "x86_64")]
 use crate::khepera::bitmap::PIXEL;
@@ -120,8 +127,10 @@ impl Heading {
 }
 
 /// One direction's 16 samples (the 15, and the first again) placed as KSim places them,
-/// relative to the sensor's pixel, for [`hits`]: each sample's offset (du, dv) is
+/// relative to the sensor's pixel, for `avx2::hits`: each sample's offset (du, dv) is
 /// [`Direction::sample_pixel`]'s, truncated toward zero.
+///
+/// [`Direction::sample_pixel`]: super::scalar::Direction::sample_pixel
 #[cfg(target_arch = "x86_64")]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub(super) struct Placed {

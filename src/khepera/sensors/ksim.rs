@@ -1,3 +1,10 @@
+//! The sensors as KSim defines them: their poses on the robot, the 3 rays of 5 samples and
+//! their values, the box as a disc, where a sample lands (`sample_pixel`), and a reading by
+//! that rule written out with every sample tested ([`plain_reading`], the reference that the
+//! fast paths must give bit for bit); and a sensor's fan, for drawing.
+//!
+//! Only KSim's numbers and rule: no shortcut, no cache, no noise.
+
 use crate::khepera::bitmap::{Bitmap, PIXEL, pixel_centre, pixel_of};
 use crate::khepera::robot::{Pose, wrap};
 use crate::math::sin_cos;

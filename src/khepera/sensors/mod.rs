@@ -3,9 +3,11 @@
 //! Each sensor casts 3 rays of 5 sample points; a ray is worth the value of its first
 //! occupied sample, a reading is the sum of the 3 rays with KSim's noise on top. A sample is
 //! occupied when its pixel is wall, or when the pixel's centre lies inside the box.
+//!
+//! The rule is written out once, every sample tested ([`plain_reading`]); a trial reads by
+//! the scalar path or, on x86-64 with AVX2, by the vector path, which skip only samples that
+//! provably cannot hit and give the rule's sums bit for bit.
 
-/// The sensors four at a time, with AVX2: the 8 sensors' pixels and shortcuts, and a
-/// sensor's 15 samples.
 #[cfg(target_arch = "x86_64")]
 mod avx2;
 mod heading;

@@ -1,3 +1,10 @@
+//! KSim's noise on a sensor's sum: background noise below the floor, the cap at
+//! [`MAX_READING`], a multiplicative factor in between ([`noisy`]); on x86-64 with AVX2, the
+//! same for 4 robots side by side from their generators' lanes (`noisy_lanes`).
+//!
+//! Each robot's readings and draws side by side are those it gets alone: the same values, and
+//! its generator left where its own draws leave it.
+
 use super::ksim::{MAX_READING, SENSORS};
 use crate::khepera::robot::Noise;
 use crate::seed::Rng;
@@ -33,6 +40,8 @@ pub(in crate::khepera) fn noisy(sum: u32, rng: Option<&mut Rng>) -> u16 {
 /// those it gets alone. A sensor's 4 sums are taken side by side: the ones below
 /// [`NOISE_FLOOR`] draw their background noise, those below the cap a factor, and the rest
 /// draw nothing and read the cap.
+///
+/// [`read`]: super::read
 ///
 /// # Safety
 /// The machine must have AVX2.

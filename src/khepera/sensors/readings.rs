@@ -1,3 +1,11 @@
+//! All 8 readings of a robot: the noiseless sums, by the vector path where the machine has
+//! AVX2 and takes the pose, else by the scalar path, and none cast when no wall is within
+//! reach and the box is far; then KSim's noise on them in sensor order. [`read`] for a pose,
+//! [`read_at`] for a heading a trial keeps, [`read_scalar`] for the benchmarks, and the sums
+//! alone for episodes that draw their noise together.
+//!
+//! Either path gives the same sums, so the same readings and the same draws.
+
 #[cfg(target_arch = "x86_64")]
 use super::avx2;
 use super::heading::Heading;
@@ -105,6 +113,8 @@ fn sums_by(bitmap: &Bitmap, the_box: &Disc, heading: &mut Heading, vector: bool)
 
 /// The noiseless sums of [`read_at`]'s readings, for episodes that draw their noise
 /// together ([`noisy_lanes`]).
+///
+/// [`noisy_lanes`]: super::noise::noisy_lanes
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
 pub(in crate::khepera) fn sums_at(

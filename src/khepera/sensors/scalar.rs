@@ -1,3 +1,10 @@
+//! The scalar path: one sensor's noiseless sum ([`raw_reading`]) with the shortcuts that skip
+//! the samples that provably cannot hit (walls by the clearance map, the box by its distance
+//! in the sample frame), and the bounds they rest on, which the vector path takes too; a
+//! sample placed by a [`Direction`], KSim's truncation without the saturation of `as`.
+//!
+//! Its sums are the plain rule's ([`plain_reading`]) bit for bit.
+
 use super::heading::Heading;
 use super::ksim::{Disc, POSES, RAYS, plain_reading, sample_pixel};
 use crate::khepera::bitmap::{Bitmap, PIXEL, pixel_of};
