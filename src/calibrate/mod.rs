@@ -1313,14 +1313,14 @@ mod tests {
     #[test]
     fn the_committed_cmaes_search_is_what_this_code_samples_and_scores() {
         let record: Calibration =
-            serde_json::from_str(include_str!("../calibration/cmaes-search.json")).unwrap();
+            serde_json::from_str(include_str!("../../calibration/cmaes-search.json")).unwrap();
         replays(&record, Method::ColumnA);
     }
 
     #[test]
     fn the_committed_search_of_columns_a_and_b_is_what_this_code_samples_and_scores() {
         let record: Calibration =
-            serde_json::from_str(include_str!("../calibration/ab-search.json")).unwrap();
+            serde_json::from_str(include_str!("../../calibration/ab-search.json")).unwrap();
         replays(&record, Method::ColumnsAB);
         assert_eq!((record.plan.runs, record.plan.seed), (16, 3));
         assert!(record.candidates.iter().all(|c| c.column_b.len() == 9));
@@ -1330,10 +1330,10 @@ mod tests {
     fn the_last_random_search_is_kept_and_the_cmaes_searchs_best_is_the_default_world() {
         // The random search of an earlier version: its record, kept whole.
         let record: serde_json::Value =
-            serde_json::from_str(include_str!("../calibration/random-search.json")).unwrap();
+            serde_json::from_str(include_str!("../../calibration/random-search.json")).unwrap();
         assert_eq!(record["candidates"].as_array().map(Vec::len), Some(36));
         let cmaes: Calibration =
-            serde_json::from_str(include_str!("../calibration/cmaes-search.json")).unwrap();
+            serde_json::from_str(include_str!("../../calibration/cmaes-search.json")).unwrap();
         assert_eq!(cmaes.best().unwrap().world, WorldParams::default());
     }
 
