@@ -976,7 +976,13 @@ mod tests {
         assert!(objective_b(&twice, 64) > objective_b(&twice, 16));
         // An sd of 0 is taken at the floor, not as minus infinity.
         assert!(objective_b(&[0.0; 9], 16).is_finite());
-        // The whole objective of the third search is both terms; the second's, A's alone.
+    }
+
+    #[test]
+    fn the_third_searchs_objective_is_both_terms_and_the_seconds_column_as_alone() {
+        let paper: Vec<f64> = PAPER_POSITIONS.iter().map(|p| p[1]).collect();
+        let twice: Vec<f64> = paper.iter().map(|b| 2.0 * b).collect();
+        let want = objective_b(&twice, 16);
         let a: Vec<f64> = PAPER_POSITIONS.iter().map(|p| p[0] + 5.0).collect();
         let both = Method::ColumnsAB.objective(&a, &twice, 16);
         assert!((both - objective(&a) - want).abs() < 1e-12);
@@ -1048,6 +1054,10 @@ mod tests {
         for (d, v) in SPACE_AB.iter().zip(&p) {
             assert!((d.low..=d.high).contains(v), "{} = {v}", d.key);
         }
+    }
+
+    #[test]
+    fn each_search_starts_at_a_point_of_its_space_and_its_record_names_it() {
         for m in [Method::ColumnA, Method::ColumnsAB] {
             let (space, start) = (m.space(), m.start());
             assert_eq!(point_of(space, &coordinates_of(space, start)), start);
