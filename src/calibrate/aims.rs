@@ -1,3 +1,10 @@
+//! The calibration's aims: what a candidate's columns must show for the world to express the
+//! paper's structure (the `AIM_` constants, and the positions of large and small spread,
+//! [`HARD_SPREAD`] and [`EASY_SPREAD`]), and how a candidate stands against each, [`Aims`].
+//!
+//! The aims judge a search's result; the search minimises the objective, not them. A candidate
+//! without a column B (the second search's records) misses column B's three aims.
+
 use super::record::Candidate;
 use crate::report::table::PAPER_POSITIONS;
 

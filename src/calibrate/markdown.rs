@@ -1,3 +1,9 @@
+//! A search's record as Markdown, [`markdown`]: its search, plan and objective, every candidate
+//! in one table, best first, and the best candidate against the aims.
+//!
+//! Made from the record alone; a record of a search this build does not know is shown as one
+//! of the current search.
+
 use super::aims::{
     AIM_B_FACTOR, AIM_B_HARD, AIM_B_SHAPE, AIM_B_WITHIN, AIM_CENTRE_MARGIN, AIM_FIVE_AMONG,
     AIM_OVERALL_GAP, AIM_RANK_CORRELATION, AIM_WITHIN_TWO_SD, Aims,

@@ -1,3 +1,10 @@
+//! The two searches, [`Method`]: what each fits (column A alone, or columns A and B), over
+//! which space, from which start, with which population, and the name its records carry.
+//!
+//! A record names its search by [`Method::name`]'s text, so that text is part of the record
+//! format: changed, it leaves the committed records without a search ([`Method::named`] finds
+//! none) and their replay fails. Both searches are kept so that both records replay.
+
 use super::objective::{objective, objective_b};
 use super::space::{Dimension, SPACE_A, SPACE_AB, START_A, START_AB};
 
@@ -51,7 +58,8 @@ impl Method {
             .find(|m| m.name() == name)
     }
 
-    /// The objective of a candidate's columns A and B over `runs` runs: see the module docs.
+    /// The objective of a candidate's columns A and B over `runs` runs: column A's term,
+    /// [`objective`], and for the third search column B's, [`objective_b`], added.
     pub fn objective(self, column_a: &[f64], column_b: &[f64], runs: u32) -> f64 {
         match self {
             Method::ColumnA => objective(column_a),

@@ -47,6 +47,21 @@
 //! holds (checking that each is the point CMA-ES samples next) and goes on from there, for
 //! as many generations as the new plan asks; a generation left half scored keeps the runs it
 //! finished.
+//!
+//! # Files
+//!
+//! From the searched parameters up to the entry point; each uses only those above it:
+//! - `space`: the parameters searched, their ranges and steps, the starts, the folding.
+//! - `objective`: column A's and column B's terms.
+//! - `world`: a point as a world.
+//! - `method`: the two searches, [`Method`].
+//! - `record`: the record, [`Calibration`], [`Candidate`] and [`Plan`].
+//! - `aims`: the aims, and how a candidate stands against them, [`Aims`].
+//! - `markdown`: the record as Markdown.
+//! - `search`: ask and tell over the `cmaes` crate, a generation at a time.
+//! - `score`: a generation's candidates scored as one pool of runs.
+//! - this module: [`calibrate`], a search from its plan into a directory, resumed from the
+//!   record there.
 
 mod aims;
 mod markdown;

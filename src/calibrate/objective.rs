@@ -1,3 +1,15 @@
+//! The objective's two terms, lower better: column A's, [`objective`], the mean over the nine
+//! positions of the squared distance from the paper's column A in units of the paper's sd (at
+//! least [`SD_FLOOR`]); and column B's, [`objective_b`], the mean squared distance of log B
+//! from the paper's in units of the sampling error of both logs ([`log_sd_variance`] of the
+//! paper's [`PAPER_RUNS`] runs and of ours).
+//!
+//! Both are 0 at the paper's columns and finite for finite columns (B is taken as at least
+//! [`B_FLOOR`]). Which terms a search adds up is its [`Method`]'s. The committed
+//! records hold the objectives these computed, and their replay checks them exactly.
+//!
+//! [`Method`]: crate::calibrate::Method
+
 use crate::report::table::PAPER_POSITIONS;
 
 /// The objective's unit for a position: the paper's sd, but at least this, so that a
@@ -32,6 +44,8 @@ pub fn objective_b(column_b: &[f64], runs: u32) -> f64 {
 }
 
 /// Column A's term (and the whole objective of [`Method::ColumnA`]): see the module docs.
+///
+/// [`Method::ColumnA`]: crate::calibrate::Method::ColumnA
 pub fn objective(column_a: &[f64]) -> f64 {
     column_a
         .iter()

@@ -1,3 +1,12 @@
+//! A search's record, as `calibration.json` holds it: the [`Plan`] it ran by, every
+//! [`Candidate`] with the columns it scored, and the [`Calibration`] that holds them and
+//! names the best.
+//!
+//! Plain data, written as it is: renaming a field changes the record format, and the
+//! committed records (`calibration/*.json`) must still read (unknown fields are refused). A
+//! record's candidates are in the order of their index, generation after generation; its
+//! `best` is the first candidate of the least objective.
+
 use super::method::Method;
 use crate::khepera::WorldParams;
 use serde::{Deserialize, Serialize};

@@ -1,3 +1,10 @@
+//! A generation's candidates scored, `score`: each candidate's world made, all their standard
+//! runs computed together as one pool of jobs for the workers, each candidate's into its own
+//! directory (finished runs kept), and Table 1's columns A and B read back into its objective
+//! and measures.
+//!
+//! A candidate whose runs leave no finite column A and B is an error, never scored as NaN.
+
 use super::method::Method;
 use super::record::Candidate;
 use super::search::Ask;

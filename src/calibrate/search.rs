@@ -1,3 +1,15 @@
+//! The search as ask and tell over the `cmaes` crate: the next generation's points (`ask`), and
+//! a plan's search a generation at a time (`search`), each generation's new candidates scored
+//! together by the caller, the candidates of a record replayed rather than scored again.
+//!
+//! The crate evaluates a generation's points one by one inside its step. `ask` instead replays
+//! the record through a fresh CMA-ES seeded by the plan, told each whole generation's recorded
+//! objectives, and steps it once more to collect the next points, told values that do not
+//! matter (a generation's points are sampled before any is evaluated). So the search is a pure
+//! function of its plan and the values it is told; a recorded candidate must be the point
+//! CMA-ES samples (to within `SAME_POINT`, as the arithmetic may differ in the last bits on
+//! another platform), or the record is another search's.
+
 use super::method::Method;
 use super::record::{Calibration, Candidate, Plan};
 use super::space::{coordinates_of, point_of};

@@ -1,3 +1,14 @@
+//! The search spaces: each search's parameters ([`Dimension`]s, with their plausible ranges
+//! and the steps their values are rounded to), [`SPACE_A`] and [`SPACE_AB`]; where each search
+//! starts, [`START_A`] and [`START_AB`]; and CMA-ES's coordinates as a point of the searched
+//! parameters, [`point_of`].
+//!
+//! Every range is 0 to 1 in the coordinates and folded back at its edges (a triangle wave), so
+//! every coordinate CMA-ES samples is a value inside its range, rounded to its step; inside the
+//! ranges `coordinates_of` is the inverse of [`point_of`]. A point is in its space's order, and
+//! the records keep points so: [`SPACE_AB`] is [`SPACE_A`] with `box_lift` appended, and
+//! reordering a space would change what the committed records mean.
+
 /// One parameter of the search: its name, its plausible range, and the step its values are
 /// rounded to (so that a chosen world reads as it was tried).
 #[derive(Clone, Copy, Debug)]
@@ -33,6 +44,9 @@ const fn dim(key: &'static str, low: f64, high: f64, step: f64) -> Dimension {
 /// - `right_wall.friction`: 0 to 0.9 of a sliding push lost;
 /// - `left_wall.tilt_share`, `left_wall.turned_share`, `left_wall.friction_share`: the left
 ///   wall's tilt, number of turned bricks and friction as shares of the right wall's.
+///
+/// [`Method::ColumnA`]: crate::calibrate::Method::ColumnA
+/// [`rough_pattern`]: crate::khepera::rough_pattern
 pub const SPACE_A: [Dimension; 11] = [
     dim("robot_slot", 0.0, 1.0, 0.01),
     dim("box_slot", 0.0, 1.0, 0.01),
@@ -65,6 +79,8 @@ pub const START_A: [f64; 11] = [
 /// spread over runs of the hard positions moved by the box's size and grip, the start gap
 /// and the robot's slots, and by lift only where boxes start near a wall, so the whole space
 /// is kept. \[default\]
+///
+/// [`Method::ColumnsAB`]: crate::calibrate::Method::ColumnsAB
 pub const SPACE_AB: [Dimension; 12] = [
     SPACE_A[0],
     SPACE_A[1],

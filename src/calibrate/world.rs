@@ -1,3 +1,13 @@
+//! A point of a search's space as a world, [`world_at`]: the default world with the searched
+//! parameters set, and the bisection that finds how wide a side slot may be.
+//!
+//! By construction the right wall is at least as rough as the left in every respect (the
+//! left's tilt, turned bricks and friction are shares of the right's), and the side slots are
+//! shares of the widest offset at which every start still fits (to `SLOT_STEP`, rounded down
+//! to it), so that a point anywhere in a space is meant to be a world; [`world_at`] checks the
+//! world it makes all the same. A parameter the space lacks (`box_lift`, in the second
+//! search's) keeps the default world's value.
+
 use super::space::Dimension;
 use crate::khepera::{ParamError, World, WorldParams, rough_pattern};
 
