@@ -459,14 +459,12 @@ pub fn run_experiments(
     // is made first; nothing runs until all are made and found distinct.
     let mut seen: Vec<(PathBuf, &str)> = Vec::with_capacity(ready.len());
     for (experiment, out) in &ready {
-        std::fs::create_dir_all(out).map_err(|source| CommandError::CreateDir {
+        let unmade = |source| CommandError::CreateDir {
             path: out.clone(),
             source,
-        })?;
-        let real = std::fs::canonicalize(out).map_err(|source| CommandError::CreateDir {
-            path: out.clone(),
-            source,
-        })?;
+        };
+        std::fs::create_dir_all(out).map_err(unmade)?;
+        let real = std::fs::canonicalize(out).map_err(unmade)?;
         if let Some((_, first)) = seen.iter().find(|(r, _)| *r == real) {
             return Err(CommandError::SameDir {
                 path: out.clone(),

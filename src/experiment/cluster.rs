@@ -17,8 +17,9 @@
 //! start of a call, every one of the call's batches to every worker, when no worker has
 //! anything in flight, so that each is waiting for them. A worker keeps the experiments of
 //! the current call, so that any job of any of them may go to any free thread. Results (up
-//! to megabytes) go from a worker to rank 0, which is always receiving. Everyone waits by probing and sleeping, not in a busy
-//! receive, so an idle rank leaves its core to the others.
+//! to megabytes) go from a worker to rank 0, which is always receiving. Everyone waits by
+//! probing and sleeping, not in a busy receive, so an idle rank leaves its core to the
+//! others.
 //!
 //! # Faults
 //!

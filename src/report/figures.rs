@@ -7,7 +7,8 @@
 //! each starting position, the arms side by side, to show where runs split. The best
 //! fitness is the EA's own estimate, a mean over the best's 100 trials a position; of a
 //! MAP-Elites archive, the mean of its elites' fitness, each on its own position (what a
-//! switch between elites would score, not one controller's), so marked in the legend. Only the final fitness compares every arm alike.
+//! switch between elites would score, not one controller's), so marked in the legend. Only
+//! the final fitness compares every arm alike.
 
 use super::chart::{Band, Curves, band_svg, fitness_svg, grouped_strip_svg, quantile, strip_svg};
 use super::table::ReportError;
